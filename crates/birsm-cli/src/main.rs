@@ -4,6 +4,7 @@
 //! line, 3 no usable GPU adapter (install `mesa-vulkan-drivers`; `scripts/setup.sh` does).
 
 mod bench;
+mod soak;
 
 use anyhow::{Context, Result};
 use birsm::settings::IndirectOn;
@@ -38,6 +39,8 @@ enum Command {
     Render(RenderArgs),
     /// Time every technique in one process (the thesis' Table 6.1), per pass, or sweep a parameter.
     Bench(bench::BenchArgs),
+    /// Render with a moving light for minutes; print resident memory and live GPU objects.
+    Soak(soak::SoakArgs),
     /// Compare a technique against a Mitsuba 3 reference (tools/reference) and print JSON.
     Compare(CompareArgs),
     /// Write the scene for Mitsuba 3: DIR/scene.xml and DIR/meshes/*.ply.
@@ -308,6 +311,7 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Render(args) => render(args),
         Command::Bench(args) => bench::run(args),
+        Command::Soak(args) => soak::run(args),
         Command::Compare(args) => compare(args),
         Command::ExportMitsuba(args) => {
             let (scene, (width, height)) = args.scene.load(None)?;

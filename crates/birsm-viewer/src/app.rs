@@ -795,6 +795,13 @@ impl Viewer {
                     if self.panel.timing { "on" } else { "off" }
                 );
             }
+            Command::Memory => {
+                // What earlier frames released is only reclaimed once the device has caught up.
+                self.gpu.device.poll(wgpu::PollType::wait_indefinitely()).context("waiting for the GPU")?;
+                let resident = birsm::memory::resident_bytes().map_or(-1.0, |b| b as f64 / 1e6);
+                let objects = birsm::memory::LiveObjects::of(&self.gpu.device);
+                println!("memory: frame {} resident {resident:.1} MB; {}", self.frames, objects.summary());
+            }
             Command::Quit => self.quit = true,
         }
         Ok(())

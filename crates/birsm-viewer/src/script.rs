@@ -17,6 +17,7 @@
 //! | `save-view FILE` | write the view file (settings, camera, light) |
 //! | `timing on\|off` | per-pass timing (on a CPU adapter it submits each pass alone) |
 //! | `stats` | print the mean frame time and FPS since the last `stats` to stdout |
+//! | `memory` | print resident memory and the device's live wgpu objects to stdout |
 //! | `quit` | exit with status 0 |
 
 use anyhow::{bail, Context, Result};
@@ -59,6 +60,8 @@ pub enum Command {
     Timing(bool),
     /// Print frame statistics.
     Stats,
+    /// Print resident memory and live GPU objects.
+    Memory,
     /// Exit.
     Quit,
 }
@@ -126,6 +129,7 @@ fn parse_line(line: &str) -> Result<Option<Command>> {
         "animate" => Command::Animate(on_off(name, one("on|off")?)?),
         "timing" => Command::Timing(on_off(name, one("on|off")?)?),
         "stats" => Command::Stats,
+        "memory" => Command::Memory,
         "light-strength" => Command::LightStrength(numbers::<1>(args)?[0]),
         "spot-position" => Command::SpotPosition(numbers::<3>(args)?),
         "spot-aim" => {

@@ -183,3 +183,40 @@ fn frames_and_screenshot_flags_quit_and_save_the_last_frame() {
     assert_eq!(img.dimensions(), (310, 360));
     assert!(mean(&img, 0, 310) > 5.0);
 }
+
+/// Resident memory (MB) and the live-object summary of each `memory` line of the viewer's stdout.
+fn memory_readings(stdout: &str) -> Vec<(f64, String)> {
+    stdout
+        .lines()
+        .filter_map(|l| l.strip_prefix("memory: "))
+        .map(|l| {
+            let (head, objects) = l.split_once("; ").expect("memory line has '; '");
+            let mb = head.split("resident ").nth(1).and_then(|r| r.trim_end_matches(" MB").parse().ok());
+            (mb.expect("resident MB in the memory line"), objects.to_string())
+        })
+        .collect()
+}
+
+#[test]
+fn a_long_session_with_a_moving_sun_and_switches_gives_back_what_it_takes() {
+    let dir = scratch("viewer-memory");
+    // Cheap settings so that hundreds of frames stay quick on lavapipe; every stage still runs.
+    let mut script = String::from(
+        "set rsm.resolution 128\nset rsm.samples 16\nset birsm.slices 16\nset birsm.transfers 8\n\
+         set birsm.slice_resolution 32\nset lpv.resolution 16\nset lpv.iterations 4\nanimate on\n\
+         set technique lpv\nframes 20\nset technique rsm\nframes 10\nset technique birsm\nframes 30\nmemory\n",
+    );
+    for _ in 0..4 {
+        script += "set technique lpv\nframes 20\nset technique rsm\nframes 10\nresize 800 450\nframes 5\n\
+                   resize 960 540\nset technique birsm\nframes 30\n";
+    }
+    script += "memory\nquit\n";
+    let (stdout, _) = run_script(&dir, &script, &["--scene", "room"]);
+    let readings = memory_readings(&stdout);
+    assert_eq!(readings.len(), 2, "two memory readings expected:\n{stdout}");
+    let ((before_mb, before), (after_mb, after)) = (&readings[0], &readings[1]);
+    assert_eq!(before, after, "live wgpu objects changed over 260 frames");
+    // Before the fix (uniform buffers, see birsm's passes::params_entry) the viewer grew
+    // 1.5–3.5 MB a second, several hundred MB over this script.
+    assert!(after_mb - before_mb < 24.0, "resident memory grew from {before_mb} to {after_mb} MB");
+}

@@ -24,6 +24,7 @@ pub mod export;
 pub mod gpu;
 pub mod gpu_scene;
 pub mod image_io;
+pub mod memory;
 pub mod offscreen;
 pub mod passes;
 pub mod renderer;

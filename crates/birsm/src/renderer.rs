@@ -164,7 +164,7 @@ impl Renderer {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
                 size: size as u64,
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                usage: crate::passes::PARAMS_USAGE,
                 mapped_at_creation: false,
             })
         };

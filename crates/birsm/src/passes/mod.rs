@@ -62,19 +62,24 @@ pub(crate) fn texture_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgp
     texture_entry_dim(binding, visibility, wgpu::TextureViewDimension::D2, false)
 }
 
-/// Bind-group-layout entry of a uniform buffer.
-pub(crate) fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
+/// Bind-group-layout entry of a pass's parameter block (camera, light, settings): a read-only
+/// storage buffer, `var<storage, read>` in WGSL.
+///
+/// Not a uniform buffer, on purpose: Mesa's lavapipe up to at least 22.3 (Debian 12's, the
+/// driver of every machine without a GPU) "inlines" uniform-buffer values that feed branches
+/// and loop bounds — each time a pipeline is bound it compiles a new specialised copy of the
+/// shader with LLVM and never frees it. A frame then costs a shader compile per such pipeline
+/// and ~1 MB of memory that is never returned (measured: `birsm soak --technique direct`,
+/// 160×90, grew 1.2 MB a frame and ran at 126 fps; with storage buffers it stays flat and runs
+/// at 312 fps). Storage buffers are not inlined. On GPUs the difference is a few loads per
+/// invocation from a buffer that stays in cache. Test: `tests/leak.rs`.
+pub(crate) fn params_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+    storage_entry(binding, visibility)
 }
+
+/// Usage of a parameter-block buffer (see [`params_entry`]): written by `queue.write_buffer`.
+pub(crate) const PARAMS_USAGE: wgpu::BufferUsages =
+    wgpu::BufferUsages::STORAGE.union(wgpu::BufferUsages::COPY_DST);
 
 /// Bind-group-layout entry of a read-only storage buffer.
 pub(crate) fn storage_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
@@ -185,7 +190,7 @@ pub(crate) fn gather_frame_layout(device: &wgpu::Device, label: &str) -> wgpu::B
             texture_entry(1, f),
             texture_entry(2, f),
             texture_entry(3, f),
-            uniform_entry(4, f),
+            params_entry(4, f),
         ],
     })
 }
@@ -224,7 +229,7 @@ pub(crate) fn scene_layout(
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some(label),
         entries: &[
-            uniform_entry(0, uniform_stages),
+            params_entry(0, uniform_stages),
             storage_entry(1, f),
             texture_entry_dim(2, f, wgpu::TextureViewDimension::D2Array, true),
             sampler_entry(3, f),

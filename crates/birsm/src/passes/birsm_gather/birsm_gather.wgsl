@@ -20,7 +20,7 @@ struct BirsmGatherParams {
 @group(0) @binding(1) var gbuffer_normal: texture_2d<f32>;
 @group(0) @binding(2) var gbuffer_albedo: texture_2d<f32>;
 @group(0) @binding(3) var direct: texture_2d<f32>;
-@group(0) @binding(4) var<uniform> params: BirsmGatherParams;
+@group(0) @binding(4) var<storage, read> params: BirsmGatherParams;
 
 // Families 2a + s: light travelling along +a (s = 0) or -a (s = 1).
 @group(1) @binding(0) var volume_px: texture_3d<f32>;

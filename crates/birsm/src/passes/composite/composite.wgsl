@@ -12,7 +12,7 @@ struct CompositeParams {
 
 @group(0) @binding(0) var direct: texture_2d<f32>;
 @group(0) @binding(1) var indirect: texture_2d<f32>;
-@group(0) @binding(2) var<uniform> params: CompositeParams;
+@group(0) @binding(2) var<storage, read> params: CompositeParams;
 
 struct CompositeOut {
     @location(0) display: vec4<f32>,

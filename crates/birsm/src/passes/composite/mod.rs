@@ -57,7 +57,7 @@ impl CompositePass {
             entries: &[
                 super::texture_entry(0, fragment),
                 super::texture_entry(1, fragment),
-                super::uniform_entry(2, fragment),
+                super::params_entry(2, fragment),
             ],
         });
         let pipeline = super::fullscreen_pipeline(

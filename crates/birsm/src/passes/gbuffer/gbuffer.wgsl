@@ -4,7 +4,7 @@
 // Alpha-masked materials are cut out. Prepended: shaders/camera.wgsl, shaders/scene_vertex.wgsl,
 // shaders/material.wgsl.
 
-@group(0) @binding(0) var<uniform> camera: Camera;
+@group(0) @binding(0) var<storage, read> camera: Camera;
 
 struct GBufferOut {
     // xyz: world position; w: 1 where geometry was drawn (0 = background, the clear value).

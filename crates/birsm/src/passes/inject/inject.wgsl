@@ -23,7 +23,7 @@ struct InjectParams {
 @group(0) @binding(3) var<storage, read_write> acc_x: array<atomic<u32>>;
 @group(0) @binding(4) var<storage, read_write> acc_y: array<atomic<u32>>;
 @group(0) @binding(5) var<storage, read_write> acc_z: array<atomic<u32>>;
-@group(0) @binding(6) var<uniform> params: InjectParams;
+@group(0) @binding(6) var<storage, read> params: InjectParams;
 
 struct Split {
     index: array<u32, 2>,

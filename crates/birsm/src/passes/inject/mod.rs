@@ -5,7 +5,7 @@
 //! Input: [`RsmTargets`]. Output: level 0 of [`SliceImages`].
 
 use super::rsm::RsmTargets;
-use super::{buffer_entry, dispatch, texture_entry, uniform_entry, view_entry};
+use super::{buffer_entry, dispatch, params_entry, texture_entry, view_entry};
 use crate::shaders;
 use crate::techniques::birsm::BirsmSettings;
 
@@ -133,7 +133,7 @@ impl InjectPass {
                 super::storage_entry_rw(3, false),
                 super::storage_entry_rw(4, false),
                 super::storage_entry_rw(5, false),
-                uniform_entry(6, compute),
+                params_entry(6, compute),
             ],
         });
         let resolve_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -141,7 +141,7 @@ impl InjectPass {
             entries: &[
                 super::storage_entry_rw(0, true),
                 super::storage_texture_entry(1, wgpu::TextureViewDimension::D2Array),
-                uniform_entry(2, compute),
+                params_entry(2, compute),
             ],
         });
         let inject_module = shaders::module(device, "birsm_inject_shader", Self::inject_source());

@@ -11,7 +11,7 @@ struct ResolveParams {
 
 @group(0) @binding(0) var<storage, read> acc: array<u32>;
 @group(0) @binding(1) var slices_out: texture_storage_2d_array<rgba16float, write>;
-@group(0) @binding(2) var<uniform> params: ResolveParams;
+@group(0) @binding(2) var<storage, read> params: ResolveParams;
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_resolve(@builtin(global_invocation_id) id: vec3<u32>) {

@@ -15,8 +15,8 @@ struct LightingParams {
 @group(0) @binding(2) var gbuffer_albedo: texture_2d<f32>;
 @group(0) @binding(3) var shadow_map: texture_depth_2d;
 @group(0) @binding(4) var shadow_sampler: sampler_comparison;
-@group(0) @binding(5) var<uniform> light: Light;
-@group(0) @binding(6) var<uniform> params: LightingParams;
+@group(0) @binding(5) var<storage, read> light: Light;
+@group(0) @binding(6) var<storage, read> params: LightingParams;
 
 const INV_PI: f32 = 0.31830988618379067;
 

@@ -60,8 +60,8 @@ impl LightingPass {
                     ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
                     count: None,
                 },
-                super::uniform_entry(5, fragment),
-                super::uniform_entry(6, fragment),
+                super::params_entry(5, fragment),
+                super::params_entry(6, fragment),
             ],
         });
         let pipeline = super::fullscreen_pipeline(

@@ -18,7 +18,7 @@ struct LpvGatherParams {
 @group(0) @binding(1) var gbuffer_normal: texture_2d<f32>;
 @group(0) @binding(2) var gbuffer_albedo: texture_2d<f32>;
 @group(0) @binding(3) var direct: texture_2d<f32>;
-@group(0) @binding(4) var<uniform> gather: LpvGatherParams;
+@group(0) @binding(4) var<storage, read> gather: LpvGatherParams;
 @group(1) @binding(0) var accum: texture_3d<f32>;
 @group(1) @binding(1) var accum_sampler: sampler;
 

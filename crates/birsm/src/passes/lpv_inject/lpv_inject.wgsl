@@ -15,7 +15,7 @@
 // [cell][channel][coefficient] and [view][cell][coefficient], i32 fixed point.
 @group(0) @binding(5) var<storage, read_write> light_sums: array<atomic<i32>>;
 @group(0) @binding(6) var<storage, read_write> geometry_sums: array<atomic<i32>>;
-@group(0) @binding(7) var<uniform> params: LpvParams;
+@group(0) @binding(7) var<storage, read> params: LpvParams;
 
 @group(1) @binding(0) var light_out: texture_storage_3d<rgba16float, write>;
 @group(1) @binding(1) var accum_out: texture_storage_3d<rgba16float, write>;

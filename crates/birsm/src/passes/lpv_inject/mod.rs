@@ -7,9 +7,7 @@
 
 use super::gbuffer::GBufferTargets;
 use super::rsm::RsmTargets;
-use super::{
-    buffer_entry, storage_entry_rw, storage_texture_entry, texture_entry, uniform_entry, view_entry,
-};
+use super::{buffer_entry, params_entry, storage_entry_rw, storage_texture_entry, texture_entry, view_entry};
 use crate::shaders;
 
 /// Format of every LPV grid.
@@ -63,7 +61,7 @@ impl LpvInjectPass {
                 texture_entry(4, c),
                 storage_entry_rw(5, false),
                 storage_entry_rw(6, false),
-                uniform_entry(7, c),
+                params_entry(7, c),
             ],
         });
         let d3 = wgpu::TextureViewDimension::D3;

@@ -13,7 +13,7 @@
 @group(0) @binding(3) var geometry_sampler: sampler;
 @group(0) @binding(4) var light_out: texture_storage_3d<rgba16float, write>;
 @group(0) @binding(5) var accum_out: texture_storage_3d<rgba16float, write>;
-@group(0) @binding(6) var<uniform> params: LpvParams;
+@group(0) @binding(6) var<storage, read> params: LpvParams;
 
 const FRONT_FACE: f32 = 0.4006697;
 const SIDE_FACE: f32 = 0.42344135;

@@ -4,7 +4,7 @@
 //!
 //! Input: the injected light grid, the geometry volume. Output: the accumulated grid.
 
-use super::{buffer_entry, storage_texture_entry, texture_entry_dim, uniform_entry, view_entry};
+use super::{buffer_entry, params_entry, storage_texture_entry, texture_entry_dim, view_entry};
 use crate::shaders;
 
 /// The propagation pipeline.
@@ -37,7 +37,7 @@ impl LpvPropagatePass {
                 super::sampler_entry(3, c),
                 storage_texture_entry(4, d3),
                 storage_texture_entry(5, d3),
-                uniform_entry(6, c),
+                params_entry(6, c),
             ],
         });
         let pipeline =

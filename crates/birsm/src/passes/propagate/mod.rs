@@ -5,7 +5,7 @@
 //! Input: [`SliceImages`] with mips, the per-axis transfer lods. Output: [`LightVolume`].
 
 use super::inject::{SliceImages, FAMILY_NAMES};
-use super::{buffer_entry, dispatch, uniform_entry, view_entry};
+use super::{buffer_entry, dispatch, params_entry, view_entry};
 use crate::shaders;
 use crate::techniques::birsm::BirsmSettings;
 
@@ -80,7 +80,7 @@ impl PropagatePass {
             entries: &[
                 super::texture_entry_dim(0, compute, wgpu::TextureViewDimension::D2Array, false),
                 super::storage_entry_rw(1, true),
-                uniform_entry(2, compute),
+                params_entry(2, compute),
                 super::storage_texture_entry(3, wgpu::TextureViewDimension::D3),
             ],
         });

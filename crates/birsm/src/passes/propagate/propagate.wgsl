@@ -19,7 +19,7 @@ struct PropagateParams {
 
 @group(0) @binding(0) var slices: texture_2d_array<f32>;
 @group(0) @binding(1) var<storage, read> lods: array<f32>;
-@group(0) @binding(2) var<uniform> params: PropagateParams;
+@group(0) @binding(2) var<storage, read> params: PropagateParams;
 @group(0) @binding(3) var volume: texture_storage_3d<rgba16float, write>;
 
 

@@ -12,7 +12,7 @@
 // alpha-masked texels are cut out. Prepended: shaders/light.wgsl, shaders/scene_vertex.wgsl,
 // shaders/material.wgsl.
 
-@group(0) @binding(0) var<uniform> light: Light;
+@group(0) @binding(0) var<storage, read> light: Light;
 
 struct RsmOut {
     // xyz: world position; w: 1 where geometry was drawn.

@@ -10,7 +10,7 @@
 
 use super::gbuffer::GBufferTargets;
 use super::rsm::RsmTargets;
-use super::{texture_entry, uniform_entry, Target, READABLE_TARGET};
+use super::{params_entry, texture_entry, Target, READABLE_TARGET};
 use crate::shaders;
 
 /// Format of the indirect image and of the low-resolution irradiance.
@@ -85,8 +85,8 @@ impl RsmGatherPass {
                 texture_entry(1, fragment),
                 texture_entry(2, fragment),
                 texture_entry(3, fragment),
-                uniform_entry(4, fragment),
-                uniform_entry(5, fragment),
+                params_entry(4, fragment),
+                params_entry(5, fragment),
             ],
         });
         let rsm_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {

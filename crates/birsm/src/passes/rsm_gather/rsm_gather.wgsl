@@ -9,8 +9,8 @@
 @group(0) @binding(2) var gbuffer_albedo: texture_2d<f32>;
 // Direct light; alpha is the shadow visibility V.
 @group(0) @binding(3) var direct: texture_2d<f32>;
-@group(0) @binding(4) var<uniform> light: Light;
-@group(0) @binding(5) var<uniform> params: RsmGatherParams;
+@group(0) @binding(4) var<storage, read> light: Light;
+@group(0) @binding(5) var<storage, read> params: RsmGatherParams;
 
 const INV_PI: f32 = 0.31830988618379067;
 

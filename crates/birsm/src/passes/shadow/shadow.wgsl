@@ -3,7 +3,7 @@
 // shader only cuts out alpha-masked texels.
 // Prepended: shaders/light.wgsl, shaders/scene_vertex.wgsl, shaders/material.wgsl.
 
-@group(0) @binding(0) var<uniform> light: Light;
+@group(0) @binding(0) var<storage, read> light: Light;
 
 @vertex
 fn vs_main(v: VertexIn) -> VertexOut {
