@@ -9,7 +9,7 @@ mod soak;
 use anyhow::{Context, Result};
 use birsm::settings::IndirectOn;
 use birsm::settings::MAX_IMAGE_SIDE;
-use birsm::techniques::birsm::{Injection, Preset, Receiver};
+use birsm::techniques::birsm::{Injection, Preset, Receiver, VolumeFilter};
 use birsm::view::ViewFile;
 use birsm::{GpuContext, Offscreen, RenderSettings, Scene, Technique, Tonemap};
 use clap::{Args, Parser, Subcommand};
@@ -162,6 +162,10 @@ struct SettingsArgs {
     /// [default: hemisphere].
     #[arg(long, value_parser = parse_receiver)]
     receiver: Option<Receiver>,
+    /// BIRSM light-volume reconstruction in the gather: cubic (tricubic B-spline, no slice
+    /// bands) or trilinear (the thesis) [default: cubic; thesis preset: trilinear].
+    #[arg(long, value_parser = parse_volume_filter)]
+    birsm_filter: Option<VolumeFilter>,
     /// BIRSM indirect-light scale, 1 = physical (0..=100) [default: 1].
     #[arg(long)]
     birsm_intensity: Option<f32>,
@@ -251,6 +255,10 @@ fn parse_injection(s: &str) -> Result<Injection, String> {
         "dominant" => Ok(Injection::Dominant),
         _ => Err(format!("unknown injection '{s}' (available: weighted, dominant)")),
     }
+}
+
+fn parse_volume_filter(s: &str) -> Result<VolumeFilter, String> {
+    s.parse().map_err(|e: birsm::Error| e.to_string().trim_start_matches("invalid settings: ").to_string())
 }
 
 fn parse_receiver(s: &str) -> Result<Receiver, String> {
@@ -422,6 +430,7 @@ impl SettingsArgs {
         set(&mut b.slice_resolution, args.slice_res);
         set(&mut b.injection, args.injection);
         set(&mut b.receiver, args.receiver);
+        set(&mut b.filter, args.birsm_filter);
         set(&mut b.intensity, args.birsm_intensity);
         let l = &mut s.lpv;
         set(&mut l.resolution, args.lpv_resolution);

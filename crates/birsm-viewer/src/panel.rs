@@ -4,7 +4,7 @@
 use crate::camera::{CameraController, CameraMode};
 use crate::light::LightControl;
 use birsm::settings::IndirectOn;
-use birsm::techniques::birsm::{Injection, Preset, Receiver};
+use birsm::techniques::birsm::{Injection, Preset, Receiver, VolumeFilter};
 use birsm::{RenderSettings, Technique, Tonemap};
 use egui::{Color32, ComboBox, DragValue, Slider};
 use std::collections::VecDeque;
@@ -361,6 +361,10 @@ impl PanelState {
                 ui.selectable_value(&mut b.receiver, Receiver::Cosine, "cosine");
             },
         );
+        ComboBox::from_label("volume filter").selected_text(b.filter.to_string()).show_ui(ui, |ui| {
+            ui.selectable_value(&mut b.filter, VolumeFilter::Cubic, "cubic");
+            ui.selectable_value(&mut b.filter, VolumeFilter::Trilinear, "trilinear");
+        });
         ui.add(Slider::new(&mut b.intensity, 0.0..=100.0).logarithmic(true).text("intensity"));
     }
 

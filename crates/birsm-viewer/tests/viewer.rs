@@ -201,22 +201,27 @@ fn memory_readings(stdout: &str) -> Vec<(f64, String)> {
 fn a_long_session_with_a_moving_sun_and_switches_gives_back_what_it_takes() {
     let dir = scratch("viewer-memory");
     // Cheap settings so that hundreds of frames stay quick on lavapipe; every stage still runs.
+    // Two rounds of switches warm up (the allocator settles), four more are measured.
+    let round = "set technique lpv\nframes 20\nset technique rsm\nframes 10\nresize 800 450\nframes 5\n\
+                 resize 960 540\nset technique birsm\nframes 30\n";
     let mut script = String::from(
-        "set rsm.resolution 128\nset rsm.samples 16\nset birsm.slices 16\nset birsm.transfers 8\n\
-         set birsm.slice_resolution 32\nset lpv.resolution 16\nset lpv.iterations 4\nanimate on\n\
-         set technique lpv\nframes 20\nset technique rsm\nframes 10\nset technique birsm\nframes 30\nmemory\n",
+        "set rsm.resolution 128\nset rsm.samples 16\nset birsm.transfers 8\nset birsm.slices 16\n\
+         set birsm.slice_resolution 32\nset lpv.resolution 16\nset lpv.iterations 4\nanimate on\n",
     );
-    for _ in 0..4 {
-        script += "set technique lpv\nframes 20\nset technique rsm\nframes 10\nresize 800 450\nframes 5\n\
-                   resize 960 540\nset technique birsm\nframes 30\n";
-    }
-    script += "memory\nquit\n";
+    script += &format!("{round}{round}memory\n{round}{round}{round}{round}memory\nquit\n");
     let (stdout, _) = run_script(&dir, &script, &["--scene", "room"]);
     let readings = memory_readings(&stdout);
     assert_eq!(readings.len(), 2, "two memory readings expected:\n{stdout}");
     let ((before_mb, before), (after_mb, after)) = (&readings[0], &readings[1]);
-    assert_eq!(before, after, "live wgpu objects changed over 260 frames");
-    // Before the fix (uniform buffers, see birsm's passes::params_entry) the viewer grew
-    // 1.5–3.5 MB a second, several hundred MB over this script.
+    // Device memory apart: egui grows its vertex and index buffers to the largest panel drawn.
+    let split = |s: &str| -> (String, f64) {
+        let (objects, memory) = s.rsplit_once(", device memory ").expect("device memory in the line");
+        (objects.to_string(), memory.trim_end_matches(" MB").parse().expect("device MB"))
+    };
+    let ((objects_before, device_before), (objects_after, device_after)) = (split(before), split(after));
+    assert_eq!(objects_before, objects_after, "live wgpu objects changed over 4 rounds of switches");
+    assert!(device_after - device_before < 4.0, "device memory grew: {before} → {after}");
+    // Seen: +7 MB over these 4 rounds (268 frames). Before the fix (uniform buffers, see
+    // birsm's passes::params_entry) the viewer grew about 1 MB a frame.
     assert!(after_mb - before_mb < 24.0, "resident memory grew from {before_mb} to {after_mb} MB");
 }

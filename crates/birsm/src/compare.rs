@@ -276,3 +276,34 @@ pub fn side_by_side(images: &[&LdrImage]) -> LdrImage {
     }
     LdrImage { width: w, height: h, bytes }
 }
+
+/// The window of `cornell`'s back wall where slice bands show (right of the tall block): rows
+/// 25–40 % and columns 56–76 % of the image, as fractions `(x0, x1, y0, y1)`.
+pub const CORNELL_BACK_WALL: (f32, f32, f32, f32) = (0.56, 0.76, 0.25, 0.40);
+
+/// How sharply a profile bends at its worst point against its average bend: max / mean of
+/// |second difference|. A piecewise-linear profile (trilinear reconstruction) has all its bend
+/// at the kinks, so the ratio is about the number of samples between kinks or more; a smooth
+/// curve bends everywhere alike and scores a few (Mitsuba's back wall: 2.5–3.3). `None` for
+/// fewer than 3 samples or a straight profile.
+pub fn kink_ratio(profile: &[f64]) -> Option<f64> {
+    let d2: Vec<f64> = profile.windows(3).map(|w| (w[0] - 2.0 * w[1] + w[2]).abs()).collect();
+    let mean = d2.iter().sum::<f64>() / d2.len().max(1) as f64;
+    (!d2.is_empty() && mean > 0.0).then(|| d2.iter().cloned().fold(0.0, f64::max) / mean)
+}
+
+/// The mean (r + g + b) profiles of `img` inside `window` (fractions, as
+/// [`CORNELL_BACK_WALL`]): down (one value per row, averaged over the window's columns) and
+/// across (one per column, averaged over its rows).
+pub fn window_profiles(img: &HdrImage, window: (f32, f32, f32, f32)) -> (Vec<f64>, Vec<f64>) {
+    let (w, h) = (img.width as f32, img.height as f32);
+    let (x0, x1) = ((window.0 * w) as u32, (window.1 * w) as u32);
+    let (y0, y1) = ((window.2 * h) as u32, (window.3 * h) as u32);
+    let value = |x: u32, y: u32| {
+        let p = img.get(x, y);
+        (p[0] + p[1] + p[2]) as f64
+    };
+    let down = (y0..y1).map(|y| (x0..x1).map(|x| value(x, y)).sum::<f64>() / (x1 - x0) as f64).collect();
+    let across = (x0..x1).map(|x| (y0..y1).map(|y| value(x, y)).sum::<f64>() / (y1 - y0) as f64).collect();
+    (down, across)
+}

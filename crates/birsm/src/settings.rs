@@ -2,7 +2,7 @@
 //! Technique-specific settings live beside their technique (`techniques/*.rs`).
 
 use crate::error::{Error, Result};
-use crate::techniques::birsm::{BirsmSettings, Injection, Preset, Receiver};
+use crate::techniques::birsm::{BirsmSettings, Injection, Preset, Receiver, VolumeFilter};
 use crate::techniques::direct::DirectSettings;
 use crate::techniques::lpv::LpvSettings;
 use crate::techniques::rsm::RsmSettings;
@@ -221,6 +221,7 @@ impl RenderSettings {
                     injection: Injection::Dominant,
                     receiver: Receiver::Cosine,
                     intensity: 1.0,
+                    filter: VolumeFilter::Trilinear,
                 };
                 self.indirect_on = IndirectOn::Shadowed;
                 self.rsm.resolution = 512;

@@ -66,6 +66,23 @@ mod tests {
         }
     }
 
+    /// No module reads a uniform buffer: parameter blocks are read-only storage buffers, which
+    /// lavapipe does not recompile and leak a shader for at every bind (`passes::params_entry`).
+    #[test]
+    fn no_module_uses_uniform_buffers() {
+        for (label, source) in super::all_modules() {
+            let module = naga::front::wgsl::parse_str(&source).unwrap();
+            for (_, var) in module.global_variables.iter() {
+                assert_ne!(
+                    var.space,
+                    naga::AddressSpace::Uniform,
+                    "{label}: `{}` is a uniform buffer; bind it with passes::params_entry as var<storage, read>",
+                    var.name.as_deref().unwrap_or("?")
+                );
+            }
+        }
+    }
+
     /// The shared pieces are not dead weight: each is used by some module.
     #[test]
     fn all_modules_cover_every_pass_file() {

@@ -1,7 +1,9 @@
 // BIRSM gather (thesis §3.6, eq. 3.6; SPEC §2.6): per camera pixel at normalized position p with
 // normal n, E = Σ_f w_f(n) · L_f(p), w_f = max(0, -n·dir_f) (the thesis) or (1 - n·dir_f)/2 (a
-// tilted plane under a uniform hemisphere of light, the default; see techniques/birsm), L_f read trilinearly (between neighbouring slices:
-// the thesis' interpolation of eq. 3.6) from family f's light volume, converted to irradiance by
+// tilted plane under a uniform hemisphere of light, the default; see techniques/birsm), L_f read
+// from family f's light volume with a tricubic B-spline (the default: smooth across slices, no
+// bands) or trilinearly (the thesis' interpolation between neighbouring slices, eq. 3.6),
+// converted to irradiance by
 // the family's scale (1 / (texel area · RSM flux scale)). Radiance albedo/π · E, times the
 // `shadowed` mask when asked. Golden model: techniques/birsm/reference.rs `gather`.
 // Prepended: shaders/fullscreen.wgsl.
@@ -12,7 +14,7 @@ struct BirsmGatherParams {
     // Irradiance per volume unit, for slices along x, y, z.
     family_scale: vec4<f32>,
     // x: 1 = shadowed pixels only; y: receiver weight, 0 = cosine max(0, -n·d) (the thesis),
-    // 1 = hemisphere (1 - n·d)/2.
+    // 1 = hemisphere (1 - n·d)/2; z: 1 = tricubic B-spline, 0 = trilinear.
     config: vec4<u32>,
 };
 
@@ -33,11 +35,74 @@ struct BirsmGatherParams {
 const INV_PI: f32 = 0.31830988618379067;
 
 // The volumes are read with the sampler's trilinear filtering (clamp-to-edge): one sample
-// instead of eight texel loads per family.
+// instead of eight texel loads per family (eight samples instead of 64 loads for the cubic).
 @group(1) @binding(6) var volume_sampler: sampler;
 
-fn trilinear(volume: texture_3d<f32>, c: vec3<f32>) -> vec3<f32> {
+// Where and with what weights to fetch a volume so that eight trilinear reads make a tricubic
+// B-spline (Sigg & Hadwiger 2005): per axis, the four B-spline weights w0..w3 of texels
+// i-1..i+2 are folded into two linear reads, between i-1 and i at i - 0.5 + w1/(w0+w1) and
+// between i+1 and i+2 at i + 1.5 + w3/(w2+w3) (texel units), with weights w0+w1 and w2+w3.
+struct CubicTaps {
+    at0: vec3<f32>,
+    at1: vec3<f32>,
+    g0: vec3<f32>,
+    g1: vec3<f32>,
+};
+
+fn cubic_taps(c: vec3<f32>, size: vec3<f32>) -> CubicTaps {
+    let x = c * size - 0.5;
+    let i = floor(x);
+    let f = x - i;
+    let f2 = f * f;
+    let f3 = f2 * f;
+    let one = vec3<f32>(1.0);
+    let w0 = (one - f) * (one - f) * (one - f) / 6.0;
+    let w1 = (4.0 - 6.0 * f2 + 3.0 * f3) / 6.0;
+    let w2 = (1.0 + 3.0 * f + 3.0 * f2 - 3.0 * f3) / 6.0;
+    let w3 = f3 / 6.0;
+    var t: CubicTaps;
+    t.g0 = w0 + w1;
+    t.g1 = w2 + w3;
+    t.at0 = (i - 0.5 + w1 / t.g0) / size;
+    t.at1 = (i + 1.5 + w3 / t.g1) / size;
+    return t;
+}
+
+fn fetch(volume: texture_3d<f32>, c: vec3<f32>) -> vec3<f32> {
     return textureSampleLevel(volume, volume_sampler, c, 0.0).rgb;
+}
+
+fn tricubic(volume: texture_3d<f32>, t: CubicTaps) -> vec3<f32> {
+    let a = t.at0;
+    let b = t.at1;
+    let lo = t.g0.z * (t.g0.y * (t.g0.x * fetch(volume, a) + t.g1.x * fetch(volume, vec3<f32>(b.x, a.y, a.z)))
+        + t.g1.y * (t.g0.x * fetch(volume, vec3<f32>(a.x, b.y, a.z)) + t.g1.x * fetch(volume, vec3<f32>(b.x, b.y, a.z))));
+    let hi = t.g1.z * (t.g0.y * (t.g0.x * fetch(volume, vec3<f32>(a.x, a.y, b.z)) + t.g1.x * fetch(volume, vec3<f32>(b.x, a.y, b.z)))
+        + t.g1.y * (t.g0.x * fetch(volume, vec3<f32>(a.x, b.y, b.z)) + t.g1.x * fetch(volume, b)));
+    return lo + hi;
+}
+
+// The light of the two families along one axis at volume coordinate c (texture order), with
+// weights wp (travelling +a) and wn (-a); a family of weight 0 is not read.
+fn axis_light(vp: texture_3d<f32>, vn: texture_3d<f32>, c: vec3<f32>, wp: f32, wn: f32) -> vec3<f32> {
+    var l = vec3<f32>(0.0);
+    if params.config.z == 1u {
+        let t = cubic_taps(c, vec3<f32>(textureDimensions(vp)));
+        if wp > 0.0 {
+            l += wp * tricubic(vp, t);
+        }
+        if wn > 0.0 {
+            l += wn * tricubic(vn, t);
+        }
+    } else {
+        if wp > 0.0 {
+            l += wp * fetch(vp, c);
+        }
+        if wn > 0.0 {
+            l += wn * fetch(vn, c);
+        }
+    }
+    return l;
 }
 
 @fragment
@@ -66,11 +131,8 @@ fn fs_main(in: FullscreenOut) -> @location(0) vec4<f32> {
         wn = 0.5 * (vec3<f32>(1.0) + n);
     }
     var e = vec3<f32>(0.0);
-    e += wp.x * params.family_scale.x * trilinear(volume_px, cx);
-    e += wn.x * params.family_scale.x * trilinear(volume_nx, cx);
-    e += wp.y * params.family_scale.y * trilinear(volume_py, cy);
-    e += wn.y * params.family_scale.y * trilinear(volume_ny, cy);
-    e += wp.z * params.family_scale.z * trilinear(volume_pz, cz);
-    e += wn.z * params.family_scale.z * trilinear(volume_nz, cz);
+    e += params.family_scale.x * axis_light(volume_px, volume_nx, cx, wp.x, wn.x);
+    e += params.family_scale.y * axis_light(volume_py, volume_ny, cy, wp.y, wn.y);
+    e += params.family_scale.z * axis_light(volume_pz, volume_nz, cz, wp.z, wn.z);
     return vec4<f32>(albedo * INV_PI * e * mask, 1.0);
 }

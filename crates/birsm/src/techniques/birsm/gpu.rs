@@ -3,7 +3,7 @@
 //! recipe in [`crate::Renderer::render`].
 
 use super::reference::{family_irradiance_scale, fixed_point_scale, transfer_lods};
-use super::{BirsmSettings, Injection, Receiver, SceneVolume};
+use super::{BirsmSettings, Injection, Receiver, SceneVolume, VolumeFilter};
 use crate::passes::birsm_gather::{BirsmGatherParams, BirsmGatherPass};
 use crate::passes::gbuffer::GBufferTargets;
 use crate::passes::inject::{InjectParams, InjectPass, ResolveParams, SliceImages};
@@ -172,7 +172,12 @@ impl BirsmResources {
             volume_min: self.volume.min.extend(0.0).to_array(),
             volume_inv_size: self.volume.size.recip().extend(0.0).to_array(),
             family_scale: [scale(0), scale(1), scale(2), 0.0],
-            config: [shadowed as u32, (self.settings.receiver == Receiver::Hemisphere) as u32, 0, 0],
+            config: [
+                shadowed as u32,
+                (self.settings.receiver == Receiver::Hemisphere) as u32,
+                (self.settings.filter == VolumeFilter::Cubic) as u32,
+                0,
+            ],
         };
         queue.write_buffer(&self.gather_params, 0, bytemuck::bytes_of(&p));
     }

@@ -14,8 +14,8 @@
 //!    `Σ_{k=1..T} spread(j−k, k)`: source slice j−k read at a fractional mip level chosen from
 //!    the distance k·Δ, two neighbouring levels bilinearly upsampled and blended. The level is
 //!    derived from the diffuse-emitter kernel (see [`transfer_lod`]). [`crate::passes::propagate`].
-//! 5. **Gather** (thesis §3.6, eq. 3.6): per camera pixel, trilinear reads of the six family
-//!    volumes, weighted by max(0, −n·dir_f) (the thesis) or by default by (1 − n·dir_f)/2, times
+//! 5. **Gather** (thesis §3.6, eq. 3.6): per camera pixel, reads of the six family volumes
+//!    (tricubic B-spline by default, trilinear as in the thesis: [`VolumeFilter`]), weighted by max(0, −n·dir_f) (the thesis) or by default by (1 − n·dir_f)/2, times
 //!    albedo/π ([`Receiver`]). [`crate::passes::birsm_gather`].
 //!
 //! [`reference`](mod@reference) is the same computation in plain Rust, the shaders' golden model.
@@ -63,6 +63,44 @@ pub enum Receiver {
     Hemisphere,
 }
 
+/// How the gather reconstructs the light volume between its texels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum VolumeFilter {
+    /// Trilinear (the thesis' interpolation between neighbouring slices, eq. 3.6): continuous,
+    /// but its slope jumps at every texel and slice centre, which the eye sees as bands (Mach
+    /// bands) fixed in the world.
+    Trilinear,
+    /// Tricubic B-spline: continuous first and second derivatives, so no bands. It smooths as
+    /// well as interpolates (a texel's value is spread over ±2 texels with weights 1/6, 2/3,
+    /// 1/6 at the texel centres); read with eight trilinear fetches per volume (Sigg & Hadwiger,
+    /// "Fast third-order texture filtering", GPU Gems 2, ch. 20). The default.
+    #[default]
+    Cubic,
+}
+
+impl std::str::FromStr for VolumeFilter {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "trilinear" => Ok(VolumeFilter::Trilinear),
+            "cubic" => Ok(VolumeFilter::Cubic),
+            _ => Err(Error::InvalidSettings(format!(
+                "unknown volume filter '{s}' (available: trilinear, cubic)"
+            ))),
+        }
+    }
+}
+
+impl std::fmt::Display for VolumeFilter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            VolumeFilter::Trilinear => "trilinear",
+            VolumeFilter::Cubic => "cubic",
+        })
+    }
+}
+
 /// Named settings bundles (SPEC §2.8).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -107,6 +145,9 @@ pub struct BirsmSettings {
     pub receiver: Receiver,
     /// Scale of the indirect light (1 = physical). Default 1; range [0, 100].
     pub intensity: f32,
+    /// Reconstruction of the light volume in the gather. Default [`VolumeFilter::Cubic`]; the
+    /// thesis preset uses [`VolumeFilter::Trilinear`].
+    pub filter: VolumeFilter,
 }
 
 impl Default for BirsmSettings {
@@ -118,6 +159,7 @@ impl Default for BirsmSettings {
             injection: Injection::Weighted,
             receiver: Receiver::Hemisphere,
             intensity: 1.0,
+            filter: VolumeFilter::Cubic,
         }
     }
 }

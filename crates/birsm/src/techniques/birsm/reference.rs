@@ -1,13 +1,15 @@
 //! The BIRSM pipeline in plain Rust: injection, mips, propagation and gather as the shaders do
 //! them (same fixed-point injection, same bilinear filtering in the propagation, f16 storage
-//! between stages; the GPU gather uses the sampler's trilinear filtering, whose weights have the
-//! hardware's sub-texel precision, where this one is exact). It is the shaders' golden model —
+//! between stages; the GPU gather uses the sampler's trilinear filtering — eight fetches for
+//! the tricubic B-spline — whose weights have the hardware's sub-texel precision, where this
+//! one is exact). It is the shaders' golden model —
 //! the GPU tests compare against it texel for texel — and, being plain code, the place to check
 //! the method's physics.
 //! Meant for small sizes: it is single-threaded.
 
 use super::{
-    family, plane_axes, transfer_lod, BirsmSettings, Injection, Receiver, SceneVolume, KERNEL_WEIGHTS,
+    family, plane_axes, transfer_lod, BirsmSettings, Injection, Receiver, SceneVolume, VolumeFilter,
+    KERNEL_WEIGHTS,
 };
 use glam::Vec3;
 use half::f16;
@@ -207,6 +209,48 @@ impl FamilyVolume {
         }
         out
     }
+
+    /// Tricubic B-spline read at (u, v, w) ∈ \[0,1\]³ with clamp-to-edge: per axis the texels
+    /// i−1..i+2 around the position, weighted (1−f)³/6, (4−6f²+3f³)/6, (1+3f+3f²−3f³)/6, f³/6.
+    /// The GPU folds these into eight trilinear fetches; this is the exact sum.
+    pub fn tricubic(&self, u: f32, v: f32, w: f32) -> [f32; 3] {
+        let dims = [self.resolution as i32, self.resolution as i32, self.slices as i32];
+        let c = [u, v, w];
+        let pos: [f32; 3] = std::array::from_fn(|i| c[i] * dims[i] as f32 - 0.5);
+        let base: [i32; 3] = pos.map(|p| p.floor() as i32);
+        let weights: [[f32; 4]; 3] = std::array::from_fn(|i| bspline_weights(pos[i] - base[i] as f32));
+        let mut out = [0.0; 3];
+        for c in 0..64 {
+            let off = [c % 4, (c / 4) % 4, c / 16];
+            let weight: f32 = (0..3).map(|i| weights[i][off[i] as usize]).product();
+            let idx: [usize; 3] =
+                std::array::from_fn(|i| (base[i] - 1 + off[i]).clamp(0, dims[i] - 1) as usize);
+            let t = self.get(idx[0], idx[1], idx[2]);
+            for i in 0..3 {
+                out[i] += weight * t[i];
+            }
+        }
+        out
+    }
+
+    /// A read with `filter`.
+    pub fn read(&self, filter: VolumeFilter, u: f32, v: f32, w: f32) -> [f32; 3] {
+        match filter {
+            VolumeFilter::Trilinear => self.trilinear(u, v, w),
+            VolumeFilter::Cubic => self.tricubic(u, v, w),
+        }
+    }
+}
+
+/// The uniform cubic B-spline's weights of texels i−1, i, i+1, i+2 at fraction `f` past i.
+pub fn bspline_weights(f: f32) -> [f32; 4] {
+    let (f2, f3) = (f * f, f * f * f);
+    [
+        (1.0 - f).powi(3) / 6.0,
+        (4.0 - 6.0 * f2 + 3.0 * f3) / 6.0,
+        (1.0 + 3.0 * f + 3.0 * f2 - 3.0 * f3) / 6.0,
+        f3 / 6.0,
+    ]
 }
 
 /// The transfer lods of every k = 1..T for slices along `axis`.
@@ -304,7 +348,7 @@ pub fn gather(
             continue;
         }
         let (u, v) = plane_axes(axis);
-        let l = fv.trilinear(p[u], p[v], p[axis]);
+        let l = fv.read(settings.filter, p[u], p[v], p[axis]);
         e += Vec3::from(l) * (w * family_irradiance_scale(volume, settings, axis, flux_scale));
     }
     e
@@ -317,6 +361,42 @@ mod tests {
 
     fn unit_volume() -> SceneVolume {
         SceneVolume { min: Vec3::ZERO, size: Vec3::ONE }
+    }
+
+    #[test]
+    fn the_cubic_reconstruction_is_smooth_and_keeps_what_it_smooths() {
+        let w = bspline_weights(0.3);
+        assert!((w.iter().sum::<f32>() - 1.0).abs() < 1e-6, "weights sum to 1: {w:?}");
+        // A constant volume stays constant, a linear ramp stays linear away from the edges.
+        let (res, slices) = (8usize, 8usize);
+        let ramp = FamilyVolume {
+            resolution: res,
+            slices,
+            texels: (0..res * res * slices).map(|i| [(i % res) as f32, 1.0, 0.0]).collect(),
+        };
+        for u in [0.3, 0.41, 0.5, 0.66] {
+            let c = ramp.tricubic(u, 0.5, 0.5);
+            assert!((c[1] - 1.0).abs() < 1e-5);
+            assert!((c[0] - (u * res as f32 - 0.5)).abs() < 1e-4, "ramp at {u}: {}", c[0]);
+        }
+        // One bright texel: trilinear's slope jumps at the texel centres, the cubic's does not.
+        let mut spike = FamilyVolume { resolution: res, slices, texels: vec![[0.0; 3]; res * res * slices] };
+        let centre = (4 * res + 4) * res + 4;
+        spike.texels[centre] = [1.0; 3];
+        let kink = |read: &dyn Fn(f32) -> f32| {
+            // Second differences across the texel centre at u = 4.5 / 8, compared with those just
+            // beside it: large for a kink, the same size for a smooth curve.
+            let h = 0.02 / res as f32;
+            let at = |u: f32| read(u);
+            let d2 = |u: f32| (at(u + h) - 2.0 * at(u) + at(u - h)) / (h * h);
+            let (centre_u, beside) = (4.5 / res as f32, 4.5 / res as f32 + 0.1 / res as f32);
+            d2(centre_u).abs() / d2(beside).abs().max(1e-6)
+        };
+        let v = 4.5 / res as f32;
+        let tri = kink(&|u| spike.trilinear(u, v, v)[0]);
+        let cub = kink(&|u| spike.tricubic(u, v, v)[0]);
+        assert!(tri > 100.0, "trilinear kinks at the texel centre ({tri})");
+        assert!(cub < 1.5, "the cubic bends smoothly there ({cub})");
     }
 
     #[test]
