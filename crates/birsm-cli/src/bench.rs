@@ -8,7 +8,7 @@
 
 use anyhow::{Context, Result};
 use birsm::scene::Light;
-use birsm::techniques::birsm::{BirsmSettings, Preset};
+use birsm::techniques::birsm::{BirsmSettings, Preset, VolumeFilter};
 use birsm::techniques::lpv::LpvSettings;
 use birsm::{GpuContext, Offscreen, RenderSettings, Scene, Technique};
 use serde::Serialize;
@@ -135,6 +135,11 @@ fn table_rows() -> Vec<(&'static str, RenderSettings, bool)> {
         ("birsm-8", birsm(BirsmSettings { slices: 8, transfers: 8, ..Default::default() }), true),
         ("birsm-thesis", with(Technique::Birsm).with_preset(Preset::Thesis), true),
         ("birsm-default", with(Technique::Birsm), true),
+        (
+            "birsm-trilinear",
+            birsm(BirsmSettings { filter: VolumeFilter::Trilinear, ..Default::default() }),
+            true,
+        ),
         ("lpv", with(Technique::Lpv), true),
         (
             "lpv-occlusion",
@@ -145,6 +150,14 @@ fn table_rows() -> Vec<(&'static str, RenderSettings, bool)> {
             true,
         ),
         ("lpv-static", with(Technique::Lpv), false),
+        (
+            "lpv-cubic",
+            RenderSettings {
+                lpv: LpvSettings { filter: VolumeFilter::Cubic, ..Default::default() },
+                ..with(Technique::Lpv)
+            },
+            true,
+        ),
     ]
 }
 

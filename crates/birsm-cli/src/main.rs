@@ -187,6 +187,10 @@ struct SettingsArgs {
     /// LPV indirect-light scale, 1 = physical (0..=100) [default: 1].
     #[arg(long)]
     lpv_intensity: Option<f32>,
+    /// LPV grid reconstruction in the gather: trilinear (the paper's) or cubic (tricubic
+    /// B-spline, no bands, 8× the texture reads) [default: trilinear].
+    #[arg(long, value_parser = parse_volume_filter)]
+    lpv_filter: Option<VolumeFilter>,
 }
 
 #[derive(Args)]
@@ -438,6 +442,7 @@ impl SettingsArgs {
         l.occlusion |= args.lpv_occlusion;
         l.damping &= !args.lpv_no_damping;
         set(&mut l.intensity, args.lpv_intensity);
+        set(&mut l.filter, args.lpv_filter);
         settings
     }
 }

@@ -198,6 +198,8 @@ fn birsm_is_the_default_and_takes_its_options() {
         "weighted",
         "--receiver",
         "hemisphere",
+        "--birsm-filter",
+        "cubic",
         "--rsm-res",
         "128",
         "-o",
@@ -214,6 +216,8 @@ fn birsm_is_the_default_and_takes_its_options() {
         (vec!["--slices", "128", "--slice-res", "512"], "max_storage_buffer_binding_size"),
         (vec!["--preset", "fancy"], "unknown preset 'fancy'"),
         (vec!["--receiver", "sideways"], "--receiver"),
+        (vec!["--birsm-filter", "lanczos"], "unknown volume filter 'lanczos'"),
+        (vec!["--technique", "lpv", "--lpv-filter", "box"], "unknown volume filter 'box'"),
     ] {
         let mut all = vec!["render", "--width", "16"];
         all.extend(args);
@@ -445,4 +449,43 @@ fn lpv_renders_with_its_flags_and_debug_view() {
     assert_one_line_error(&out, &["--debug lpv needs --technique lpv"]);
     let out = birsm(&["render", "--technique", "lpv", "--lpv-resolution", "500"]);
     assert_one_line_error(&out, &["LPV resolution 500"]);
+}
+
+#[test]
+fn soak_reports_memory_and_live_objects_and_refuses_bad_input() {
+    let out = birsm(&[
+        "soak",
+        "--frames",
+        "40",
+        "--technique",
+        "direct",
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--every",
+        "100",
+        "--max-growth",
+        "50",
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("soak: direct on cornell (32×24)"), "{stdout}");
+    assert!(
+        stdout.contains("resident")
+            && stdout.contains("buffers")
+            && stdout.contains("live objects unchanged"),
+        "{stdout}"
+    );
+    for (args, needle) in [
+        (vec!["--minutes", "0"], "--minutes must be in (0, 1440]"),
+        (vec!["--every", "0"], "--every must be a positive number"),
+        (vec!["--turn", "400"], "--turn must be in [-90, 90]"),
+        (vec!["--technique", "pathtracer"], "unknown technique 'pathtracer'"),
+        (vec!["--scene", "nosuch"], "unknown scene 'nosuch'"),
+    ] {
+        let mut all = vec!["soak", "--frames", "2"];
+        all.extend(args);
+        assert_one_line_error(&birsm(&all), &[needle]);
+    }
 }

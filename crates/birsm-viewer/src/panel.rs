@@ -361,10 +361,7 @@ impl PanelState {
                 ui.selectable_value(&mut b.receiver, Receiver::Cosine, "cosine");
             },
         );
-        ComboBox::from_label("volume filter").selected_text(b.filter.to_string()).show_ui(ui, |ui| {
-            ui.selectable_value(&mut b.filter, VolumeFilter::Cubic, "cubic");
-            ui.selectable_value(&mut b.filter, VolumeFilter::Trilinear, "trilinear");
-        });
+        filter_combo(ui, "volume filter", &mut b.filter);
         ui.add(Slider::new(&mut b.intensity, 0.0..=100.0).logarithmic(true).text("intensity"));
     }
 
@@ -374,6 +371,7 @@ impl PanelState {
         ui.add(Slider::new(&mut l.iterations, 0..=64).text("propagation iterations"));
         ui.checkbox(&mut l.occlusion, "fuzzy occlusion (geometry volume)");
         ui.checkbox(&mut l.damping, "damp self-illumination");
+        filter_combo(ui, "grid filter", &mut l.filter);
         ui.add(Slider::new(&mut l.intensity, 0.0..=100.0).logarithmic(true).text("intensity"));
     }
 
@@ -389,6 +387,14 @@ impl PanelState {
         ui.add(Slider::new(&mut s.shadow.normal_offset, 0.0..=8.0).text("normal offset (texels)"));
         colour_row(ui, "ambient (direct technique)", &mut s.direct.ambient);
     }
+}
+
+/// Trilinear or tricubic reconstruction of a light volume.
+fn filter_combo(ui: &mut egui::Ui, label: &str, filter: &mut VolumeFilter) {
+    ComboBox::from_label(label).selected_text(filter.to_string()).show_ui(ui, |ui| {
+        ui.selectable_value(filter, VolumeFilter::Cubic, "cubic");
+        ui.selectable_value(filter, VolumeFilter::Trilinear, "trilinear");
+    });
 }
 
 fn light_section(ui: &mut egui::Ui, light: &mut LightControl, bounds: birsm::scene::Aabb) {

@@ -30,7 +30,12 @@ fn main() -> birsm::Result<()> {
         ("birsm trilinear", birsm(VolumeFilter::Trilinear)),
         ("birsm cubic", birsm(VolumeFilter::Cubic)),
         ("rsm", RenderSettings { technique: Technique::Rsm, ..Default::default() }),
-        ("lpv", RenderSettings { technique: Technique::Lpv, ..Default::default() }),
+        ("lpv trilinear", RenderSettings { technique: Technique::Lpv, ..Default::default() }),
+        ("lpv cubic", {
+            let mut s = RenderSettings { technique: Technique::Lpv, ..Default::default() };
+            s.lpv.filter = VolumeFilter::Cubic;
+            s
+        }),
     ];
     let mut crops = Vec::new();
     println!(
@@ -44,13 +49,25 @@ fn main() -> birsm::Result<()> {
         let (down, across) = window_profiles(&indirect, CORNELL_BACK_WALL);
         let mean = down.iter().sum::<f64>() / down.len() as f64 / 3.0;
         println!(
-            "{name:16} {:6.1} / {:6.1}   {mean:.4}",
+            "{name:16} {:6.2} / {:6.2}   {mean:.5}",
             kink_ratio(&down).unwrap_or(f64::NAN),
             kink_ratio(&across).unwrap_or(f64::NAN)
         );
         if name.starts_with("birsm") {
             crops.push(crop(&indirect, CORNELL_BACK_WALL));
         }
+    }
+    // The committed Mitsuba reference (its resolution, not SIZE).
+    if let Ok(reference) = birsm::compare::Reference::load("references/cornell".as_ref()) {
+        let (down, across) = window_profiles(&reference.indirect, CORNELL_BACK_WALL);
+        println!(
+            "{:16} {:6.2} / {:6.2}   ({}², {} spp: its noise bends the profile too)",
+            "mitsuba",
+            kink_ratio(&down).unwrap_or(f64::NAN),
+            kink_ratio(&across).unwrap_or(f64::NAN),
+            reference.indirect.width,
+            reference.info.spp
+        );
     }
     if let Some(path) = out {
         // Each crop scaled to its own maximum, so the bands show whatever the level.

@@ -262,3 +262,54 @@ fn lpv_settings_out_of_range_are_refused() {
         assert!(e.contains("LPV"), "{e}");
     }
 }
+
+/// The GPU gather equals the golden model's on the same accumulated grid, pixel for pixel, with
+/// each grid filter (trilinear, the paper's, and the tricubic B-spline).
+#[test]
+fn the_gather_matches_the_cpu_reference_with_either_filter() {
+    use birsm::techniques::lpv::VolumeFilter;
+    let gpu = gpu();
+    let scene = Scene::builtin("cornell").unwrap();
+    let base = LpvSettings { resolution: 16, iterations: 4, ..LpvSettings::default() };
+    let mut frame = render(&gpu, scene, lpv(base.clone()), (48, 48));
+    for filter in [VolumeFilter::Trilinear, VolumeFilter::Cubic] {
+        let settings = LpvSettings { filter, ..base.clone() };
+        frame.renderer.set_settings(lpv(settings.clone())).unwrap();
+        frame.render().unwrap();
+        let l = frame.renderer.lpv_resources().unwrap();
+        let (grid, index) = (l.grid, l.result_index());
+        let accum = &frame.read_lpv().unwrap().unwrap().accum[index];
+        let (pos, normals) = (frame.read_positions().unwrap(), frame.read_normals().unwrap());
+        let (albedos, indirect) = (frame.read_albedo().unwrap(), frame.read_indirect().unwrap());
+        let scale = settings.intensity / frame.renderer.rsm_flux_scale();
+        let max = indirect.pixels.iter().map(|p| p[0].max(p[1]).max(p[2])).fold(0.0, f32::max);
+        assert!(max > 0.0, "{filter}: no indirect light");
+        let mut checked = 0;
+        for (x, y, p) in pixels(&pos) {
+            if p[3] == 0.0 {
+                continue;
+            }
+            let (n, a) = (normals.get(x, y), albedos.get(x, y));
+            let e = reference::gather(
+                &grid,
+                accum,
+                Vec3::new(p[0], p[1], p[2]),
+                Vec3::new(n[0], n[1], n[2]),
+                settings.damping,
+                filter,
+            );
+            let expected = Vec3::new(a[0], a[1], a[2]) * e * scale / std::f32::consts::PI;
+            let got = indirect.get(x, y);
+            for i in 0..3 {
+                assert!(
+                    (got[i] - expected[i]).abs() <= 5e-3 * expected[i].abs() + 2e-3 * max,
+                    "{filter}: pixel ({x},{y}) channel {i}: GPU {} vs CPU {}",
+                    got[i],
+                    expected[i]
+                );
+            }
+            checked += 1;
+        }
+        assert!(checked > 1000, "{filter}: {checked} pixels");
+    }
+}

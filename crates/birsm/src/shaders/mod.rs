@@ -12,6 +12,8 @@ pub const SCENE_VERTEX: &str = include_str!("scene_vertex.wgsl");
 pub const MATERIAL: &str = include_str!("material.wgsl");
 /// LPV's grid parameters and spherical-harmonics helpers.
 pub const LPV: &str = include_str!("lpv.wgsl");
+/// `cubic_taps()`: where and with what weights eight trilinear fetches make a tricubic B-spline.
+pub const CUBIC: &str = include_str!("cubic.wgsl");
 /// The `Camera` uniform.
 pub const CAMERA: &str = include_str!("camera.wgsl");
 
@@ -87,7 +89,7 @@ mod tests {
     #[test]
     fn all_modules_cover_every_pass_file() {
         let all: String = super::all_modules().into_iter().map(|(_, s)| s).collect();
-        for piece in [super::FULLSCREEN, super::LIGHT, super::CAMERA, super::SCENE_VERTEX] {
+        for piece in [super::FULLSCREEN, super::LIGHT, super::CAMERA, super::SCENE_VERTEX, super::CUBIC] {
             assert!(all.contains(piece));
         }
     }

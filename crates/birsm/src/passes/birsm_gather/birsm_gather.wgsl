@@ -6,7 +6,7 @@
 // converted to irradiance by
 // the family's scale (1 / (texel area · RSM flux scale)). Radiance albedo/π · E, times the
 // `shadowed` mask when asked. Golden model: techniques/birsm/reference.rs `gather`.
-// Prepended: shaders/fullscreen.wgsl.
+// Prepended: shaders/fullscreen.wgsl, shaders/cubic.wgsl.
 
 struct BirsmGatherParams {
     volume_min: vec4<f32>,
@@ -14,7 +14,7 @@ struct BirsmGatherParams {
     // Irradiance per volume unit, for slices along x, y, z.
     family_scale: vec4<f32>,
     // x: 1 = shadowed pixels only; y: receiver weight, 0 = cosine max(0, -n·d) (the thesis),
-    // 1 = hemisphere (1 - n·d)/2; z: 1 = tricubic B-spline, 0 = trilinear.
+    // 1 = hemisphere (1 - n·d)/2. The filter is the entry point: fs_cubic or fs_trilinear.
     config: vec4<u32>,
 };
 
@@ -38,36 +38,6 @@ const INV_PI: f32 = 0.31830988618379067;
 // instead of eight texel loads per family (eight samples instead of 64 loads for the cubic).
 @group(1) @binding(6) var volume_sampler: sampler;
 
-// Where and with what weights to fetch a volume so that eight trilinear reads make a tricubic
-// B-spline (Sigg & Hadwiger 2005): per axis, the four B-spline weights w0..w3 of texels
-// i-1..i+2 are folded into two linear reads, between i-1 and i at i - 0.5 + w1/(w0+w1) and
-// between i+1 and i+2 at i + 1.5 + w3/(w2+w3) (texel units), with weights w0+w1 and w2+w3.
-struct CubicTaps {
-    at0: vec3<f32>,
-    at1: vec3<f32>,
-    g0: vec3<f32>,
-    g1: vec3<f32>,
-};
-
-fn cubic_taps(c: vec3<f32>, size: vec3<f32>) -> CubicTaps {
-    let x = c * size - 0.5;
-    let i = floor(x);
-    let f = x - i;
-    let f2 = f * f;
-    let f3 = f2 * f;
-    let one = vec3<f32>(1.0);
-    let w0 = (one - f) * (one - f) * (one - f) / 6.0;
-    let w1 = (4.0 - 6.0 * f2 + 3.0 * f3) / 6.0;
-    let w2 = (1.0 + 3.0 * f + 3.0 * f2 - 3.0 * f3) / 6.0;
-    let w3 = f3 / 6.0;
-    var t: CubicTaps;
-    t.g0 = w0 + w1;
-    t.g1 = w2 + w3;
-    t.at0 = (i - 0.5 + w1 / t.g0) / size;
-    t.at1 = (i + 1.5 + w3 / t.g1) / size;
-    return t;
-}
-
 fn fetch(volume: texture_3d<f32>, c: vec3<f32>) -> vec3<f32> {
     return textureSampleLevel(volume, volume_sampler, c, 0.0).rgb;
 }
@@ -84,9 +54,9 @@ fn tricubic(volume: texture_3d<f32>, t: CubicTaps) -> vec3<f32> {
 
 // The light of the two families along one axis at volume coordinate c (texture order), with
 // weights wp (travelling +a) and wn (-a); a family of weight 0 is not read.
-fn axis_light(vp: texture_3d<f32>, vn: texture_3d<f32>, c: vec3<f32>, wp: f32, wn: f32) -> vec3<f32> {
+fn axis_light(vp: texture_3d<f32>, vn: texture_3d<f32>, c: vec3<f32>, wp: f32, wn: f32, cubic: bool) -> vec3<f32> {
     var l = vec3<f32>(0.0);
-    if params.config.z == 1u {
+    if cubic {
         let t = cubic_taps(c, vec3<f32>(textureDimensions(vp)));
         if wp > 0.0 {
             l += wp * tricubic(vp, t);
@@ -105,8 +75,19 @@ fn axis_light(vp: texture_3d<f32>, vn: texture_3d<f32>, c: vec3<f32>, wp: f32, w
     return l;
 }
 
+// Each entry point passes a constant `cubic`, which the compiler folds: neither pipeline carries
+// the other's reads.
 @fragment
-fn fs_main(in: FullscreenOut) -> @location(0) vec4<f32> {
+fn fs_trilinear(in: FullscreenOut) -> @location(0) vec4<f32> {
+    return shade(in, false);
+}
+
+@fragment
+fn fs_cubic(in: FullscreenOut) -> @location(0) vec4<f32> {
+    return shade(in, true);
+}
+
+fn shade(in: FullscreenOut, cubic: bool) -> vec4<f32> {
     let pixel = vec2<i32>(in.clip.xy);
     let position = textureLoad(gbuffer_position, pixel, 0);
     var mask = 1.0;
@@ -131,8 +112,8 @@ fn fs_main(in: FullscreenOut) -> @location(0) vec4<f32> {
         wn = 0.5 * (vec3<f32>(1.0) + n);
     }
     var e = vec3<f32>(0.0);
-    e += params.family_scale.x * axis_light(volume_px, volume_nx, cx, wp.x, wn.x);
-    e += params.family_scale.y * axis_light(volume_py, volume_ny, cy, wp.y, wn.y);
-    e += params.family_scale.z * axis_light(volume_pz, volume_nz, cz, wp.z, wn.z);
+    e += params.family_scale.x * axis_light(volume_px, volume_nx, cx, wp.x, wn.x, cubic);
+    e += params.family_scale.y * axis_light(volume_py, volume_ny, cy, wp.y, wn.y, cubic);
+    e += params.family_scale.z * axis_light(volume_pz, volume_nz, cz, wp.z, wn.z, cubic);
     return vec4<f32>(albedo * INV_PI * e * mask, 1.0);
 }

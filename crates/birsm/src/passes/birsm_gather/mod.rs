@@ -28,7 +28,9 @@ pub struct BirsmGatherParams {
 /// The gather pipeline.
 #[derive(Debug)]
 pub struct BirsmGatherPass {
-    pipeline: wgpu::RenderPipeline,
+    /// Trilinear (`fs_trilinear`) and tricubic (`fs_cubic`) reconstruction: two pipelines, so
+    /// that neither pays for the other's code (a CPU rasteriser runs both sides of a branch).
+    pipelines: [wgpu::RenderPipeline; 2],
     /// Group 0: the frame.
     pub frame_layout: wgpu::BindGroupLayout,
     /// Group 1: the six volumes and their trilinear sampler.
@@ -39,7 +41,7 @@ pub struct BirsmGatherPass {
 impl BirsmGatherPass {
     /// The composed WGSL.
     pub fn source() -> String {
-        shaders::compose(&[shaders::FULLSCREEN, include_str!("birsm_gather.wgsl")])
+        shaders::compose(&[shaders::FULLSCREEN, shaders::CUBIC, include_str!("birsm_gather.wgsl")])
     }
 
     /// Builds the pipeline.
@@ -54,16 +56,22 @@ impl BirsmGatherPass {
             entries: &volume_entries,
         });
         let module = shaders::module(device, "birsm_gather_shader", Self::source());
-        let pipeline = super::fullscreen_pipeline(
-            device,
-            "birsm_gather_pipeline",
-            &module,
-            "fs_main",
-            &[&frame_layout, &volume_layout],
-            &[INDIRECT_FORMAT],
-        );
+        let pipelines = [
+            ("birsm_gather_trilinear_pipeline", "fs_trilinear"),
+            ("birsm_gather_cubic_pipeline", "fs_cubic"),
+        ]
+        .map(|(label, entry)| {
+            super::fullscreen_pipeline(
+                device,
+                label,
+                &module,
+                entry,
+                &[&frame_layout, &volume_layout],
+                &[INDIRECT_FORMAT],
+            )
+        });
         let sampler = super::linear_sampler(device, "birsm_gather_volume_sampler");
-        Self { pipeline, frame_layout, volume_layout, sampler }
+        Self { pipelines, frame_layout, volume_layout, sampler }
     }
 
     /// Group 0 over the frame.
@@ -98,14 +106,16 @@ impl BirsmGatherPass {
         })
     }
 
-    /// Records the gather into `out`.
+    /// Records the gather into `out`, with the tricubic reconstruction when `cubic`.
     pub fn encode(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         out: &wgpu::TextureView,
         frame: &wgpu::BindGroup,
         volume: &wgpu::BindGroup,
+        cubic: bool,
     ) {
-        super::draw_fullscreen(encoder, "birsm_gather_pass", &self.pipeline, &[frame, volume], &[out]);
+        let pipeline = &self.pipelines[cubic as usize];
+        super::draw_fullscreen(encoder, "birsm_gather_pass", pipeline, &[frame, volume], &[out]);
     }
 }

@@ -1,9 +1,9 @@
 // LPV gather (Kaplanyan & Dachsbacher 2010, §3.4; techniques/lpv): per camera pixel at x with
-// normal n, the accumulated grid read trilinearly (hardware filtering) half a cell in front of the
-// surface; irradiance E = ((√π/2)·c0 − √(π/3)·c1·n) / s² per channel, damped where the DC intensity
+// normal n, the accumulated grid read half a cell in front of the surface — trilinearly
+// (hardware filtering, the paper) or with a tricubic B-spline (eight trilinear fetches); irradiance E = ((√π/2)·c0 − √(π/3)·c1·n) / s² per channel, damped where the DC intensity
 // falls from half a cell to one and a half cells out (self-illumination), times the `shadowed`
 // mask when asked; radiance albedo/π · E / (RSM flux scale). Golden model:
-// techniques/lpv/reference.rs `gather`. Prepended: shaders/fullscreen.wgsl, shaders/lpv.wgsl.
+// techniques/lpv/reference.rs `gather`. Prepended: shaders/fullscreen.wgsl, shaders/lpv.wgsl, shaders/cubic.wgsl.
 
 struct LpvGatherParams {
     // xyz: corner of cell (0, 0, 0); w: cell side.
@@ -23,21 +23,51 @@ struct LpvGatherParams {
 @group(1) @binding(1) var accum_sampler: sampler;
 
 // The three channels' SH at world point p.
-fn sample_cell(p: vec3<f32>) -> array<vec4<f32>, 3> {
+// One channel's trilinear read at grid position (x, y, z) in cells; x is clamped to the channel's
+// own third of the texture so that filtering never mixes channels.
+fn fetch_channel(ch: u32, g: vec3<f32>) -> vec4<f32> {
     let n = f32(gather.config.x);
-    let g = (p - gather.grid.xyz) / gather.grid.w;
-    // x is clamped to the channel's own third so that filtering never mixes channels.
     let x = clamp(g.x, 0.5, n - 0.5);
+    return textureSampleLevel(accum, accum_sampler, vec3<f32>((x + f32(ch) * n) / (3.0 * n), g.y / n, g.z / n), 0.0);
+}
+
+// The grid at world point p, trilinearly or (`cubic`) with the tricubic B-spline, the position
+// clamped to the outermost cell centres as the golden model does.
+fn sample_cell(p: vec3<f32>, cubic: bool) -> array<vec4<f32>, 3> {
+    let n = f32(gather.config.x);
+    let g = clamp((p - gather.grid.xyz) / gather.grid.w, vec3<f32>(0.5), vec3<f32>(n - 0.5));
     var out: array<vec4<f32>, 3>;
-    for (var ch = 0u; ch < 3u; ch++) {
-        let uvw = vec3<f32>((x + f32(ch) * n) / (3.0 * n), g.y / n, g.z / n);
-        out[ch] = textureSampleLevel(accum, accum_sampler, uvw, 0.0);
+    if cubic {
+        let t = cubic_taps(g / n, vec3<f32>(n));
+        let a = t.at0 * n;
+        let b = t.at1 * n;
+        for (var ch = 0u; ch < 3u; ch++) {
+            let lo = t.g0.z * (t.g0.y * (t.g0.x * fetch_channel(ch, a) + t.g1.x * fetch_channel(ch, vec3<f32>(b.x, a.y, a.z)))
+                + t.g1.y * (t.g0.x * fetch_channel(ch, vec3<f32>(a.x, b.y, a.z)) + t.g1.x * fetch_channel(ch, vec3<f32>(b.x, b.y, a.z))));
+            let hi = t.g1.z * (t.g0.y * (t.g0.x * fetch_channel(ch, vec3<f32>(a.x, a.y, b.z)) + t.g1.x * fetch_channel(ch, vec3<f32>(b.x, a.y, b.z)))
+                + t.g1.y * (t.g0.x * fetch_channel(ch, vec3<f32>(a.x, b.y, b.z)) + t.g1.x * fetch_channel(ch, b)));
+            out[ch] = lo + hi;
+        }
+    } else {
+        for (var ch = 0u; ch < 3u; ch++) {
+            out[ch] = fetch_channel(ch, g);
+        }
     }
     return out;
 }
 
+// One entry point per filter, each with a constant `cubic` the compiler folds.
 @fragment
-fn fs_main(in: FullscreenOut) -> @location(0) vec4<f32> {
+fn fs_trilinear(in: FullscreenOut) -> @location(0) vec4<f32> {
+    return shade(in, false);
+}
+
+@fragment
+fn fs_cubic(in: FullscreenOut) -> @location(0) vec4<f32> {
+    return shade(in, true);
+}
+
+fn shade(in: FullscreenOut, cubic: bool) -> vec4<f32> {
     let pixel = vec2<i32>(in.clip.xy);
     let position = textureLoad(gbuffer_position, pixel, 0);
     var mask = 1.0;
@@ -50,14 +80,14 @@ fn fs_main(in: FullscreenOut) -> @location(0) vec4<f32> {
     let n = textureLoad(gbuffer_normal, pixel, 0).xyz;
     let albedo = textureLoad(gbuffer_albedo, pixel, 0).rgb;
     let s = gather.grid.w;
-    let near = sample_cell(position.xyz + 0.5 * s * n);
+    let near = sample_cell(position.xyz + 0.5 * s * n, cubic);
     var e = vec3<f32>(0.0);
     for (var ch = 0u; ch < 3u; ch++) {
         let c = near[ch];
         e[ch] = max(SH_LOBE0 * c.x - SH_LOBE1 * dot(c.yzw, n), 0.0) / (s * s);
     }
     if gather.config.z == 1u {
-        let far = sample_cell(position.xyz + 1.5 * s * n);
+        let far = sample_cell(position.xyz + 1.5 * s * n, cubic);
         let a = near[0].x + near[1].x + near[2].x;
         let b = far[0].x + far[1].x + far[2].x;
         if a > 0.0 && b < a {

@@ -25,7 +25,8 @@ pub struct LpvGatherParams {
 /// The gather pipeline.
 #[derive(Debug)]
 pub struct LpvGatherPass {
-    pipeline: wgpu::RenderPipeline,
+    /// Trilinear (`fs_trilinear`) and tricubic (`fs_cubic`) reads of the grid.
+    pipelines: [wgpu::RenderPipeline; 2],
     /// Group 0: the frame.
     pub frame_layout: wgpu::BindGroupLayout,
     /// Group 1: the accumulated grid.
@@ -36,7 +37,12 @@ pub struct LpvGatherPass {
 impl LpvGatherPass {
     /// The composed WGSL.
     pub fn source() -> String {
-        shaders::compose(&[shaders::FULLSCREEN, shaders::LPV, include_str!("lpv_gather.wgsl")])
+        shaders::compose(&[
+            shaders::FULLSCREEN,
+            shaders::LPV,
+            shaders::CUBIC,
+            include_str!("lpv_gather.wgsl"),
+        ])
     }
 
     /// Builds the pipeline.
@@ -51,16 +57,20 @@ impl LpvGatherPass {
                 super::sampler_entry(1, f),
             ],
         });
-        let pipeline = super::fullscreen_pipeline(
-            device,
-            "lpv_gather_pipeline",
-            &module,
-            "fs_main",
-            &[&frame_layout, &grid_layout],
-            &[INDIRECT_FORMAT],
-        );
+        let pipelines =
+            [("lpv_gather_trilinear_pipeline", "fs_trilinear"), ("lpv_gather_cubic_pipeline", "fs_cubic")]
+                .map(|(label, entry)| {
+                    super::fullscreen_pipeline(
+                        device,
+                        label,
+                        &module,
+                        entry,
+                        &[&frame_layout, &grid_layout],
+                        &[INDIRECT_FORMAT],
+                    )
+                });
         let sampler = super::linear_sampler(device, "lpv_gather_grid_sampler");
-        Self { pipeline, frame_layout, grid_layout, sampler }
+        Self { pipelines, frame_layout, grid_layout, sampler }
     }
 
     /// Group 0 over the frame.
@@ -93,14 +103,16 @@ impl LpvGatherPass {
         })
     }
 
-    /// Records the gather into `out`.
+    /// Records the gather into `out`, with the tricubic reconstruction when `cubic`.
     pub fn encode(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         out: &wgpu::TextureView,
         frame: &wgpu::BindGroup,
         grid: &wgpu::BindGroup,
+        cubic: bool,
     ) {
-        super::draw_fullscreen(encoder, "lpv_gather_pass", &self.pipeline, &[frame, grid], &[out]);
+        let pipeline = &self.pipelines[cubic as usize];
+        super::draw_fullscreen(encoder, "lpv_gather_pass", pipeline, &[frame, grid], &[out]);
     }
 }

@@ -172,12 +172,7 @@ impl BirsmResources {
             volume_min: self.volume.min.extend(0.0).to_array(),
             volume_inv_size: self.volume.size.recip().extend(0.0).to_array(),
             family_scale: [scale(0), scale(1), scale(2), 0.0],
-            config: [
-                shadowed as u32,
-                (self.settings.receiver == Receiver::Hemisphere) as u32,
-                (self.settings.filter == VolumeFilter::Cubic) as u32,
-                0,
-            ],
+            config: [shadowed as u32, (self.settings.receiver == Receiver::Hemisphere) as u32, 0, 0],
         };
         queue.write_buffer(&self.gather_params, 0, bytemuck::bytes_of(&p));
     }
@@ -217,6 +212,7 @@ impl BirsmResources {
         passes: &BirsmPasses,
         out: &wgpu::TextureView,
     ) {
-        passes.gather.encode(encoder, out, &self.gather_frame_group, &self.gather_volume_group);
+        let cubic = self.settings.filter == VolumeFilter::Cubic;
+        passes.gather.encode(encoder, out, &self.gather_frame_group, &self.gather_volume_group, cubic);
     }
 }

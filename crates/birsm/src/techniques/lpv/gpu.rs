@@ -3,7 +3,7 @@
 //! encoded by the frame recipe in [`crate::Renderer::render`].
 
 use super::reference::{fixed_point_scale, geometry_fixed_point_scale};
-use super::{LpvGrid, LpvSettings};
+use super::{LpvGrid, LpvSettings, VolumeFilter};
 use crate::passes::gbuffer::GBufferTargets;
 use crate::passes::lpv_gather::{LpvGatherParams, LpvGatherPass};
 use crate::passes::lpv_inject::{LpvInjectPass, LpvParams, GRID_FORMAT};
@@ -270,7 +270,8 @@ impl LpvResources {
         passes: &LpvPasses,
         out: &wgpu::TextureView,
     ) {
-        passes.gather.encode(encoder, out, &self.gather_frame_group, &self.gather_grid_group);
+        let cubic = self.settings.filter == VolumeFilter::Cubic;
+        passes.gather.encode(encoder, out, &self.gather_frame_group, &self.gather_grid_group, cubic);
     }
 
     /// Which of the two accumulated grids ([`LpvResources::accum`]) the last iteration wrote,

@@ -42,6 +42,8 @@ use crate::scene::Aabb;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
+pub use crate::techniques::birsm::VolumeFilter;
+
 /// Settings of the `lpv` technique.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -59,11 +61,21 @@ pub struct LpvSettings {
     pub damping: bool,
     /// Scale of the indirect light, 1 = physical. Default 1; range 0..=100.
     pub intensity: f32,
+    /// Reconstruction of the grid in the gather. Default [`VolumeFilter::Trilinear`] (the
+    /// paper's); [`VolumeFilter::Cubic`] removes its bands at 8× the texture reads.
+    pub filter: VolumeFilter,
 }
 
 impl Default for LpvSettings {
     fn default() -> Self {
-        Self { resolution: 32, iterations: 8, occlusion: false, damping: true, intensity: 1.0 }
+        Self {
+            resolution: 32,
+            iterations: 8,
+            occlusion: false,
+            damping: true,
+            intensity: 1.0,
+            filter: VolumeFilter::Trilinear,
+        }
     }
 }
 

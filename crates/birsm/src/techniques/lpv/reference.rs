@@ -3,7 +3,7 @@
 //! fixed point, the same face geometry). The GPU results are tested against it.
 
 use super::sh;
-use super::{LpvGrid, DIRECTIONS};
+use super::{LpvGrid, VolumeFilter, DIRECTIONS};
 use crate::techniques::birsm::reference::Vpl;
 use glam::{Vec3, Vec4};
 use std::f32::consts::PI;
@@ -196,22 +196,59 @@ pub fn sample(grid: &LpvGrid, cells: &[Cell], p: Vec3) -> Cell {
     out
 }
 
+/// The grid at world point `p` with the tricubic B-spline (the position clamped to the grid as
+/// [`sample`] does, the texels i−1..i+2 around it clamped to the grid): the exact sum that the
+/// GPU folds into eight trilinear fetches.
+pub fn sample_cubic(grid: &LpvGrid, cells: &[Cell], p: Vec3) -> Cell {
+    use crate::techniques::birsm::reference::bspline_weights;
+    let n = grid.n as i32;
+    let g = (grid.to_grid(p) - 0.5).clamp(Vec3::ZERO, Vec3::splat((n - 1) as f32));
+    let base = g.floor();
+    let w: [[f32; 4]; 3] = std::array::from_fn(|a| bspline_weights(g[a] - base[a]));
+    let mut out = [Vec4::ZERO; 3];
+    for i in 0..64 {
+        let off = [i % 4, (i / 4) % 4, i / 16];
+        let weight = w[0][off[0] as usize] * w[1][off[1] as usize] * w[2][off[2] as usize];
+        let c = [0, 1, 2].map(|a| (base[a] as i32 - 1 + off[a]).clamp(0, n - 1) as u32);
+        for (o, v) in out.iter_mut().zip(&cells[grid.index(c)]) {
+            *o += *v * weight;
+        }
+    }
+    out
+}
+
+/// [`sample`] or [`sample_cubic`], by `filter`.
+pub fn sample_with(grid: &LpvGrid, cells: &[Cell], p: Vec3, filter: VolumeFilter) -> Cell {
+    match filter {
+        VolumeFilter::Trilinear => sample(grid, cells, p),
+        VolumeFilter::Cubic => sample_cubic(grid, cells, p),
+    }
+}
+
 /// Irradiance (stored flux units per unit²) onto a surface at `x` with normal `n` from the
-/// accumulated grid: read half a cell in front, damped when `damping` (the module docs).
-pub fn gather(grid: &LpvGrid, accum: &[Cell], x: Vec3, n: Vec3, damping: bool) -> Vec3 {
-    let near = sample(grid, accum, x + 0.5 * grid.cell * n);
+/// accumulated grid read with `filter`: half a cell in front, damped when `damping` (the
+/// module docs).
+pub fn gather(grid: &LpvGrid, accum: &[Cell], x: Vec3, n: Vec3, damping: bool, filter: VolumeFilter) -> Vec3 {
+    let near = sample_with(grid, accum, x + 0.5 * grid.cell * n, filter);
     let inv_area = 1.0 / (grid.cell * grid.cell);
     let e = Vec3::from_array(std::array::from_fn(|ch| {
         let c = near[ch];
         (sh::LOBE0 * c.x - sh::LOBE1 * Vec3::new(c.y, c.z, c.w).dot(n)).max(0.0) * inv_area
     }));
-    e * if damping { damping_factor(grid, accum, x, n, &near) } else { 1.0 }
+    e * if damping { damping_factor(grid, accum, x, n, &near, filter) } else { 1.0 }
 }
 
 /// The damping factor: DC intensity one and a half cells out over half a cell out, where it
 /// falls.
-pub fn damping_factor(grid: &LpvGrid, accum: &[Cell], x: Vec3, n: Vec3, near: &Cell) -> f32 {
-    let far = sample(grid, accum, x + 1.5 * grid.cell * n);
+pub fn damping_factor(
+    grid: &LpvGrid,
+    accum: &[Cell],
+    x: Vec3,
+    n: Vec3,
+    near: &Cell,
+    filter: VolumeFilter,
+) -> f32 {
+    let far = sample_with(grid, accum, x + 1.5 * grid.cell * n, filter);
     let dc = |c: &Cell| c[0].x + c[1].x + c[2].x;
     let (a, b) = (dc(near), dc(&far));
     if a > 0.0 && b < a {

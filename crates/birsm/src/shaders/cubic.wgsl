@@ -1,0 +1,34 @@
+// The tricubic B-spline read with eight trilinear fetches (Sigg & Hadwiger, "Fast third-order
+// texture filtering", GPU Gems 2, ch. 20), shared by the volume gathers. Golden model:
+// techniques/birsm/reference.rs `FamilyVolume::tricubic` and `bspline_weights`.
+//
+// Where and with what weights to fetch a volume so that eight trilinear reads make a tricubic
+// B-spline (Sigg & Hadwiger 2005): per axis, the four B-spline weights w0..w3 of texels
+// i-1..i+2 are folded into two linear reads, between i-1 and i at i - 0.5 + w1/(w0+w1) and
+// between i+1 and i+2 at i + 1.5 + w3/(w2+w3) (texel units), with weights w0+w1 and w2+w3.
+struct CubicTaps {
+    at0: vec3<f32>,
+    at1: vec3<f32>,
+    g0: vec3<f32>,
+    g1: vec3<f32>,
+};
+
+fn cubic_taps(c: vec3<f32>, size: vec3<f32>) -> CubicTaps {
+    let x = c * size - 0.5;
+    let i = floor(x);
+    let f = x - i;
+    let f2 = f * f;
+    let f3 = f2 * f;
+    let one = vec3<f32>(1.0);
+    let w0 = (one - f) * (one - f) * (one - f) / 6.0;
+    let w1 = (4.0 - 6.0 * f2 + 3.0 * f3) / 6.0;
+    let w2 = (1.0 + 3.0 * f + 3.0 * f2 - 3.0 * f3) / 6.0;
+    let w3 = f3 / 6.0;
+    var t: CubicTaps;
+    t.g0 = w0 + w1;
+    t.g1 = w2 + w3;
+    t.at0 = (i - 0.5 + w1 / t.g0) / size;
+    t.at1 = (i + 1.5 + w3 / t.g1) / size;
+    return t;
+}
+
