@@ -420,6 +420,21 @@ pub(crate) fn fullscreen_pipeline(
     })
 }
 
+/// The two pipelines of a volume gather into the indirect image, one per reconstruction:
+/// `[trilinear, cubic]` from the entry points `fs_trilinear` and `fs_cubic` of `module`.
+pub(crate) fn filter_pipelines(
+    device: &wgpu::Device,
+    label: &str,
+    module: &wgpu::ShaderModule,
+    layouts: &[&wgpu::BindGroupLayout],
+) -> [wgpu::RenderPipeline; 2] {
+    ["trilinear", "cubic"].map(|filter| {
+        let label = format!("{label}_{filter}_pipeline");
+        let format = rsm_gather::INDIRECT_FORMAT;
+        fullscreen_pipeline(device, &label, module, &format!("fs_{filter}"), layouts, &[format])
+    })
+}
+
 /// Draws the fullscreen triangle into cleared `targets` with `bind_groups` at groups 0, 1, ….
 pub(crate) fn draw_fullscreen(
     encoder: &mut wgpu::CommandEncoder,

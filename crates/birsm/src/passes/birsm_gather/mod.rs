@@ -7,7 +7,6 @@
 
 use super::gbuffer::GBufferTargets;
 use super::propagate::LightVolume;
-use super::rsm_gather::INDIRECT_FORMAT;
 use super::{texture_entry_dim, view_entry};
 use crate::shaders;
 
@@ -56,20 +55,8 @@ impl BirsmGatherPass {
             entries: &volume_entries,
         });
         let module = shaders::module(device, "birsm_gather_shader", Self::source());
-        let pipelines = [
-            ("birsm_gather_trilinear_pipeline", "fs_trilinear"),
-            ("birsm_gather_cubic_pipeline", "fs_cubic"),
-        ]
-        .map(|(label, entry)| {
-            super::fullscreen_pipeline(
-                device,
-                label,
-                &module,
-                entry,
-                &[&frame_layout, &volume_layout],
-                &[INDIRECT_FORMAT],
-            )
-        });
+        let pipelines =
+            super::filter_pipelines(device, "birsm_gather", &module, &[&frame_layout, &volume_layout]);
         let sampler = super::linear_sampler(device, "birsm_gather_volume_sampler");
         Self { pipelines, frame_layout, volume_layout, sampler }
     }

@@ -6,7 +6,6 @@
 //! indirect radiance target.
 
 use super::gbuffer::GBufferTargets;
-use super::rsm_gather::INDIRECT_FORMAT;
 use super::{texture_entry_dim, view_entry};
 use crate::shaders;
 
@@ -58,17 +57,7 @@ impl LpvGatherPass {
             ],
         });
         let pipelines =
-            [("lpv_gather_trilinear_pipeline", "fs_trilinear"), ("lpv_gather_cubic_pipeline", "fs_cubic")]
-                .map(|(label, entry)| {
-                    super::fullscreen_pipeline(
-                        device,
-                        label,
-                        &module,
-                        entry,
-                        &[&frame_layout, &grid_layout],
-                        &[INDIRECT_FORMAT],
-                    )
-                });
+            super::filter_pipelines(device, "lpv_gather", &module, &[&frame_layout, &grid_layout]);
         let sampler = super::linear_sampler(device, "lpv_gather_grid_sampler");
         Self { pipelines, frame_layout, grid_layout, sampler }
     }
