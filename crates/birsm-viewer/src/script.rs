@@ -285,10 +285,11 @@ mod tests {
             "# a comment\nset birsm.transfers 12\npreset thesis\ndebug slices\ntime 15.5\nanimate on\n\
              light-strength 2\nspot-position 1 2 3\nspot-aim 90 -45\norbit 10 -5\ncamera-reset\n\
              resize 640 360\nframes 3\nscreenshot a.png\nscreenshot-window b.png\nsave-view v.toml\n\
-             timing off\nstats\nquit\n",
+             timing off\nstats\nmemory\nquit\n",
         )
         .unwrap();
-        assert_eq!(s.commands.len(), 18);
+        assert_eq!(s.commands.len(), 19);
+        assert_eq!(s.commands[17].1, Command::Memory);
         assert_eq!(s.commands[0], (2, Command::Set { key: "birsm.transfers".into(), value: "12".into() }));
         assert_eq!(s.commands[10].1, Command::Resize { width: 640, height: 360 });
         for (bad, needle) in [
