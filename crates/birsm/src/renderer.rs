@@ -245,10 +245,9 @@ impl Renderer {
             self.birsm = None;
             return;
         }
-        let current = self
-            .birsm
-            .as_ref()
-            .is_some_and(|b| b.settings == s.birsm && b.rsm_resolution == s.rsm.resolution);
+        let current = self.birsm.as_ref().is_some_and(|b| {
+            b.settings.light_part() == s.birsm.light_part() && b.rsm_resolution == s.rsm.resolution
+        });
         if !current {
             self.birsm = None;
             self.birsm = Some(BirsmResources::new(
@@ -272,8 +271,9 @@ impl Renderer {
             self.lpv = None;
             return;
         }
-        let current =
-            self.lpv.as_ref().is_some_and(|l| l.settings == s.lpv && l.rsm_resolution == s.rsm.resolution);
+        let current = self.lpv.as_ref().is_some_and(|l| {
+            l.settings.light_part() == s.lpv.light_part() && l.rsm_resolution == s.rsm.resolution
+        });
         if !current {
             self.lpv = None;
             self.lpv = Some(LpvResources::new(
@@ -360,7 +360,8 @@ impl Renderer {
             self.birsm = None;
             self.lpv = None;
         }
-        self.light_cache = None;
+        // The static-light cache stays valid when only gather-side settings changed (the volume
+        // filter, exposure, …): its key holds everything the light-dependent passes read.
         if (s.rsm.samples, s.rsm.radius, s.rsm.resolution)
             != (old.rsm.samples, old.rsm.radius, old.rsm.resolution)
         {
@@ -460,8 +461,8 @@ impl Renderer {
             technique,
             light: self.last_light,
             rsm: self.settings.rsm.clone(),
-            birsm: self.settings.birsm.clone(),
-            lpv: self.settings.lpv.clone(),
+            birsm: self.settings.birsm.light_part(),
+            lpv: self.settings.lpv.light_part(),
             camera: lpv_occlusion.then(|| CameraUniform::new(camera, self.targets.size, &self.scene.bounds)),
         };
         let light_cached = technique.uses_rsm() && self.light_cache.as_ref() == Some(&key);
@@ -554,7 +555,7 @@ impl Renderer {
                 }
                 // 4d. Gather from the light volume.
                 encoder.push_debug_group("birsm_gather");
-                b.encode_gather(&mut encoder, &p.birsm, &t.indirect.view);
+                b.encode_gather(&mut encoder, &p.birsm, &t.indirect.view, self.settings.birsm.filter);
                 encoder.pop_debug_group();
                 done(&mut encoder, "birsm_gather");
             }
@@ -570,7 +571,7 @@ impl Renderer {
                 }
                 // 4c. Gather from the accumulated grid.
                 encoder.push_debug_group("lpv_gather");
-                l.encode_gather(&mut encoder, &p.lpv, &t.indirect.view);
+                l.encode_gather(&mut encoder, &p.lpv, &t.indirect.view, self.settings.lpv.filter);
                 encoder.pop_debug_group();
                 done(&mut encoder, "lpv_gather");
             }

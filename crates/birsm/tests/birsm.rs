@@ -170,8 +170,24 @@ fn a_static_light_skips_injection_and_propagation() {
     let cached = frame.read_linear().unwrap();
     let mut moved = scene.clone();
     moved.camera = frame.scene.camera;
-    let fresh = render(&gpu, moved, settings, (64, 64)).read_linear().unwrap();
+    let fresh = render(&gpu, moved, settings.clone(), (64, 64)).read_linear().unwrap();
     assert_eq!(cached, fresh, "the cached frame differs from a fresh render");
+    // Switching the gather's filter keeps the volume: only the gather side runs, and the frame
+    // equals a fresh render with that filter. Changing a volume setting does not keep it.
+    let mut trilinear = settings.clone();
+    trilinear.birsm.filter = VolumeFilter::Trilinear;
+    frame.renderer.set_settings(trilinear.clone()).unwrap();
+    frame.render().unwrap();
+    assert_eq!(frame.renderer.last_frame_passes(), ["gbuffer", "lighting", "birsm_gather", "composite"]);
+    let mut moved = scene.clone();
+    moved.camera = frame.scene.camera;
+    let fresh = render(&gpu, moved, trilinear.clone(), (64, 64)).read_linear().unwrap();
+    assert_eq!(frame.read_linear().unwrap(), fresh, "the filter switch differs from a fresh render");
+    let mut fewer = trilinear;
+    fewer.birsm.transfers = 4;
+    frame.renderer.set_settings(fewer).unwrap();
+    frame.render().unwrap();
+    assert!(frame.renderer.last_frame_passes().contains(&"propagate"));
     // Moving the light invalidates the cache.
     if let Light::Spot(s) = &mut frame.scene.light {
         s.position.x += 5.0;

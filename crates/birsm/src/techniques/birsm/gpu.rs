@@ -211,8 +211,9 @@ impl BirsmResources {
         encoder: &mut wgpu::CommandEncoder,
         passes: &BirsmPasses,
         out: &wgpu::TextureView,
+        filter: VolumeFilter,
     ) {
-        let cubic = self.settings.filter == VolumeFilter::Cubic;
+        let cubic = filter == VolumeFilter::Cubic;
         passes.gather.encode(encoder, out, &self.gather_frame_group, &self.gather_volume_group, cubic);
     }
 }

@@ -165,6 +165,12 @@ impl Default for BirsmSettings {
 }
 
 impl BirsmSettings {
+    /// The settings the light volume depends on: all but the gather's [`VolumeFilter`], so that
+    /// switching the filter keeps the volume (and the static-light cache).
+    pub fn light_part(&self) -> BirsmSettings {
+        BirsmSettings { filter: VolumeFilter::default(), ..self.clone() }
+    }
+
     /// The light volume's in-plane resolution: one texel per slice thickness, N (the transfer
     /// of even k = 1 spreads over about a slice, SPEC §2.5), at most R. Measured: twice as many
     /// texels changed the indirect error on `cornell` by 0.6 % and cost 3.5× the propagation.

@@ -269,8 +269,9 @@ impl LpvResources {
         encoder: &mut wgpu::CommandEncoder,
         passes: &LpvPasses,
         out: &wgpu::TextureView,
+        filter: VolumeFilter,
     ) {
-        let cubic = self.settings.filter == VolumeFilter::Cubic;
+        let cubic = filter == VolumeFilter::Cubic;
         passes.gather.encode(encoder, out, &self.gather_frame_group, &self.gather_grid_group, cubic);
     }
 

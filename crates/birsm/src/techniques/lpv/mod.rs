@@ -80,6 +80,12 @@ impl Default for LpvSettings {
 }
 
 impl LpvSettings {
+    /// The settings the grid depends on: all but the gather's [`VolumeFilter`], so that
+    /// switching the filter keeps the grid (and the static-light cache).
+    pub fn light_part(&self) -> LpvSettings {
+        LpvSettings { filter: VolumeFilter::default(), ..self.clone() }
+    }
+
     /// Checks the ranges and the device's 3D-texture limit.
     pub fn validate(&self, limits: &wgpu::Limits) -> Result<()> {
         let bad = |m: String| Err(Error::InvalidSettings(m));
