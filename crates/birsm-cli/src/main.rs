@@ -105,14 +105,14 @@ struct SettingsArgs {
     #[arg(long)]
     settings: Option<PathBuf>,
     /// GI technique [default: birsm].
-    #[arg(long, value_parser = parse_technique)]
+    #[arg(long, value_parser = parse_setting::<Technique>)]
     technique: Option<Technique>,
     /// Exposure in EV: the PNG shows radiance × 2^EV (the EXR is unaffected) [default: 0].
     #[arg(long, allow_hyphen_values = true)]
     exposure: Option<f32>,
     /// Tone map: clamp (clip to [0,1], as Mitsuba writes PNGs) or aces (filmic roll-off)
     /// [default: clamp].
-    #[arg(long, value_parser = parse_tonemap)]
+    #[arg(long, value_parser = parse_setting::<Tonemap>)]
     tonemap: Option<Tonemap>,
     /// Ambient irradiance of the `direct` technique: one value (grey) or R,G,B [default: 0].
     #[arg(long, value_parser = parse_rgb)]
@@ -122,7 +122,7 @@ struct SettingsArgs {
     shadow_resolution: Option<u32>,
     /// Which pixels get indirect light: all, or shadowed (the thesis: weighted by 1 − visibility)
     /// [default: all].
-    #[arg(long, value_parser = parse_indirect_on)]
+    #[arg(long, value_parser = parse_setting::<IndirectOn>)]
     indirect_on: Option<IndirectOn>,
     /// RSM resolution in texels (16..=4096); also the shadow map of RSM-based techniques
     /// [default: 512].
@@ -144,7 +144,7 @@ struct SettingsArgs {
     /// BIRSM preset: default (weighted, hemisphere receivers, all pixels, 32 slices of 128², 24
     /// transfers) or thesis (dominant, cosine receivers, shadowed pixels, 32 slices of 256², 12
     /// transfers, RSM 512²); the flags below override it.
-    #[arg(long, value_parser = parse_preset)]
+    #[arg(long, value_parser = parse_setting::<Preset>)]
     preset: Option<Preset>,
     /// BIRSM slices per axis N (8..=128) [default: 32].
     #[arg(long)]
@@ -164,7 +164,7 @@ struct SettingsArgs {
     receiver: Option<Receiver>,
     /// BIRSM light-volume reconstruction in the gather: cubic (tricubic B-spline, no slice
     /// bands) or trilinear (the thesis) [default: cubic; thesis preset: trilinear].
-    #[arg(long, value_parser = parse_volume_filter)]
+    #[arg(long, value_parser = parse_setting::<VolumeFilter>)]
     birsm_filter: Option<VolumeFilter>,
     /// BIRSM indirect-light scale, 1 = physical (0..=100) [default: 1].
     #[arg(long)]
@@ -189,7 +189,7 @@ struct SettingsArgs {
     lpv_intensity: Option<f32>,
     /// LPV grid reconstruction in the gather: trilinear (the paper's) or cubic (tricubic
     /// B-spline, no bands, 8× the texture reads) [default: trilinear].
-    #[arg(long, value_parser = parse_volume_filter)]
+    #[arg(long, value_parser = parse_setting::<VolumeFilter>)]
     lpv_filter: Option<VolumeFilter>,
 }
 
@@ -237,19 +237,9 @@ struct ExportArgs {
     output: PathBuf,
 }
 
-fn parse_technique(s: &str) -> Result<Technique, String> {
-    s.parse().map_err(|e: birsm::Error| e.to_string().trim_start_matches("invalid settings: ").to_string())
-}
-
-fn parse_tonemap(s: &str) -> Result<Tonemap, String> {
-    s.parse().map_err(|e: birsm::Error| e.to_string().trim_start_matches("invalid settings: ").to_string())
-}
-
-fn parse_indirect_on(s: &str) -> Result<IndirectOn, String> {
-    s.parse().map_err(|e: birsm::Error| e.to_string().trim_start_matches("invalid settings: ").to_string())
-}
-
-fn parse_preset(s: &str) -> Result<Preset, String> {
+/// A setting's value from its name (`technique`, `tonemap`, `preset`, …), with the library's
+/// message for an unknown one.
+fn parse_setting<T: std::str::FromStr<Err = birsm::Error>>(s: &str) -> Result<T, String> {
     s.parse().map_err(|e: birsm::Error| e.to_string().trim_start_matches("invalid settings: ").to_string())
 }
 
@@ -259,10 +249,6 @@ fn parse_injection(s: &str) -> Result<Injection, String> {
         "dominant" => Ok(Injection::Dominant),
         _ => Err(format!("unknown injection '{s}' (available: weighted, dominant)")),
     }
-}
-
-fn parse_volume_filter(s: &str) -> Result<VolumeFilter, String> {
-    s.parse().map_err(|e: birsm::Error| e.to_string().trim_start_matches("invalid settings: ").to_string())
 }
 
 fn parse_receiver(s: &str) -> Result<Receiver, String> {

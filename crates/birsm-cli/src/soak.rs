@@ -11,7 +11,7 @@ use anyhow::{bail, Context, Result};
 use birsm::memory::{resident_bytes, LiveObjects};
 use birsm::scene::Light;
 use birsm::view::ViewFile;
-use birsm::{GpuContext, Offscreen, RenderSettings, Scene, Technique};
+use birsm::{GpuContext, Offscreen, RenderSettings, Technique};
 use std::time::{Duration, Instant};
 
 #[derive(clap::Args)]
@@ -23,7 +23,7 @@ pub struct SoakArgs {
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     frames: Option<u64>,
     /// GI technique [default: birsm, or the view file's].
-    #[arg(long, value_parser = parse_technique)]
+    #[arg(long, value_parser = super::parse_setting::<Technique>)]
     technique: Option<Technique>,
     /// A built-in scene name, or a path: a .toml scene file, a .gltf/.glb/.obj model, or a folder
     /// [default: the view file's scene, else cornell].
@@ -52,10 +52,6 @@ pub struct SoakArgs {
     /// this many percent.
     #[arg(long)]
     max_growth: Option<f64>,
-}
-
-fn parse_technique(s: &str) -> Result<Technique, String> {
-    s.parse().map_err(|e: birsm::Error| e.to_string().trim_start_matches("invalid settings: ").to_string())
 }
 
 /// Turns a sun about the vertical, or swings a spot's aim, by `degrees` per call.
@@ -105,13 +101,11 @@ pub fn run(args: SoakArgs) -> Result<()> {
         bail!("--turn must be in [-90, 90] degrees per frame, got {}", args.turn);
     }
     let view = args.settings.as_deref().map(ViewFile::load).transpose().context("reading --settings")?;
-    let name = args.scene.as_deref().or(view.as_ref().and_then(|v| v.scene.as_deref()));
-    let mut scene = Scene::load(name.unwrap_or(birsm::scene::DEFAULT_SCENE))?;
-    let mut settings = RenderSettings { technique: Technique::Birsm, ..Default::default() };
-    if let Some(v) = &view {
-        v.apply_to(&mut scene).context("applying --settings")?;
-        settings = v.settings.clone();
-    }
+    let scene = super::load_scene(args.scene.as_deref(), view.as_ref())?;
+    let mut settings = match &view {
+        Some(v) => v.settings.clone(),
+        None => RenderSettings { technique: Technique::Birsm, ..Default::default() },
+    };
     if let Some(t) = args.technique {
         settings.technique = t;
     }

@@ -284,7 +284,8 @@ pub const CORNELL_BACK_WALL: (f32, f32, f32, f32) = (0.56, 0.76, 0.25, 0.40);
 /// How sharply a profile bends at its worst point against its average bend: max / mean of
 /// |second difference|. A piecewise-linear profile (trilinear reconstruction) has all its bend
 /// at the kinks, so the ratio is about the number of samples between kinks or more; a smooth
-/// curve bends everywhere alike and scores a few (Mitsuba's back wall: 2.5–3.3). `None` for
+/// curve bends everywhere alike and scores a few (Mitsuba's 256² reference of the window: 2.9 /
+/// 2.2, `cargo run --release --example bands`). `None` for
 /// fewer than 3 samples or a straight profile.
 pub fn kink_ratio(profile: &[f64]) -> Option<f64> {
     let d2: Vec<f64> = profile.windows(3).map(|w| (w[0] - 2.0 * w[1] + w[2]).abs()).collect();

@@ -32,3 +32,15 @@ fn cubic_taps(c: vec3<f32>, size: vec3<f32>) -> CubicTaps {
     return t;
 }
 
+
+// Fetch i of the eight (0..8; bits 0, 1, 2 pick the second tap along x, y, z): where to read,
+// in the coordinates `cubic_taps` was given, and with what weight. Σ_i weight · fetch(corner)
+// is the tricubic B-spline.
+fn cubic_corner(t: CubicTaps, i: u32) -> vec3<f32> {
+    return select(t.at0, t.at1, vec3<bool>((i & 1u) != 0u, (i & 2u) != 0u, (i & 4u) != 0u));
+}
+
+fn cubic_weight(t: CubicTaps, i: u32) -> f32 {
+    let g = select(t.g0, t.g1, vec3<bool>((i & 1u) != 0u, (i & 2u) != 0u, (i & 4u) != 0u));
+    return g.x * g.y * g.z;
+}

@@ -43,13 +43,11 @@ fn fetch(volume: texture_3d<f32>, c: vec3<f32>) -> vec3<f32> {
 }
 
 fn tricubic(volume: texture_3d<f32>, t: CubicTaps) -> vec3<f32> {
-    let a = t.at0;
-    let b = t.at1;
-    let lo = t.g0.z * (t.g0.y * (t.g0.x * fetch(volume, a) + t.g1.x * fetch(volume, vec3<f32>(b.x, a.y, a.z)))
-        + t.g1.y * (t.g0.x * fetch(volume, vec3<f32>(a.x, b.y, a.z)) + t.g1.x * fetch(volume, vec3<f32>(b.x, b.y, a.z))));
-    let hi = t.g1.z * (t.g0.y * (t.g0.x * fetch(volume, vec3<f32>(a.x, a.y, b.z)) + t.g1.x * fetch(volume, vec3<f32>(b.x, a.y, b.z)))
-        + t.g1.y * (t.g0.x * fetch(volume, vec3<f32>(a.x, b.y, b.z)) + t.g1.x * fetch(volume, b)));
-    return lo + hi;
+    var sum = vec3<f32>(0.0);
+    for (var i = 0u; i < 8u; i++) {
+        sum += cubic_weight(t, i) * fetch(volume, cubic_corner(t, i));
+    }
+    return sum;
 }
 
 // The light of the two families along one axis at volume coordinate c (texture order), with

@@ -39,14 +39,12 @@ fn sample_cell(p: vec3<f32>, cubic: bool) -> array<vec4<f32>, 3> {
     var out: array<vec4<f32>, 3>;
     if cubic {
         let t = cubic_taps(g / n, vec3<f32>(n));
-        let a = t.at0 * n;
-        let b = t.at1 * n;
         for (var ch = 0u; ch < 3u; ch++) {
-            let lo = t.g0.z * (t.g0.y * (t.g0.x * fetch_channel(ch, a) + t.g1.x * fetch_channel(ch, vec3<f32>(b.x, a.y, a.z)))
-                + t.g1.y * (t.g0.x * fetch_channel(ch, vec3<f32>(a.x, b.y, a.z)) + t.g1.x * fetch_channel(ch, vec3<f32>(b.x, b.y, a.z))));
-            let hi = t.g1.z * (t.g0.y * (t.g0.x * fetch_channel(ch, vec3<f32>(a.x, a.y, b.z)) + t.g1.x * fetch_channel(ch, vec3<f32>(b.x, a.y, b.z)))
-                + t.g1.y * (t.g0.x * fetch_channel(ch, vec3<f32>(a.x, b.y, b.z)) + t.g1.x * fetch_channel(ch, b)));
-            out[ch] = lo + hi;
+            var sum = vec4<f32>(0.0);
+            for (var i = 0u; i < 8u; i++) {
+                sum += cubic_weight(t, i) * fetch_channel(ch, cubic_corner(t, i) * n);
+            }
+            out[ch] = sum;
         }
     } else {
         for (var ch = 0u; ch < 3u; ch++) {

@@ -217,14 +217,8 @@ impl FamilyVolume {
         let dims = [self.resolution as i32, self.resolution as i32, self.slices as i32];
         let c = [u, v, w];
         let pos: [f32; 3] = std::array::from_fn(|i| c[i] * dims[i] as f32 - 0.5);
-        let base: [i32; 3] = pos.map(|p| p.floor() as i32);
-        let weights: [[f32; 4]; 3] = std::array::from_fn(|i| bspline_weights(pos[i] - base[i] as f32));
         let mut out = [0.0; 3];
-        for c in 0..64 {
-            let off = [c % 4, (c / 4) % 4, c / 16];
-            let weight: f32 = (0..3).map(|i| weights[i][off[i] as usize]).product();
-            let idx: [usize; 3] =
-                std::array::from_fn(|i| (base[i] - 1 + off[i]).clamp(0, dims[i] - 1) as usize);
+        for (idx, weight) in bspline_taps(pos, dims) {
             let t = self.get(idx[0], idx[1], idx[2]);
             for i in 0..3 {
                 out[i] += weight * t[i];
@@ -240,6 +234,19 @@ impl FamilyVolume {
             VolumeFilter::Cubic => self.tricubic(u, v, w),
         }
     }
+}
+
+/// The 64 texels of a tricubic B-spline read at `pos` (texel units, centres at integers), each
+/// clamped to `dims`, with their weights: the exact sum the GPU folds into eight fetches.
+pub fn bspline_taps(pos: [f32; 3], dims: [i32; 3]) -> impl Iterator<Item = ([usize; 3], f32)> {
+    let base: [i32; 3] = pos.map(|p| p.floor() as i32);
+    let weights: [[f32; 4]; 3] = std::array::from_fn(|i| bspline_weights(pos[i] - base[i] as f32));
+    (0..64).map(move |c| {
+        let off = [c % 4, (c / 4) % 4, c / 16];
+        let weight: f32 = (0..3).map(|i| weights[i][off[i] as usize]).product();
+        let idx: [usize; 3] = std::array::from_fn(|i| (base[i] - 1 + off[i]).clamp(0, dims[i] - 1) as usize);
+        (idx, weight)
+    })
 }
 
 /// The uniform cubic B-spline's weights of texels i−1, i, i+1, i+2 at fraction `f` past i.

@@ -200,17 +200,12 @@ pub fn sample(grid: &LpvGrid, cells: &[Cell], p: Vec3) -> Cell {
 /// [`sample`] does, the texels i−1..i+2 around it clamped to the grid): the exact sum that the
 /// GPU folds into eight trilinear fetches.
 pub fn sample_cubic(grid: &LpvGrid, cells: &[Cell], p: Vec3) -> Cell {
-    use crate::techniques::birsm::reference::bspline_weights;
     let n = grid.n as i32;
     let g = (grid.to_grid(p) - 0.5).clamp(Vec3::ZERO, Vec3::splat((n - 1) as f32));
-    let base = g.floor();
-    let w: [[f32; 4]; 3] = std::array::from_fn(|a| bspline_weights(g[a] - base[a]));
     let mut out = [Vec4::ZERO; 3];
-    for i in 0..64 {
-        let off = [i % 4, (i / 4) % 4, i / 16];
-        let weight = w[0][off[0] as usize] * w[1][off[1] as usize] * w[2][off[2] as usize];
-        let c = [0, 1, 2].map(|a| (base[a] as i32 - 1 + off[a]).clamp(0, n - 1) as u32);
-        for (o, v) in out.iter_mut().zip(&cells[grid.index(c)]) {
+    for (idx, weight) in crate::techniques::birsm::reference::bspline_taps(g.to_array(), [n; 3]) {
+        let cell = &cells[grid.index(idx.map(|i| i as u32))];
+        for (o, v) in out.iter_mut().zip(cell) {
             *o += *v * weight;
         }
     }
