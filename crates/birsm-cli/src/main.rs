@@ -166,6 +166,14 @@ struct SettingsArgs {
     /// bands) or trilinear (the thesis) [default: cubic; thesis preset: trilinear].
     #[arg(long, value_parser = parse_setting::<VolumeFilter>)]
     birsm_filter: Option<VolumeFilter>,
+    /// BIRSM directional transfer: on (the slices carry the moments of where their light came
+    /// from; the gather weights by the cosines towards it) or off [default: on; thesis: off].
+    #[arg(long, value_name = "on|off", value_parser = parse_on_off)]
+    birsm_directional: Option<bool>,
+    /// BIRSM occlusion of propagated light by the scene's triangles (an opacity volume on the
+    /// slice grid): on or off [default: on; thesis: off].
+    #[arg(long, value_name = "on|off", value_parser = parse_on_off)]
+    birsm_occlusion: Option<bool>,
     /// BIRSM indirect-light scale, 1 = physical (0..=100) [default: 1].
     #[arg(long)]
     birsm_intensity: Option<f32>,
@@ -421,6 +429,8 @@ impl SettingsArgs {
         set(&mut b.injection, args.injection);
         set(&mut b.receiver, args.receiver);
         set(&mut b.filter, args.birsm_filter);
+        set(&mut b.directional, args.birsm_directional);
+        set(&mut b.occlusion, args.birsm_occlusion);
         set(&mut b.intensity, args.birsm_intensity);
         let l = &mut s.lpv;
         set(&mut l.resolution, args.lpv_resolution);
@@ -430,6 +440,15 @@ impl SettingsArgs {
         set(&mut l.intensity, args.lpv_intensity);
         set(&mut l.filter, args.lpv_filter);
         settings
+    }
+}
+
+/// `on` or `off`.
+fn parse_on_off(s: &str) -> Result<bool, String> {
+    match s {
+        "on" => Ok(true),
+        "off" => Ok(false),
+        _ => Err(format!("'{s}' is neither on nor off")),
     }
 }
 

@@ -67,6 +67,9 @@ pub struct GpuScene {
     pub bounds: Aabb,
     /// Whether the scene has textures and cut-outs (its pipelines skip what it lacks).
     pub features: crate::passes::SceneFeatures,
+    /// Every triangle's corners, world space: what BIRSM's opacity volume is voxelised from
+    /// (`techniques/birsm/opacity.rs`).
+    pub triangles: Vec<[glam::Vec3; 3]>,
 }
 
 impl GpuScene {
@@ -106,7 +109,9 @@ impl GpuScene {
         }
         let device = &gpu.device;
         let textures = upload_textures(gpu, &scene.textures)?;
+        let triangles = scene.triangles();
         Ok(Self {
+            triangles,
             vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("birsm_scene_vertices"),
                 contents: bytemuck::cast_slice(&vertices),

@@ -141,8 +141,34 @@ impl Offscreen {
     pub fn read_birsm_slices(&self, level: u32) -> Result<Option<[Vec<[f32; 4]>; 6]>> {
         let Some(b) = self.renderer.birsm_resources() else { return Ok(None) };
         let mut out: [Vec<[f32; 4]>; 6] = Default::default();
-        for (f, texture) in b.slices.textures.iter().enumerate() {
+        for (f, texture) in b.slices.flux.textures.iter().enumerate() {
             out[f] = read_rgba16f_level(&self.gpu.device, &self.gpu.queue, texture, level, b.slices.slices)?;
+        }
+        Ok(Some(out))
+    }
+
+    /// BIRSM's moment slice images at mip `level`, per family (`None` unless the technique is
+    /// birsm with [`crate::techniques::birsm::BirsmSettings::directional`]).
+    pub fn read_birsm_slice_moments(&self, level: u32) -> Result<Option<[Vec<[f32; 4]>; 6]>> {
+        let Some(b) = self.renderer.birsm_resources().filter(|b| b.settings.directional) else {
+            return Ok(None);
+        };
+        let mut out: [Vec<[f32; 4]>; 6] = Default::default();
+        for (f, texture) in b.slices.moments.textures.iter().enumerate() {
+            out[f] = read_rgba16f_level(&self.gpu.device, &self.gpu.queue, texture, level, b.slices.slices)?;
+        }
+        Ok(Some(out))
+    }
+
+    /// BIRSM's moment volumes per family, like [`Self::read_birsm_volume`] (`None` without
+    /// moments).
+    pub fn read_birsm_volume_moments(&self) -> Result<Option<[Vec<[f32; 4]>; 6]>> {
+        let Some(b) = self.renderer.birsm_resources().filter(|b| b.settings.directional) else {
+            return Ok(None);
+        };
+        let mut out: [Vec<[f32; 4]>; 6] = Default::default();
+        for (f, texture) in b.light.moment_textures.iter().enumerate() {
+            out[f] = read_rgba16f_level(&self.gpu.device, &self.gpu.queue, texture, 0, b.light.slices)?;
         }
         Ok(Some(out))
     }

@@ -15,6 +15,7 @@ use crate::passes::{Target, READABLE_TARGET};
 use crate::scene::{Camera, Light, Scene};
 use crate::settings::{validate_size, IndirectOn, RenderSettings, Technique};
 use crate::techniques::birsm::gpu::{BirsmPasses, BirsmResources};
+use crate::techniques::birsm::opacity::Opacity;
 use crate::techniques::birsm::{BirsmSettings, SceneVolume};
 use crate::techniques::lpv::gpu::{LpvPasses, LpvResources};
 use crate::techniques::lpv::{LpvGrid, LpvSettings};
@@ -135,6 +136,9 @@ pub struct Renderer {
     last_light: LightUniform,
     /// BIRSM's slices and volume, allocated while the technique is `birsm`.
     birsm: Option<BirsmResources>,
+    /// The scene's opacity for BIRSM's occlusion, for the slicing (N, R) it was built for:
+    /// kept while the light moves and settings change, rebuilt only for another slicing.
+    opacity_cache: Option<((u32, u32), std::sync::Arc<Opacity>)>,
     /// LPV's grids, allocated while the technique is `lpv`.
     lpv: Option<LpvResources>,
     /// What the light-dependent targets currently hold.
@@ -227,6 +231,7 @@ impl Renderer {
             bind_groups,
             last_light: bytemuck::Zeroable::zeroed(),
             birsm: None,
+            opacity_cache: None,
             lpv: None,
             light_cache: None,
             last_passes: Vec::new(),
@@ -250,11 +255,26 @@ impl Renderer {
         });
         if !current {
             self.birsm = None;
+            let volume = SceneVolume::new(&self.scene.bounds);
+            let opacity = s.birsm.occlusion.then(|| {
+                let key = (s.birsm.slices, s.birsm.slice_resolution);
+                match &self.opacity_cache {
+                    Some((k, o)) if *k == key => o.clone(),
+                    _ => {
+                        let o = std::sync::Arc::new(Opacity::build(&self.scene.triangles, &volume, &s.birsm));
+                        self.opacity_cache = Some((key, o.clone()));
+                        o
+                    }
+                }
+            });
+            let s = &self.settings;
             self.birsm = Some(BirsmResources::new(
                 &self.device,
+                &self.queue,
                 &self.passes.birsm,
+                opacity.as_deref(),
                 &s.birsm,
-                SceneVolume::new(&self.scene.bounds),
+                volume,
                 &self.rsm,
                 &self.targets.gbuffer,
                 &self.targets.direct.view,

@@ -222,6 +222,8 @@ impl RenderSettings {
                     receiver: Receiver::Cosine,
                     intensity: 1.0,
                     filter: VolumeFilter::Trilinear,
+                    directional: false,
+                    occlusion: false,
                 };
                 self.indirect_on = IndirectOn::Shadowed;
                 self.rsm.resolution = 512;

@@ -5,6 +5,7 @@ mod common;
 
 use birsm::scene::{Light, Scene};
 use birsm::settings::IndirectOn;
+use birsm::techniques::birsm::opacity::Opacity;
 use birsm::techniques::birsm::reference::{self, FamilyVolume};
 use birsm::techniques::birsm::{BirsmSettings, Injection, Preset, SceneVolume, VolumeFilter};
 use birsm::techniques::rsm::RsmSettings;
@@ -41,58 +42,72 @@ fn injection_conserves_the_rsm_flux() {
     }
 }
 
-/// The GPU's slices, volume and gather equal the golden model run on the same RSM.
+/// The GPU's slices, volume and gather equal the golden model run on the same RSM, with the
+/// default's moments and occlusion.
 #[test]
 fn gpu_matches_the_golden_model() {
     let gpu = gpu();
     let scene = Scene::builtin("cornell").unwrap();
     let settings = birsm_settings(small(), 64);
+    assert!(settings.birsm.directional && settings.birsm.occlusion);
     let frame = render(&gpu, scene.clone(), settings.clone(), (48, 48));
     let vpls = frame.read_rsm_vpls().unwrap();
     let volume = SceneVolume::new(&scene.bounds());
     let b = &settings.birsm;
     let mut stacks = reference::inject(&vpls, &volume, b, 64 * 64);
     reference::build_mips(&mut stacks);
-    let close = |gpu: f32, cpu: f32, scale: f32| (gpu - cpu).abs() <= 2e-3 * cpu.abs() + 1e-3 * scale;
-    for level in [0u32, 2, 5] {
-        let gpu_slices = frame.read_birsm_slices(level).unwrap().unwrap();
+    // Relative, plus a little of the channel's largest value, plus three f16 subnormal steps.
+    let close =
+        |gpu: f32, cpu: f32, scale: f32| (gpu - cpu).abs() <= 2e-3 * cpu.abs() + 1e-3 * scale + 1.8e-7;
+    // `loose` channels are differences of nearly equal sums (the variance L·σ² = M2 − |M1|²/L),
+    // which amplify the f16 rounding of their inputs: up to 3 % of their largest value.
+    let compare = |what: &str, gpu: &[Vec<[f32; 4]>; 6], cpu: &dyn Fn(usize) -> Vec<[f32; 4]>, channels: usize, loose: usize| {
         for f in 0..6 {
-            let cpu = &stacks[f].levels[level as usize];
-            let scale = cpu.iter().flatten().cloned().fold(0.0, f32::max);
-            for (g, c) in gpu_slices[f].iter().zip(cpu) {
-                for i in 0..3 {
+            let cpu = cpu(f);
+            assert_eq!(gpu[f].len(), cpu.len(), "{what} family {f}");
+            for i in 0..channels {
+                let max = cpu.iter().map(|t| t[i].abs()).fold(0.0, f32::max);
+                let scale = if i >= loose { 30.0 * max } else { max };
+                for (t, (g, c)) in gpu[f].iter().zip(&cpu).enumerate() {
                     assert!(
                         close(g[i], c[i], scale),
-                        "level {level} family {f}: GPU {} vs CPU {}",
+                        "{what} family {f} texel {t} channel {i}: GPU {} vs CPU {} (max {scale})",
                         g[i],
                         c[i]
                     );
                 }
             }
         }
+    };
+    let widen = |t: &[f32; 3]| [t[0], t[1], t[2], 0.0];
+    let moments = stacks.moments.as_ref().expect("moments are injected by default");
+    for level in [0u32, 2, 5] {
+        let gpu_slices = frame.read_birsm_slices(level).unwrap().unwrap();
+        let l = level as usize;
+        compare(&format!("slices level {level}"), &gpu_slices, &|f| stacks.flux[f].levels[l].iter().map(widen).collect(), 3, 4);
+        let gpu_moments = frame.read_birsm_slice_moments(level).unwrap().unwrap();
+        compare(&format!("moments level {level}"), &gpu_moments, &|f| moments[f].levels[l].clone(), 4, 4);
     }
-    let volumes: [FamilyVolume; 6] = reference::propagate(&stacks, &volume, b);
-    let gpu_volume = frame.read_birsm_volume().unwrap().unwrap();
+    let opacity = Opacity::build(&scene.triangles(), &volume, b);
+    let volumes: [FamilyVolume; 6] = reference::propagate(&stacks, Some(&opacity), &volume, b);
     for f in 0..6 {
-        let scale = volumes[f].texels.iter().flatten().cloned().fold(0.0, f32::max);
-        assert!(scale > 0.0 || f == 3, "family {f} is empty");
-        for (t, (g, c)) in gpu_volume[f].iter().zip(&volumes[f].texels).enumerate() {
-            for i in 0..3 {
-                let (v, n) = (volumes[f].resolution, volumes[f].slices);
-                let _ = n;
-                assert!(
-                    close(g[i], c[i], scale),
-                    "volume family {f} texel ({}, {}, slice {}): GPU {} vs CPU {} (max {scale})",
-                    t % v,
-                    (t / v) % v,
-                    t / (v * v),
-                    g[i],
-                    c[i]
-                );
-            }
-        }
+        assert!(volumes[f].texels.iter().any(|t| t[0] > 0.0) || f == 3, "family {f} is empty");
     }
-    // The gather at every geometry pixel, with each volume filter.
+    // Occlusion has an effect here, or the comparison would not test it.
+    let open: [FamilyVolume; 6] = reference::propagate(&stacks, None, &volume, b);
+    let total = |v: &[FamilyVolume; 6]| v.iter().flat_map(|f| &f.texels).map(|t| t[0] as f64).sum::<f64>();
+    assert!(total(&volumes) < 0.98 * total(&open), "{} vs {}", total(&volumes), total(&open));
+    let gpu_volume = frame.read_birsm_volume().unwrap().unwrap();
+    compare("volume", &gpu_volume, &|f| volumes[f].texels.clone(), 4, 3);
+    let gpu_volume_moments = frame.read_birsm_volume_moments().unwrap().unwrap();
+    compare("volume moments", &gpu_volume_moments, &|f| volumes[f].moments.clone(), 4, 4);
+    // The gather at every geometry pixel, with each volume filter, from the GPU's own volume
+    // (the variance amplifies f16 rounding; the propagation's match is checked above).
+    let volumes: [FamilyVolume; 6] = std::array::from_fn(|f| FamilyVolume {
+        texels: gpu_volume[f].clone(),
+        moments: gpu_volume_moments[f].clone(),
+        ..volumes[f].clone()
+    });
     let mut frame = frame;
     for filter in [VolumeFilter::Cubic, VolumeFilter::Trilinear] {
         let mut s = settings.clone();

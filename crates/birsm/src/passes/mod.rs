@@ -348,6 +348,20 @@ pub(crate) fn compute_pipeline_groups(
     entry: &str,
     layouts: &[&wgpu::BindGroupLayout],
 ) -> wgpu::ComputePipeline {
+    compute_pipeline_with(device, label, module, entry, layouts, &[])
+}
+
+/// A compute pipeline over several bind groups with values for the module's `override`
+/// constants (a pipeline per combination: a CPU driver runs both sides of a branch, a constant
+/// one is folded away).
+pub(crate) fn compute_pipeline_with(
+    device: &wgpu::Device,
+    label: &str,
+    module: &wgpu::ShaderModule,
+    entry: &str,
+    layouts: &[&wgpu::BindGroupLayout],
+    constants: &[(&str, f64)],
+) -> wgpu::ComputePipeline {
     let layouts: Vec<_> = layouts.iter().map(|l| Some(*l)).collect();
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some(&format!("{label}_layout")),
@@ -359,7 +373,7 @@ pub(crate) fn compute_pipeline_groups(
         layout: Some(&pipeline_layout),
         module,
         entry_point: Some(entry),
-        compilation_options: Default::default(),
+        compilation_options: wgpu::PipelineCompilationOptions { constants, ..Default::default() },
         cache: None,
     })
 }
@@ -390,6 +404,19 @@ pub(crate) fn fullscreen_pipeline(
     layouts: &[&wgpu::BindGroupLayout],
     targets: &[wgpu::TextureFormat],
 ) -> wgpu::RenderPipeline {
+    fullscreen_pipeline_with(device, label, module, entry, layouts, targets, &[])
+}
+
+/// [`fullscreen_pipeline`] with values for the fragment stage's `override` constants.
+pub(crate) fn fullscreen_pipeline_with(
+    device: &wgpu::Device,
+    label: &str,
+    module: &wgpu::ShaderModule,
+    entry: &str,
+    layouts: &[&wgpu::BindGroupLayout],
+    targets: &[wgpu::TextureFormat],
+    constants: &[(&str, f64)],
+) -> wgpu::RenderPipeline {
     let layouts: Vec<_> = layouts.iter().map(|l| Some(*l)).collect();
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some(&format!("{label}_layout")),
@@ -412,7 +439,7 @@ pub(crate) fn fullscreen_pipeline(
         fragment: Some(wgpu::FragmentState {
             module,
             entry_point: Some(entry),
-            compilation_options: Default::default(),
+            compilation_options: wgpu::PipelineCompilationOptions { constants, ..Default::default() },
             targets: &targets,
         }),
         multiview_mask: None,
@@ -427,11 +454,12 @@ pub(crate) fn filter_pipelines(
     label: &str,
     module: &wgpu::ShaderModule,
     layouts: &[&wgpu::BindGroupLayout],
+    constants: &[(&str, f64)],
 ) -> [wgpu::RenderPipeline; 2] {
     ["trilinear", "cubic"].map(|filter| {
         let label = format!("{label}_{filter}_pipeline");
         let format = rsm_gather::INDIRECT_FORMAT;
-        fullscreen_pipeline(device, &label, module, &format!("fs_{filter}"), layouts, &[format])
+        fullscreen_pipeline_with(device, &label, module, &format!("fs_{filter}"), layouts, &[format], constants)
     })
 }
 

@@ -384,6 +384,14 @@ impl Scene {
         bounds_of(&self.meshes)
     }
 
+    /// Every triangle's three corners, world space.
+    pub fn triangles(&self) -> Vec<[Vec3; 3]> {
+        self.meshes
+            .iter()
+            .flat_map(|m| m.indices.chunks_exact(3).map(move |t| [0, 1, 2].map(|c| m.positions[t[c] as usize])))
+            .collect()
+    }
+
     /// Total number of triangles.
     pub fn triangle_count(&self) -> usize {
         self.meshes.iter().map(|m| m.indices.len() / 3).sum()

@@ -5,8 +5,15 @@
 // bands) or trilinearly (the thesis' interpolation between neighbouring slices, eq. 3.6),
 // converted to irradiance by
 // the family's scale (1 / (texel area · RSM flux scale)). Radiance albedo/π · E, times the
-// `shadowed` mask when asked. Golden model: techniques/birsm/reference.rs `gather`.
+// `shadowed` mask when asked. With DIRECTIONAL the weight is techniques/birsm/mod.rs
+// `directional_weight`: the mean source point p̄ = M1 / L (moment volume, trilinear) and the
+// sources' in-plane variance σ² (the flux volume's alpha over its L) give
+//     w = κ · max(0, -n·r̂) / max(dir·r̂, 0.17) + (1 - κ) · w_receiver,
+// r = x - p̄ in moment space, κ = |r| / sqrt(|r|² + σ²).
+// Golden model: techniques/birsm/reference.rs `gather`.
 // Prepended: shaders/fullscreen.wgsl, shaders/cubic.wgsl.
+
+override DIRECTIONAL: bool = false;
 
 struct BirsmGatherParams {
     volume_min: vec4<f32>,
@@ -16,6 +23,8 @@ struct BirsmGatherParams {
     // x: 1 = shadowed pixels only; y: receiver weight, 0 = cosine max(0, -n·d) (the thesis),
     // 1 = hemisphere (1 - n·d)/2. The filter is the entry point: fs_cubic or fs_trilinear.
     config: vec4<u32>,
+    // xyz: moment-space aspect (size / max size).
+    aspect: vec4<f32>,
 };
 
 @group(0) @binding(0) var gbuffer_position: texture_2d<f32>;
@@ -31,6 +40,13 @@ struct BirsmGatherParams {
 @group(1) @binding(3) var volume_ny: texture_3d<f32>;
 @group(1) @binding(4) var volume_pz: texture_3d<f32>;
 @group(1) @binding(5) var volume_nz: texture_3d<f32>;
+// Their moments (Σ L·q, L), read only with DIRECTIONAL.
+@group(1) @binding(7) var moments_px: texture_3d<f32>;
+@group(1) @binding(8) var moments_nx: texture_3d<f32>;
+@group(1) @binding(9) var moments_py: texture_3d<f32>;
+@group(1) @binding(10) var moments_ny: texture_3d<f32>;
+@group(1) @binding(11) var moments_pz: texture_3d<f32>;
+@group(1) @binding(12) var moments_nz: texture_3d<f32>;
 
 const INV_PI: f32 = 0.31830988618379067;
 
@@ -38,39 +54,64 @@ const INV_PI: f32 = 0.31830988618379067;
 // instead of eight texel loads per family (eight samples instead of 64 loads for the cubic).
 @group(1) @binding(6) var volume_sampler: sampler;
 
-fn fetch(volume: texture_3d<f32>, c: vec3<f32>) -> vec3<f32> {
-    return textureSampleLevel(volume, volume_sampler, c, 0.0).rgb;
+fn fetch(volume: texture_3d<f32>, c: vec3<f32>) -> vec4<f32> {
+    return textureSampleLevel(volume, volume_sampler, c, 0.0);
 }
 
-fn tricubic(volume: texture_3d<f32>, t: CubicTaps) -> vec3<f32> {
-    var sum = vec3<f32>(0.0);
+fn tricubic(volume: texture_3d<f32>, t: CubicTaps) -> vec4<f32> {
+    var sum = vec4<f32>(0.0);
     for (var i = 0u; i < 8u; i++) {
         sum += cubic_weight(t, i) * fetch(volume, cubic_corner(t, i));
     }
     return sum;
 }
 
-// The light of the two families along one axis at volume coordinate c (texture order), with
-// weights wp (travelling +a) and wn (-a); a family of weight 0 is not read.
-fn axis_light(vp: texture_3d<f32>, vn: texture_3d<f32>, c: vec3<f32>, wp: f32, wn: f32, cubic: bool) -> vec3<f32> {
-    var l = vec3<f32>(0.0);
+fn read_volume(volume: texture_3d<f32>, c: vec3<f32>, cubic: bool) -> vec4<f32> {
     if cubic {
-        let t = cubic_taps(c, vec3<f32>(textureDimensions(vp)));
-        if wp > 0.0 {
-            l += wp * tricubic(vp, t);
-        }
-        if wn > 0.0 {
-            l += wn * tricubic(vn, t);
-        }
-    } else {
-        if wp > 0.0 {
-            l += wp * fetch(vp, c);
-        }
-        if wn > 0.0 {
-            l += wn * fetch(vn, c);
+        return tricubic(volume, cubic_taps(c, vec3<f32>(textureDimensions(volume))));
+    }
+    return fetch(volume, c);
+}
+
+const MIN_AXIS_COSINE: f32 = 0.17;
+
+// techniques/birsm/mod.rs `directional_weight`.
+fn directional_weight(n: vec3<f32>, dir: vec3<f32>, to_receiver: vec3<f32>, spread: f32, fallback: f32) -> f32 {
+    let len2 = dot(to_receiver, to_receiver);
+    if len2 <= 0.0 {
+        return fallback;
+    }
+    let r = to_receiver / sqrt(len2);
+    let kappa = sqrt(len2 / (len2 + max(spread, 0.0)));
+    let point = max(-dot(n, r), 0.0) / max(dot(dir, r), MIN_AXIS_COSINE);
+    return kappa * point + (1.0 - kappa) * fallback;
+}
+
+// The irradiance (in volume units) of one family at volume coordinate c (texture order), for
+// a receiver at moment-space position q with normal n; `fallback` is its receiver weight.
+fn family_light(
+    volume: texture_3d<f32>,
+    moments: texture_3d<f32>,
+    c: vec3<f32>,
+    q: vec3<f32>,
+    n: vec3<f32>,
+    dir: vec3<f32>,
+    fallback: f32,
+    cubic: bool,
+) -> vec3<f32> {
+    if !DIRECTIONAL && fallback <= 0.0 {
+        return vec3<f32>(0.0);
+    }
+    let l = read_volume(volume, c, cubic);
+    var w = fallback;
+    if DIRECTIONAL {
+        let m = fetch(moments, c);
+        let lum = l.r + l.g + l.b;
+        if m.w > 0.0 && lum > 0.0 {
+            w = directional_weight(n, dir, q - m.xyz / m.w, l.a / lum, fallback);
         }
     }
-    return l;
+    return w * l.rgb;
 }
 
 // Each entry point passes a constant `cubic`, which the compiler folds: neither pipeline carries
@@ -109,9 +150,16 @@ fn shade(in: FullscreenOut, cubic: bool) -> vec4<f32> {
         wp = 0.5 * (vec3<f32>(1.0) - n);
         wn = 0.5 * (vec3<f32>(1.0) + n);
     }
-    var e = vec3<f32>(0.0);
-    e += params.family_scale.x * axis_light(volume_px, volume_nx, cx, wp.x, wn.x, cubic);
-    e += params.family_scale.y * axis_light(volume_py, volume_ny, cy, wp.y, wn.y, cubic);
-    e += params.family_scale.z * axis_light(volume_pz, volume_nz, cz, wp.z, wn.z, cubic);
+    let q = (p - vec3<f32>(0.5)) * params.aspect.xyz;
+    let x = vec3<f32>(1.0, 0.0, 0.0);
+    let y = vec3<f32>(0.0, 1.0, 0.0);
+    let z = vec3<f32>(0.0, 0.0, 1.0);
+    var lx = family_light(volume_px, moments_px, cx, q, n, x, wp.x, cubic);
+    lx += family_light(volume_nx, moments_nx, cx, q, n, -x, wn.x, cubic);
+    var ly = family_light(volume_py, moments_py, cy, q, n, y, wp.y, cubic);
+    ly += family_light(volume_ny, moments_ny, cy, q, n, -y, wn.y, cubic);
+    var lz = family_light(volume_pz, moments_pz, cz, q, n, z, wp.z, cubic);
+    lz += family_light(volume_nz, moments_nz, cz, q, n, -z, wn.z, cubic);
+    let e = params.family_scale.x * lx + params.family_scale.y * ly + params.family_scale.z * lz;
     return vec4<f32>(albedo * INV_PI * e * mask, 1.0);
 }

@@ -1,6 +1,7 @@
-//! BIRSM gather (thesis §3.6, eq. 3.6): per camera pixel, trilinear reads of the six family
-//! volumes at the pixel's normalized position, weighted by max(0, −n·dir_f), times albedo/π
-//! (`birsm_gather.wgsl`). A post-process over the G-buffer, like the RSM gather.
+//! BIRSM gather (thesis §3.6, eq. 3.6): per camera pixel, reads of the six family volumes at
+//! the pixel's normalized position (tricubic or trilinear), weighted by the receiver weight or,
+//! with moments, by the directional weight, times albedo/π (`birsm_gather.wgsl`). A
+//! post-process over the G-buffer, like the RSM gather.
 //!
 //! Input: [`GBufferTargets`], the direct image (shadow mask), [`LightVolume`].
 //! Output: indirect radiance.
@@ -20,19 +21,22 @@ pub struct BirsmGatherParams {
     pub volume_inv_size: [f32; 4],
     /// Irradiance per volume unit for slices along x, y, z.
     pub family_scale: [f32; 4],
-    /// Shadowed-only (0/1).
+    /// Shadowed-only (0/1), hemisphere receiver (0/1).
     pub config: [u32; 4],
+    /// Moment-space aspect (size / max size).
+    pub aspect: [f32; 4],
 }
 
 /// The gather pipeline.
 #[derive(Debug)]
 pub struct BirsmGatherPass {
-    /// Trilinear (`fs_trilinear`) and tricubic (`fs_cubic`) reconstruction: two pipelines, so
-    /// that neither pays for the other's code (a CPU rasteriser runs both sides of a branch).
-    pipelines: [wgpu::RenderPipeline; 2],
+    /// `[directional][cubic]`: trilinear (`fs_trilinear`) and tricubic (`fs_cubic`)
+    /// reconstruction, without and with moments (`DIRECTIONAL`), each its own pipeline, so that
+    /// none pays for another's code (a CPU rasteriser runs both sides of a branch).
+    pipelines: [[wgpu::RenderPipeline; 2]; 2],
     /// Group 0: the frame.
     pub frame_layout: wgpu::BindGroupLayout,
-    /// Group 1: the six volumes and their trilinear sampler.
+    /// Group 1: the six volumes, their trilinear sampler and the six moment volumes.
     pub volume_layout: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
 }
@@ -50,13 +54,18 @@ impl BirsmGatherPass {
         let mut volume_entries: Vec<_> =
             (0..6).map(|i| texture_entry_dim(i, fragment, wgpu::TextureViewDimension::D3, true)).collect();
         volume_entries.push(super::sampler_entry(6, fragment));
+        volume_entries
+            .extend((7..13).map(|i| texture_entry_dim(i, fragment, wgpu::TextureViewDimension::D3, true)));
         let volume_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("birsm_gather_volume_layout"),
             entries: &volume_entries,
         });
         let module = shaders::module(device, "birsm_gather_shader", Self::source());
-        let pipelines =
-            super::filter_pipelines(device, "birsm_gather", &module, &[&frame_layout, &volume_layout]);
+        let pipelines = [false, true].map(|on| {
+            let label = if on { "birsm_gather_directional" } else { "birsm_gather" };
+            let constants = [("DIRECTIONAL", on as u32 as f64)];
+            super::filter_pipelines(device, label, &module, &[&frame_layout, &volume_layout], &constants)
+        });
         let sampler = super::linear_sampler(device, "birsm_gather_volume_sampler");
         Self { pipelines, frame_layout, volume_layout, sampler }
     }
@@ -86,6 +95,7 @@ impl BirsmGatherPass {
             binding: 6,
             resource: wgpu::BindingResource::Sampler(&self.sampler),
         });
+        entries.extend((0..6).map(|f| view_entry(7 + f as u32, &volume.moment_views[f])));
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("birsm_gather_volume_bind_group"),
             layout: &self.volume_layout,
@@ -93,7 +103,8 @@ impl BirsmGatherPass {
         })
     }
 
-    /// Records the gather into `out`, with the tricubic reconstruction when `cubic`.
+    /// Records the gather into `out`, with the tricubic reconstruction when `cubic`, with the
+    /// directional weights when `directional`.
     pub fn encode(
         &self,
         encoder: &mut wgpu::CommandEncoder,
@@ -101,8 +112,9 @@ impl BirsmGatherPass {
         frame: &wgpu::BindGroup,
         volume: &wgpu::BindGroup,
         cubic: bool,
+        directional: bool,
     ) {
-        let pipeline = &self.pipelines[cubic as usize];
+        let pipeline = &self.pipelines[directional as usize][cubic as usize];
         super::draw_fullscreen(encoder, "birsm_gather_pass", pipeline, &[frame, volume], &[out]);
     }
 }

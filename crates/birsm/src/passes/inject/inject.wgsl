@@ -5,15 +5,22 @@
 // n_a² to family sign(n_a)·a of each axis; `dominant`: all to the axis of the largest |n_a|.
 // Integer atomics in fixed point make the scatter exact and order-independent: the sum over all
 // slice texels equals the RSM's flux up to rounding, and repeated frames are bit-identical.
+// With DIRECTIONAL, each share's luminance L = r + g + b also adds L·o (x, y, z; signed, two's
+// complement) and L·(o_u² + o_v²), o its moment-space offset from the texel's centre in units of
+// the moment unit (techniques/birsm/mod.rs `moment_unit`): seven words a texel instead of three.
 // Golden model: techniques/birsm/reference.rs `inject`.
+
+override DIRECTIONAL: bool = false;
 
 struct InjectParams {
     volume_min: vec4<f32>,
     volume_inv_size: vec4<f32>,
     // x: slices N; y: slice resolution R; z: 1 = dominant injection; w: RSM resolution.
     config: vec4<u32>,
-    // x: fixed-point scale (units per stored-flux unit).
+    // x: fixed-point scale (units per stored-flux unit); y: the moments' scale.
     scale: vec4<f32>,
+    // xyz: moment-space aspect (size / max size) divided by the moment unit.
+    moments: vec4<f32>,
 };
 
 @group(0) @binding(0) var rsm_position: texture_2d<f32>;
@@ -44,22 +51,16 @@ fn split(c: f32, count: u32) -> Split {
     return out;
 }
 
-fn accumulate(axis: u32, index: u32, value: vec3<u32>) {
+fn add(axis: u32, index: u32, value: u32) {
     switch axis {
         case 0u: {
-            atomicAdd(&acc_x[index], value.x);
-            atomicAdd(&acc_x[index + 1u], value.y);
-            atomicAdd(&acc_x[index + 2u], value.z);
+            atomicAdd(&acc_x[index], value);
         }
         case 1u: {
-            atomicAdd(&acc_y[index], value.x);
-            atomicAdd(&acc_y[index + 1u], value.y);
-            atomicAdd(&acc_y[index + 2u], value.z);
+            atomicAdd(&acc_y[index], value);
         }
         default: {
-            atomicAdd(&acc_z[index], value.x);
-            atomicAdd(&acc_z[index + 1u], value.y);
-            atomicAdd(&acc_z[index + 2u], value.z);
+            atomicAdd(&acc_z[index], value);
         }
     }
 }
@@ -104,8 +105,27 @@ fn cs_inject(@builtin(global_invocation_id) id: vec3<u32>) {
             for (var b = 0u; b < 2u; b++) {
                 for (var c = 0u; c < 2u; c++) {
                     let share = w * sj.weight[a] * sv.weight[b] * su.weight[c];
-                    let index = (((sign * slices + sj.index[a]) * r + sv.index[b]) * r + su.index[c]) * 3u;
-                    accumulate(axis, index, vec3<u32>(flux * share * params.scale.x + 0.5));
+                    let words = select(3u, 7u, DIRECTIONAL);
+                    let index = (((sign * slices + sj.index[a]) * r + sv.index[b]) * r + su.index[c]) * words;
+                    let value = vec3<u32>(flux * share * params.scale.x + 0.5);
+                    add(axis, index, value.x);
+                    add(axis, index + 1u, value.y);
+                    add(axis, index + 2u, value.z);
+                    if DIRECTIONAL {
+                        let lum = (flux.r + flux.g + flux.b) * share;
+                        var centre: vec3<f32>;
+                        centre[axis] = (f32(sj.index[a]) + 0.5) / f32(slices);
+                        centre[(axis + 1u) % 3u] = (f32(su.index[c]) + 0.5) / f32(r);
+                        centre[(axis + 2u) % 3u] = (f32(sv.index[b]) + 0.5) / f32(r);
+                        let o = (p - centre) * params.moments.xyz;
+                        let m1 = lum * o * params.scale.y;
+                        add(axis, index + 3u, bitcast<u32>(i32(floor(m1.x + 0.5))));
+                        add(axis, index + 4u, bitcast<u32>(i32(floor(m1.y + 0.5))));
+                        add(axis, index + 5u, bitcast<u32>(i32(floor(m1.z + 0.5))));
+                        let ou = o[(axis + 1u) % 3u];
+                        let ov = o[(axis + 2u) % 3u];
+                        add(axis, index + 6u, u32(lum * (ou * ou + ov * ov) * params.scale.y + 0.5));
+                    }
                 }
             }
         }

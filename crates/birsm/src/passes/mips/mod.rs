@@ -1,9 +1,10 @@
 //! BIRSM mip chains (thesis §3.4): 2 × 2 box averages, level by level, for all slices of every
-//! family (`mips.wgsl`). Slice texels hold flux per level-0 texel, so averaging keeps the total.
+//! family (`mips.wgsl`), flux and moments alike. Slice texels hold flux per level-0 texel, so
+//! averaging keeps the total.
 //!
 //! Input and output: [`SliceImages`] (level 0 → all levels).
 
-use super::inject::{SliceImages, FAMILY_NAMES};
+use super::inject::{SliceArray, SliceImages, FAMILY_NAMES};
 use super::{dispatch, view_entry};
 use crate::shaders;
 
@@ -48,8 +49,9 @@ impl MipsPass {
         }
     }
 
-    /// Bind groups `[family][level − 1]` writing level `level` from `level − 1`.
-    pub fn bind(&self, device: &wgpu::Device, slices: &SliceImages) -> [Vec<wgpu::BindGroup>; 6] {
+    /// Bind groups `[family][level − 1]` writing level `level` from `level − 1` of `array`
+    /// (the flux or the moments of `slices`).
+    pub fn bind(&self, device: &wgpu::Device, slices: &SliceImages, array: &SliceArray) -> [Vec<wgpu::BindGroup>; 6] {
         std::array::from_fn(|f| {
             (1..slices.mip_levels as usize)
                 .map(|l| {
@@ -57,8 +59,8 @@ impl MipsPass {
                         label: Some(&format!("birsm_mips_bind_group_{}_{l}", FAMILY_NAMES[f])),
                         layout: &self.layout,
                         entries: &[
-                            view_entry(0, &slices.levels[f][l - 1]),
-                            view_entry(1, &slices.levels[f][l]),
+                            view_entry(0, &array.levels[f][l - 1]),
+                            view_entry(1, &array.levels[f][l]),
                         ],
                     })
                 })

@@ -2,17 +2,24 @@
 //! of the T slices behind it, each read at the mip level whose spread matches a Lambertian
 //! emitter at that distance (`propagate.wgsl`), into the family's 3D light volume.
 //!
-//! Input: [`SliceImages`] with mips, the per-axis transfer lods. Output: [`LightVolume`].
+//! With moments (`DIRECTIONAL`) the same kernel spreads them; with occlusion (`OCCLUSION`) each
+//! transfer is attenuated by the scene's opacity between its slices ([`OpacityTextures`]).
+//!
+//! Input: [`SliceImages`] with mips, the per-axis transfer lods, [`OpacityTextures`]. Output:
+//! [`LightVolume`].
 
 use super::inject::{SliceImages, FAMILY_NAMES};
 use super::{buffer_entry, dispatch, params_entry, view_entry};
 use crate::shaders;
+use crate::techniques::birsm::opacity::Opacity;
 use crate::techniques::birsm::BirsmSettings;
 
 /// Format of the light volume.
 pub const VOLUME_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
-/// One V × V × N 3D texture per family: the light arriving at each slice, in (u, v, slice).
+/// One V × V × N 3D texture per family: the light arriving at each slice, in (u, v, slice):
+/// RGB flux and, with moments, L·σ² in alpha; and with moments a second one per family, the
+/// first moments Σ L·q and L.
 #[derive(Debug)]
 pub struct LightVolume {
     /// In-plane resolution V.
@@ -23,15 +30,31 @@ pub struct LightVolume {
     pub textures: [wgpu::Texture; 6],
     /// Their views.
     pub views: [wgpu::TextureView; 6],
+    /// The moment volumes (1 × 1 × 1 placeholders without moments).
+    pub moment_textures: [wgpu::Texture; 6],
+    /// Their views.
+    pub moment_views: [wgpu::TextureView; 6],
 }
 
 impl LightVolume {
     /// Allocates the volume for `settings`.
     pub fn new(device: &wgpu::Device, settings: &BirsmSettings) -> Self {
         let (v, n) = (settings.volume_resolution(), settings.slices);
+        let (textures, views) = Self::family_textures(device, "birsm_light_volume", v, n);
+        let (mv, mn) = if settings.directional { (v, n) } else { (1, 1) };
+        let (moment_textures, moment_views) = Self::family_textures(device, "birsm_light_volume_moments", mv, mn);
+        Self { resolution: v, slices: n, textures, views, moment_textures, moment_views }
+    }
+
+    fn family_textures(
+        device: &wgpu::Device,
+        label: &str,
+        v: u32,
+        n: u32,
+    ) -> ([wgpu::Texture; 6], [wgpu::TextureView; 6]) {
         let textures: [wgpu::Texture; 6] = std::array::from_fn(|f| {
             device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(&format!("birsm_light_volume_{}", FAMILY_NAMES[f])),
+                label: Some(&format!("{label}_{}", FAMILY_NAMES[f])),
                 size: wgpu::Extent3d { width: v, height: v, depth_or_array_layers: n },
                 mip_level_count: 1,
                 sample_count: 1,
@@ -43,8 +66,77 @@ impl LightVolume {
                 view_formats: &[],
             })
         });
-        let views = std::array::from_fn(|f| textures[f].create_view(&Default::default()));
-        Self { resolution: v, slices: n, textures, views }
+        let views = std::array::from_fn(|f| {
+            textures[f].create_view(&wgpu::TextureViewDescriptor {
+                label: Some(&format!("{label}_{}_view", FAMILY_NAMES[f])),
+                ..Default::default()
+            })
+        });
+        (textures, views)
+    }
+}
+
+/// The scene's opacity on the GPU: per axis an R × R × N `r32float` 2D array (layer = slice)
+/// with mips, the optical-depth prefix sums of [`Opacity`].
+#[derive(Debug)]
+pub struct OpacityTextures {
+    /// Axes x, y, z.
+    pub textures: [wgpu::Texture; 3],
+    /// Their views, all levels.
+    pub views: [wgpu::TextureView; 3],
+}
+
+impl OpacityTextures {
+    /// Uploads `opacity`, or 1 × 1 placeholders that no shader reads when `None`.
+    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, opacity: Option<&Opacity>) -> Self {
+        let textures: [wgpu::Texture; 3] = std::array::from_fn(|a| {
+            let (r, n, mips) = match opacity {
+                Some(o) => {
+                    let axis = &o.axes[a];
+                    (axis.resolution as u32, axis.slices as u32, axis.levels.len() as u32)
+                }
+                None => (1, 1, 1),
+            };
+            let texture = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(&format!("birsm_opacity_{}", ["x", "y", "z"][a])),
+                size: wgpu::Extent3d { width: r, height: r, depth_or_array_layers: n },
+                mip_level_count: mips,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::R32Float,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            });
+            if let Some(o) = opacity {
+                for (l, level) in o.axes[a].levels.iter().enumerate() {
+                    let s = r >> l;
+                    queue.write_texture(
+                        wgpu::TexelCopyTextureInfo {
+                            texture: &texture,
+                            mip_level: l as u32,
+                            origin: wgpu::Origin3d::ZERO,
+                            aspect: wgpu::TextureAspect::All,
+                        },
+                        bytemuck::cast_slice(level),
+                        wgpu::TexelCopyBufferLayout {
+                            offset: 0,
+                            bytes_per_row: Some(4 * s),
+                            rows_per_image: Some(s),
+                        },
+                        wgpu::Extent3d { width: s, height: s, depth_or_array_layers: n },
+                    );
+                }
+            }
+            texture
+        });
+        let views = std::array::from_fn(|a| {
+            textures[a].create_view(&wgpu::TextureViewDescriptor {
+                label: Some("birsm_opacity_view"),
+                dimension: Some(wgpu::TextureViewDimension::D2Array),
+                ..Default::default()
+            })
+        });
+        Self { textures, views }
     }
 }
 
@@ -61,7 +153,8 @@ pub struct PropagateParams {
 /// The propagation pipeline.
 #[derive(Debug)]
 pub struct PropagatePass {
-    pipeline: wgpu::ComputePipeline,
+    /// Index 2 · directional + occlusion: each combination its own pipeline.
+    pipelines: [wgpu::ComputePipeline; 4],
     /// Layout: slices, lods, params, volume.
     pub layout: wgpu::BindGroupLayout,
 }
@@ -82,19 +175,20 @@ impl PropagatePass {
                 super::storage_entry_rw(1, true),
                 params_entry(2, compute),
                 super::storage_texture_entry(3, wgpu::TextureViewDimension::D3),
+                super::texture_entry_dim(4, compute, wgpu::TextureViewDimension::D2Array, false),
+                super::storage_texture_entry(5, wgpu::TextureViewDimension::D3),
+                super::texture_entry_dim(6, compute, wgpu::TextureViewDimension::D2Array, false),
             ],
         });
         let module = shaders::module(device, "birsm_propagate_shader", Self::source());
-        Self {
-            pipeline: super::compute_pipeline(
-                device,
-                "birsm_propagate_pipeline",
-                &module,
-                "cs_propagate",
-                &layout,
-            ),
-            layout,
-        }
+        let pipelines = std::array::from_fn(|i| {
+            let (directional, occlusion) = (i / 2 == 1, i % 2 == 1);
+            let constants =
+                [("DIRECTIONAL", directional as u32 as f64), ("OCCLUSION", occlusion as u32 as f64)];
+            let label = format!("birsm_propagate_pipeline_directional_{directional}_occlusion_{occlusion}");
+            super::compute_pipeline_with(device, &label, &module, "cs_propagate", &[&layout], &constants)
+        });
+        Self { pipelines, layout }
     }
 
     /// Bind group of family `f`.
@@ -105,29 +199,36 @@ impl PropagatePass {
         lods: &wgpu::Buffer,
         params: &wgpu::Buffer,
         out: &LightVolume,
+        opacity: &OpacityTextures,
         f: usize,
     ) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some(&format!("birsm_propagate_bind_group_{}", FAMILY_NAMES[f])),
             layout: &self.layout,
             entries: &[
-                view_entry(0, &slices.views[f]),
+                view_entry(0, &slices.flux.views[f]),
                 buffer_entry(1, lods),
                 buffer_entry(2, params),
                 view_entry(3, &out.views[f]),
+                view_entry(4, &slices.moments.views[f]),
+                view_entry(5, &out.moment_views[f]),
+                view_entry(6, &opacity.views[f / 2]),
             ],
         })
     }
 
-    /// Records the transfer of all six families.
+    /// Records the transfer of all six families, with moments and occlusion as asked.
     pub fn encode(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         out: &LightVolume,
         groups: &[wgpu::BindGroup; 6],
+        directional: bool,
+        occlusion: bool,
     ) {
         let (v, n) = (out.resolution.div_ceil(4), out.slices.div_ceil(4));
         let work: Vec<_> = groups.iter().map(|g| (g, [v, v, n])).collect();
-        dispatch(encoder, "birsm_propagate_pass", &self.pipeline, &work);
+        let pipeline = &self.pipelines[2 * directional as usize + occlusion as usize];
+        dispatch(encoder, "birsm_propagate_pass", pipeline, &work);
     }
 }

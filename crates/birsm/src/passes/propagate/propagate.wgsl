@@ -7,7 +7,17 @@
 // through the box's side). Derivation: techniques/birsm/mod.rs `KERNEL_WIDTH_PER_DISTANCE`.
 // Filtering is done here with texel loads, so the result does not depend on the sampler's
 // precision. Writes the family's light volume.
+// With DIRECTIONAL the moment slices are spread by the same kernel, and the volume's alpha gets
+// the sources' in-plane variance times luminance, L·σ² = M2 − (M1_u² + M1_v²)/L, a second
+// volume the first moments and L. With OCCLUSION each transfer from slice s is attenuated by
+// exp(-(D(hi) - D(lo - 1))), D the opacity's optical-depth prefix sums at the transfer's
+// narrowest level, lo..hi the slices between s and j less one at each end
+// (techniques/birsm/opacity.rs).
 // Golden model: techniques/birsm/reference.rs `transfer`, `propagate`.
+
+override DIRECTIONAL: bool = false;
+override OCCLUSION: bool = false;
+
 
 struct PropagateParams {
     // x: axis; y: 1 = family -axis; z: slices N; w: transfers T.
@@ -21,16 +31,37 @@ struct PropagateParams {
 @group(0) @binding(1) var<storage, read> lods: array<f32>;
 @group(0) @binding(2) var<storage, read> params: PropagateParams;
 @group(0) @binding(3) var volume: texture_storage_3d<rgba16float, write>;
+@group(0) @binding(4) var moment_slices: texture_2d_array<f32>;
+@group(0) @binding(5) var moment_volume: texture_storage_3d<rgba16float, write>;
+@group(0) @binding(6) var opacity: texture_2d_array<f32>;
 
+struct Texels {
+    flux: vec3<f32>,
+    moments: vec4<f32>,
+};
 
-fn texel(level: u32, layer: i32, c: vec2<i32>, s: i32) -> vec3<f32> {
+fn texel(level: u32, layer: i32, c: vec2<i32>, s: i32) -> Texels {
+    var t: Texels;
     if any(c < vec2<i32>(0)) || any(c >= vec2<i32>(s)) {
-        return vec3<f32>(0.0);
+        return t;
     }
-    return textureLoad(slices, c, layer, i32(level)).rgb;
+    t.flux = textureLoad(slices, c, layer, i32(level)).rgb;
+    if DIRECTIONAL {
+        t.moments = textureLoad(moment_slices, c, layer, i32(level));
+    }
+    return t;
 }
 
-fn bilinear(level: u32, layer: i32, uv: vec2<f32>) -> vec3<f32> {
+fn lerp_texels(a: Texels, b: Texels, f: f32) -> Texels {
+    var t: Texels;
+    t.flux = a.flux + (b.flux - a.flux) * f;
+    if DIRECTIONAL {
+        t.moments = a.moments + (b.moments - a.moments) * f;
+    }
+    return t;
+}
+
+fn bilinear(level: u32, layer: i32, uv: vec2<f32>) -> Texels {
     let s = i32(params.sizes.x >> level);
     let x = uv * f32(s) - 0.5;
     let x0 = floor(x);
@@ -40,9 +71,43 @@ fn bilinear(level: u32, layer: i32, uv: vec2<f32>) -> vec3<f32> {
     let b = texel(level, layer, i0 + vec2<i32>(1, 0), s);
     let c = texel(level, layer, i0 + vec2<i32>(0, 1), s);
     let d = texel(level, layer, i0 + vec2<i32>(1, 1), s);
+    return lerp_texels(lerp_texels(a, b, f.x), lerp_texels(c, d, f.x), f.y);
+}
+
+// The optical depth D(layer) at `level`, bilinear with clamp-to-edge; D(-1) = 0.
+fn depth(level: u32, layer: i32, uv: vec2<f32>) -> f32 {
+    if layer < 0 {
+        return 0.0;
+    }
+    let l = min(layer, i32(params.config.z) - 1);
+    let s = i32(params.sizes.x >> level);
+    let x = uv * f32(s) - 0.5;
+    let x0 = floor(x);
+    let f = x - x0;
+    let i0 = vec2<i32>(x0);
+    let hi = vec2<i32>(s - 1);
+    let a = textureLoad(opacity, clamp(i0, vec2<i32>(0), hi), l, i32(level)).r;
+    let b = textureLoad(opacity, clamp(i0 + vec2<i32>(1, 0), vec2<i32>(0), hi), l, i32(level)).r;
+    let c = textureLoad(opacity, clamp(i0 + vec2<i32>(0, 1), vec2<i32>(0), hi), l, i32(level)).r;
+    let d = textureLoad(opacity, clamp(i0 + vec2<i32>(1, 1), vec2<i32>(0), hi), l, i32(level)).r;
     let top = a + (b - a) * f.x;
     let bottom = c + (d - c) * f.x;
     return top + (bottom - top) * f.y;
+}
+
+// Transmittance of the slices between source and receiver j, less the margin of one slice at
+// each end (techniques/birsm/opacity.rs `occluding_slices`).
+fn transmittance(j: i32, source: i32, level: u32, uv: vec2<f32>) -> f32 {
+    var lo = source + 2;
+    var hi = j - 2;
+    if source > j {
+        lo = j + 2;
+        hi = source - 2;
+    }
+    if hi < lo {
+        return 1.0;
+    }
+    return exp(-(depth(level, hi, uv) - depth(level, lo - 1, uv)));
 }
 
 @compute @workgroup_size(4, 4, 4)
@@ -56,6 +121,7 @@ fn cs_propagate(@builtin(global_invocation_id) id: vec3<u32>) {
     let j = i32(id.z);
     let max_level = params.sizes.z - 1u;
     var sum = vec3<f32>(0.0);
+    var moments = vec4<f32>(0.0);
     for (var k = 1; k <= i32(params.config.w); k++) {
         var source = j - k;
         if params.config.y == 1u {
@@ -67,17 +133,36 @@ fn cs_propagate(@builtin(global_invocation_id) id: vec3<u32>) {
         let lod = lods[params.sizes.w + u32(k - 1)];
         let base = floor(lod);
         let frac = lod - base;
-        var reads: array<vec3<f32>, 4>;
+        var reads: array<Texels, 4>;
         for (var i = 0u; i < 4u; i++) {
             reads[i] = bilinear(min(u32(base) + i, max_level), source, uv);
+        }
+        var t = 1.0;
+        if OCCLUSION {
+            t = transmittance(j, source, min(u32(base), max_level), uv);
         }
         // Weights of the kernel's three components (techniques/birsm/mod.rs `KERNEL_WEIGHTS`).
         var kernel = array<f32, 3>(0.2329, 0.4950, 0.2721);
         for (var i = 0u; i < 3u; i++) {
             let beyond = max(lod + f32(i) - f32(max_level), 0.0);
-            let weight = kernel[i] * exp2(-2.0 * beyond);
-            sum += weight * (reads[i] + (reads[i + 1u] - reads[i]) * frac);
+            let weight = t * kernel[i] * exp2(-2.0 * beyond);
+            let c = lerp_texels(reads[i], reads[i + 1u], frac);
+            sum += weight * c.flux;
+            if DIRECTIONAL {
+                moments += weight * c.moments;
+            }
         }
     }
-    textureStore(volume, vec3<i32>(id), vec4<f32>(sum, 0.0));
+    var spread = 0.0;
+    if DIRECTIONAL {
+        let lum = sum.x + sum.y + sum.z;
+        let axis = params.config.x;
+        let mu = moments[(axis + 1u) % 3u];
+        let mv = moments[(axis + 2u) % 3u];
+        if lum > 0.0 {
+            spread = max(moments.w - (mu * mu + mv * mv) / lum, 0.0);
+        }
+        textureStore(moment_volume, vec3<i32>(id), vec4<f32>(moments.xyz, lum));
+    }
+    textureStore(volume, vec3<i32>(id), vec4<f32>(sum, spread));
 }

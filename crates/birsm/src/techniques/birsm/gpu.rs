@@ -2,13 +2,17 @@
 //! groups, built for one set of settings (rebuilt when they change) and encoded by the frame
 //! recipe in [`crate::Renderer::render`].
 
+use super::opacity::Opacity;
 use super::reference::{family_irradiance_scale, fixed_point_scale, transfer_lods};
-use super::{BirsmSettings, Injection, Receiver, SceneVolume, VolumeFilter};
+use super::{
+    moment_aspect, moment_unit, BirsmSettings, Injection, Receiver, SceneVolume, VolumeFilter,
+    MOMENT_SCALE_DIVISOR,
+};
 use crate::passes::birsm_gather::{BirsmGatherParams, BirsmGatherPass};
 use crate::passes::gbuffer::GBufferTargets;
 use crate::passes::inject::{InjectParams, InjectPass, ResolveParams, SliceImages};
 use crate::passes::mips::MipsPass;
-use crate::passes::propagate::{LightVolume, PropagateParams, PropagatePass};
+use crate::passes::propagate::{LightVolume, OpacityTextures, PropagateParams, PropagatePass};
 use crate::passes::rsm::RsmTargets;
 use bytemuck::Zeroable as _;
 use wgpu::util::DeviceExt;
@@ -51,10 +55,13 @@ pub struct BirsmResources {
     pub slices: SliceImages,
     /// The light volume.
     pub light: LightVolume,
+    /// The scene's opacity (placeholders without occlusion).
+    pub opacity: OpacityTextures,
     gather_params: wgpu::Buffer,
     inject_group: wgpu::BindGroup,
     resolve_groups: [wgpu::BindGroup; 6],
     mip_groups: [Vec<wgpu::BindGroup>; 6],
+    moment_mip_groups: Option<[Vec<wgpu::BindGroup>; 6]>,
     propagate_groups: [wgpu::BindGroup; 6],
     gather_volume_group: wgpu::BindGroup,
     gather_frame_group: wgpu::BindGroup,
@@ -71,11 +78,14 @@ fn uniform(device: &wgpu::Device, label: &str, bytes: &[u8]) -> wgpu::Buffer {
 }
 
 impl BirsmResources {
-    /// Allocates and binds everything for `settings` (validated) over the scene box `volume`.
+    /// Allocates and binds everything for `settings` (validated) over the scene box `volume`;
+    /// `opacity` is the scene's for this slicing, needed with [`BirsmSettings::occlusion`].
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         device: &wgpu::Device,
+        queue: &wgpu::Queue,
         passes: &BirsmPasses,
+        opacity: Option<&Opacity>,
         settings: &BirsmSettings,
         volume: SceneVolume,
         rsm: &RsmTargets,
@@ -84,8 +94,11 @@ impl BirsmResources {
     ) -> Self {
         let slices = SliceImages::new(device, settings);
         let light = LightVolume::new(device, settings);
+        let opacity = OpacityTextures::new(device, queue, opacity.filter(|_| settings.occlusion));
         let inv = volume.size.recip();
         let scale = fixed_point_scale(rsm.resolution * rsm.resolution);
+        let moment_scale = scale / MOMENT_SCALE_DIVISOR;
+        let (aspect, unit) = (moment_aspect(&volume), moment_unit(settings));
         let inject_params = InjectParams {
             volume_min: volume.min.extend(0.0).to_array(),
             volume_inv_size: inv.extend(0.0).to_array(),
@@ -95,13 +108,15 @@ impl BirsmResources {
                 (settings.injection == Injection::Dominant) as u32,
                 rsm.resolution,
             ],
-            scale: [scale, 0.0, 0.0, 0.0],
+            scale: [scale, moment_scale, 0.0, 0.0],
+            moments: (aspect / unit).extend(0.0).to_array(),
         };
         let inject_buffer = uniform(device, "birsm_inject_params", bytemuck::bytes_of(&inject_params));
         let resolve_buffers: [wgpu::Buffer; 6] = std::array::from_fn(|f| {
             let p = ResolveParams {
-                config: [settings.slices, settings.slice_resolution, (f % 2) as u32, 0],
-                scale: [scale, 0.0, 0.0, 0.0],
+                config: [settings.slices, settings.slice_resolution, (f % 2) as u32, (f / 2) as u32],
+                scale: [scale, moment_scale, unit, 0.0],
+                aspect: aspect.extend(0.0).to_array(),
             };
             uniform(device, "birsm_inject_resolve_params", bytemuck::bytes_of(&p))
         });
@@ -128,9 +143,10 @@ impl BirsmResources {
         let inject_group = passes.inject.bind_inject(device, rsm, &slices, &inject_buffer);
         let resolve_groups =
             std::array::from_fn(|f| passes.inject.bind_resolve(device, &slices, f, &resolve_buffers[f]));
-        let mip_groups = passes.mips.bind(device, &slices);
+        let mip_groups = passes.mips.bind(device, &slices, &slices.flux);
+        let moment_mip_groups = settings.directional.then(|| passes.mips.bind(device, &slices, &slices.moments));
         let propagate_groups = std::array::from_fn(|f| {
-            passes.propagate.bind(device, &slices, &lods_buffer, &propagate_buffers[f], &light, f)
+            passes.propagate.bind(device, &slices, &lods_buffer, &propagate_buffers[f], &light, &opacity, f)
         });
         let gather_volume_group = passes.gather.bind_volume(device, &light);
         let gather_frame_group = passes.gather.bind_frame(device, gbuffer, direct, &gather_params);
@@ -143,10 +159,12 @@ impl BirsmResources {
             volume,
             slices,
             light,
+            opacity,
             gather_params,
             inject_group,
             resolve_groups,
             mip_groups,
+            moment_mip_groups,
             propagate_groups,
             gather_volume_group,
             gather_frame_group,
@@ -173,6 +191,7 @@ impl BirsmResources {
             volume_inv_size: self.volume.size.recip().extend(0.0).to_array(),
             family_scale: [scale(0), scale(1), scale(2), 0.0],
             config: [shadowed as u32, (self.settings.receiver == Receiver::Hemisphere) as u32, 0, 0],
+            aspect: moment_aspect(&self.volume).extend(0.0).to_array(),
         };
         queue.write_buffer(&self.gather_params, 0, bytemuck::bytes_of(&p));
     }
@@ -195,13 +214,17 @@ impl BirsmResources {
     pub fn encode_mips(&self, encoder: &mut wgpu::CommandEncoder, passes: &BirsmPasses) {
         encoder.push_debug_group("birsm_mips");
         passes.mips.encode(encoder, &self.slices, &self.mip_groups);
+        if let Some(groups) = &self.moment_mip_groups {
+            passes.mips.encode(encoder, &self.slices, groups);
+        }
         encoder.pop_debug_group();
     }
 
     /// Records the propagation transfer.
     pub fn encode_propagate(&self, encoder: &mut wgpu::CommandEncoder, passes: &BirsmPasses) {
         encoder.push_debug_group("birsm_propagate");
-        passes.propagate.encode(encoder, &self.light, &self.propagate_groups);
+        let s = &self.settings;
+        passes.propagate.encode(encoder, &self.light, &self.propagate_groups, s.directional, s.occlusion);
         encoder.pop_debug_group();
     }
 
@@ -214,6 +237,7 @@ impl BirsmResources {
         filter: VolumeFilter,
     ) {
         let cubic = filter == VolumeFilter::Cubic;
-        passes.gather.encode(encoder, out, &self.gather_frame_group, &self.gather_volume_group, cubic);
+        let (frame, volume) = (&self.gather_frame_group, &self.gather_volume_group);
+        passes.gather.encode(encoder, out, frame, volume, cubic, self.settings.directional);
     }
 }

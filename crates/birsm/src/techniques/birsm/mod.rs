@@ -31,6 +31,7 @@
 //! on a downlevel device that lacks compute.
 
 pub mod gpu;
+pub mod opacity;
 pub mod reference;
 
 use crate::error::{Error, Result};
@@ -148,6 +149,16 @@ pub struct BirsmSettings {
     /// Reconstruction of the light volume in the gather. Default [`VolumeFilter::Cubic`]; the
     /// thesis preset uses [`VolumeFilter::Trilinear`].
     pub filter: VolumeFilter,
+    /// Where the light came from: the slices also carry the flux-weighted first and second
+    /// moments of the source positions, propagated with the same kernel, and the gather weights
+    /// each family by the cosines towards the mean source, blended with the [`Receiver`] weight
+    /// by how spread the sources are ([`directional_weight`]). Default on; the thesis preset
+    /// has it off.
+    pub directional: bool,
+    /// Blocking of propagated light: every transfer is attenuated by the transmittance of the
+    /// scene's triangles between source and receiver slice ([`opacity`]). Default on; the thesis
+    /// preset has it off.
+    pub occlusion: bool,
 }
 
 impl Default for BirsmSettings {
@@ -160,6 +171,8 @@ impl Default for BirsmSettings {
             receiver: Receiver::Hemisphere,
             intensity: 1.0,
             filter: VolumeFilter::Cubic,
+            directional: true,
+            occlusion: true,
         }
     }
 }
@@ -183,9 +196,19 @@ impl BirsmSettings {
         self.slice_resolution.trailing_zeros() + 1
     }
 
-    /// Bytes of one axis's injection buffer (both signs, RGB, u32).
+    /// u32 words per slice texel in the injection buffers: RGB flux, and with
+    /// [`BirsmSettings::directional`] the three first moments and the in-plane second moment.
+    pub fn injection_words(&self) -> u32 {
+        if self.directional {
+            7
+        } else {
+            3
+        }
+    }
+
+    /// Bytes of one axis's injection buffer (both signs, [`Self::injection_words`] u32 each).
     pub fn injection_buffer_bytes(&self) -> u64 {
-        2 * self.slices as u64 * (self.slice_resolution as u64).pow(2) * 3 * 4
+        2 * self.slices as u64 * (self.slice_resolution as u64).pow(2) * self.injection_words() as u64 * 4
     }
 
     /// Checks the ranges and the device's limits.
@@ -305,6 +328,61 @@ pub fn transfer_lod(volume: &SceneVolume, settings: &BirsmSettings, axis: usize,
     let delta = volume.size[axis] / settings.slices as f32;
     let width = KERNEL_WIDTH_PER_DISTANCE * k as f32 * delta;
     (width / (su * sv).sqrt()).log2().max(0.0)
+}
+
+/// Moments are kept in *moment space*: the scene box centred on the origin and scaled by its
+/// largest side, so that distances are isotropic (a box is rarely a cube) and coordinates lie
+/// in \[−½, ½\]. This is that scale per axis, `size / max(size)`.
+pub fn moment_aspect(volume: &SceneVolume) -> Vec3 {
+    volume.size / volume.size.max_element()
+}
+
+/// The moment-space position of normalized box coordinates `p` ∈ \[0,1\]³.
+pub fn moment_position(volume: &SceneVolume, p: Vec3) -> Vec3 {
+    (p - Vec3::splat(0.5)) * moment_aspect(volume)
+}
+
+/// Injection accumulates the moments relative to the centre of the slice texel a share lands
+/// in, in units of this length (moment space): 1 / min(N, R), the larger of a texel's and a
+/// slice's extent, so every offset is at most 1 in magnitude and the fixed-point sums keep
+/// their precision (absolute positions squared would cancel in the variance).
+pub fn moment_unit(settings: &BirsmSettings) -> f32 {
+    1.0 / settings.slices.min(settings.slice_resolution) as f32
+}
+
+/// The injection's fixed-point scale for moments is the flux's divided by this: a share's
+/// luminance (r + g + b ≤ 3) times an offset (≤ 1) or a squared in-plane offset (≤ 2) stays
+/// below 32 times its flux, so the sums cannot overflow (signed ones included).
+pub const MOMENT_SCALE_DIVISOR: f32 = 32.0;
+
+/// The smallest cosine between a family's axis and the direction from its mean source to a
+/// receiver that [`directional_weight`] divides by. Light of transfer k reaches at most
+/// 1.5 · 4 · 0.95 · kΔ = 5.7 kΔ sideways (the widest kernel component's B-spline support, see
+/// [`KERNEL_WIDTH_PER_DISTANCE`]) over an axial distance kΔ, so no single source — and hence no
+/// mean of sources — lies at a smaller cosine than 1/√(1 + 5.7²) ≈ 0.17 unless it came from
+/// within the receiver's own slice.
+pub const MIN_AXIS_COSINE: f32 = 0.17;
+
+/// How much of family light travelling along `dir` a receiver with normal `n` takes, relative
+/// to a receiver facing the flow (which is what the volume holds: the Lambertian kernel is
+/// the irradiance of a plane parallel to the emitter).
+///
+/// `to_receiver` = x − p̄, from the flux-weighted mean source point to the receiver, and
+/// `spread` the flux-weighted in-plane variance of the sources (moment space). For a single
+/// source the exact ratio is max(0, −n·r̂) / (dir·r̂): its own cosine at the receiver over the
+/// parallel plane's. Sources spread widely around the receiver's axis act like a uniform
+/// plane, for which the `fallback` (the [`Receiver`] weight, (1 − n·dir)/2 by default) is
+/// exact. The two are blended by κ = |r| / √(|r|² + spread) — 1 for a point, → 0 as the sources
+/// spread — the way dominant-direction lightmaps blend by the length of their mean vector.
+pub fn directional_weight(n: Vec3, dir: Vec3, to_receiver: Vec3, spread: f32, fallback: f32) -> f32 {
+    let len2 = to_receiver.length_squared();
+    if len2 <= 0.0 {
+        return fallback;
+    }
+    let r = to_receiver / len2.sqrt();
+    let kappa = (len2 / (len2 + spread.max(0.0))).sqrt();
+    let point = (-n.dot(r)).max(0.0) / dir.dot(r).max(MIN_AXIS_COSINE);
+    kappa * point + (1.0 - kappa) * fallback
 }
 
 #[cfg(test)]

@@ -7,9 +7,10 @@
 //! the method's physics.
 //! Meant for small sizes: it is single-threaded.
 
+use super::opacity::{occluding_slices, Opacity};
 use super::{
-    family, plane_axes, transfer_lod, BirsmSettings, Injection, Receiver, SceneVolume, VolumeFilter,
-    KERNEL_WEIGHTS,
+    directional_weight, family, moment_aspect, moment_position, moment_unit, plane_axes, transfer_lod,
+    BirsmSettings, Injection, Receiver, SceneVolume, VolumeFilter, KERNEL_WEIGHTS, MOMENT_SCALE_DIVISOR,
 };
 use glam::Vec3;
 use half::f16;
@@ -37,33 +38,35 @@ pub fn fixed_point_scale(vpl_count: u32) -> f32 {
     ((u32::MAX as f64) / (vpl_count as f64 + 1.0)).floor() as f32
 }
 
-/// The slice images of one family: `levels[l]` holds N layers of (R >> l)² texels, RGB, each
-/// value the flux per level-0 texel (scaled units).
+/// The slice images of one family: `levels[l]` holds N layers of (R >> l)² texels of C
+/// channels. Flux stacks (C = 3) hold RGB flux per level-0 texel (scaled units); moment stacks
+/// (C = 4) the moment-space first moments Σ L·q (x, y, z) and the in-plane second moment
+/// Σ L·(q_u² + q_v²) of the same light, L = r + g + b.
 #[derive(Debug, Clone, PartialEq)]
-pub struct SliceStack {
+pub struct SliceStack<const C: usize = 3> {
     /// Slices N.
     pub layers: usize,
     /// Level-0 resolution R.
     pub resolution: usize,
     /// Mip levels, finest first.
-    pub levels: Vec<Vec<[f32; 3]>>,
+    pub levels: Vec<Vec<[f32; C]>>,
 }
 
-impl SliceStack {
+impl<const C: usize> SliceStack<C> {
     fn new(layers: usize, resolution: usize, mip_levels: usize) -> Self {
-        let levels = (0..mip_levels).map(|l| vec![[0.0; 3]; layers * (resolution >> l).pow(2)]).collect();
+        let levels = (0..mip_levels).map(|l| vec![[0.0; C]; layers * (resolution >> l).pow(2)]).collect();
         Self { layers, resolution, levels }
     }
 
     /// Texel (x, y) of `layer` at `level`.
-    pub fn get(&self, level: usize, layer: usize, x: usize, y: usize) -> [f32; 3] {
+    pub fn get(&self, level: usize, layer: usize, x: usize, y: usize) -> [f32; C] {
         let s = self.resolution >> level;
         self.levels[level][(layer * s + y) * s + x]
     }
 
     /// Bilinear read at uv ∈ \[0,1\]², texel centres at (i + ½)/S, zero outside the plane: light
     /// spread beyond the scene box's side is lost, as it would be in the walls there.
-    pub fn bilinear(&self, level: usize, layer: usize, u: f32, v: f32) -> [f32; 3] {
+    pub fn bilinear(&self, level: usize, layer: usize, u: f32, v: f32) -> [f32; C] {
         let s = (self.resolution >> level) as i32;
         let (x, y) = (u * s as f32 - 0.5, v * s as f32 - 0.5);
         let (x0, y0) = (x.floor(), y.floor());
@@ -72,7 +75,7 @@ impl SliceStack {
             if (0..s).contains(&xi) && (0..s).contains(&yi) {
                 self.get(level, layer, xi as usize, yi as usize)
             } else {
-                [0.0; 3]
+                [0.0; C]
             }
         };
         let (x0, y0) = (x0 as i32, y0 as i32);
@@ -85,18 +88,30 @@ impl SliceStack {
     }
 }
 
+/// What injection produces: the flux slices of the six families and, with
+/// [`BirsmSettings::directional`], their moments.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Slices {
+    /// Flux, families 2a + s.
+    pub flux: [SliceStack; 6],
+    /// Moments, families 2a + s.
+    pub moments: Option<[SliceStack<4>; 6]>,
+}
+
 /// Step 2: scatter the VPLs into the six families' level-0 slice images (and allocate the mip
 /// levels, filled by [`build_mips`]). Each share is splatted linearly over the two nearest
 /// slices and bilinearly over the four nearest texels (centres at (i + ½)/N and (i + ½)/R).
-pub fn inject(
-    vpls: &[Vpl],
-    volume: &SceneVolume,
-    settings: &BirsmSettings,
-    rsm_texels: u32,
-) -> [SliceStack; 6] {
+/// With [`BirsmSettings::directional`], the share's luminance L = r + g + b also adds L·o and
+/// L·(o_u² + o_v²), o its moment-space offset from the texel's centre in units of
+/// [`moment_unit`] (fixed point, two's complement for the signed ones), which the resolve turns
+/// into absolute moments.
+pub fn inject(vpls: &[Vpl], volume: &SceneVolume, settings: &BirsmSettings, rsm_texels: u32) -> Slices {
     let (n, r) = (settings.slices as usize, settings.slice_resolution as usize);
     let scale = fixed_point_scale(rsm_texels);
-    let mut acc = vec![vec![[0u32; 3]; n * r * r]; 6];
+    let moment_scale = scale / MOMENT_SCALE_DIVISOR;
+    let aspect = moment_aspect(volume);
+    let unit = moment_unit(settings);
+    let mut acc = vec![vec![[0u32; 7]; n * r * r]; 6];
     for vpl in vpls {
         if vpl.flux.max_element() <= 0.0 {
             continue;
@@ -134,8 +149,22 @@ pub fn inject(
                     for (iu, wu) in split(p[u], r) {
                         let share = w * wj * wv * wu;
                         let texel = &mut acc[f][(j * r + iv) * r + iu];
-                        for (c, t) in texel.iter_mut().enumerate() {
-                            *t = t.wrapping_add((vpl.flux[c] * share * scale + 0.5) as u32);
+                        for c in 0..3 {
+                            texel[c] = texel[c].wrapping_add((vpl.flux[c] * share * scale + 0.5) as u32);
+                        }
+                        if settings.directional {
+                            let lum = (vpl.flux.x + vpl.flux.y + vpl.flux.z) * share;
+                            let mut centre = Vec3::ZERO;
+                            centre[axis] = (j as f32 + 0.5) / n as f32;
+                            centre[u] = (iu as f32 + 0.5) / r as f32;
+                            centre[v] = (iv as f32 + 0.5) / r as f32;
+                            let o = (p - centre) * aspect / unit;
+                            for c in 0..3 {
+                                let m = ((lum * o[c] * moment_scale + 0.5).floor() as i32) as u32;
+                                texel[3 + c] = texel[3 + c].wrapping_add(m);
+                            }
+                            let m2 = lum * (o[u] * o[u] + o[v] * o[v]) * moment_scale + 0.5;
+                            texel[6] = texel[6].wrapping_add(m2 as u32);
                         }
                     }
                 }
@@ -143,21 +172,46 @@ pub fn inject(
         }
     }
     let levels = settings.mip_levels() as usize;
-    std::array::from_fn(|f| {
+    let flux = std::array::from_fn(|f| {
         let mut stack = SliceStack::new(n, r, levels);
         for (out, a) in stack.levels[0].iter_mut().zip(&acc[f]) {
-            *out = a.map(|v| to_f16(v as f32 / scale));
+            *out = std::array::from_fn(|c| to_f16(a[c] as f32 / scale));
         }
         stack
-    })
+    });
+    let moments = settings.directional.then(|| {
+        std::array::from_fn(|f| {
+            let (axis, (u, v)) = (f / 2, plane_axes(f / 2));
+            let mut stack = SliceStack::<4>::new(n, r, levels);
+            for (i, (out, a)) in stack.levels[0].iter_mut().zip(&acc[f]).enumerate() {
+                let (iu, iv, j) = (i % r, (i / r) % r, i / (r * r));
+                let mut centre = Vec3::ZERO;
+                centre[axis] = (j as f32 + 0.5) / n as f32;
+                centre[u] = (iu as f32 + 0.5) / r as f32;
+                centre[v] = (iv as f32 + 0.5) / r as f32;
+                let c = moment_position(volume, centre);
+                let lum = (a[0] as f32 + a[1] as f32 + a[2] as f32) / scale;
+                let m1 = Vec3::new(a[3] as i32 as f32, a[4] as i32 as f32, a[5] as i32 as f32) / moment_scale;
+                let m2 = a[6] as f32 / moment_scale;
+                let first = c * lum + m1 * unit;
+                let second = lum * (c[u] * c[u] + c[v] * c[v])
+                    + 2.0 * unit * (c[u] * m1[u] + c[v] * m1[v])
+                    + unit * unit * m2;
+                *out = [first.x, first.y, first.z, second].map(to_f16);
+            }
+            stack
+        })
+    });
+    Slices { flux, moments }
 }
 
-/// Step 3: box-filtered mip chains (2 × 2 averages of the level above, stored in f16).
-pub fn build_mips(stacks: &mut [SliceStack; 6]) {
-    for stack in stacks.iter_mut() {
+/// Step 3: box-filtered mip chains (2 × 2 averages of the level above, stored in f16), of the
+/// flux and the moments alike (both are sums).
+pub fn build_mips(slices: &mut Slices) {
+    fn chain<const C: usize>(stack: &mut SliceStack<C>) {
         for l in 1..stack.levels.len() {
             let s = stack.resolution >> l;
-            let mut next = vec![[0.0; 3]; stack.layers * s * s];
+            let mut next = vec![[0.0; C]; stack.layers * s * s];
             for layer in 0..stack.layers {
                 for y in 0..s {
                     for x in 0..s {
@@ -171,9 +225,16 @@ pub fn build_mips(stacks: &mut [SliceStack; 6]) {
             stack.levels[l] = next;
         }
     }
+    slices.flux.iter_mut().for_each(chain);
+    if let Some(m) = &mut slices.moments {
+        m.iter_mut().for_each(chain);
+    }
 }
 
-/// The light volume of one family: V × V × N texels, RGB.
+/// The light volume of one family: V × V × N texels. `texels` holds RGB flux and, in alpha,
+/// the flux-weighted in-plane variance of its sources times their luminance, L·σ² (0 without
+/// [`BirsmSettings::directional`]); `moments` (empty without it) the first moments Σ L·q
+/// (x, y, z) and, in alpha, L of the same transfers.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FamilyVolume {
     /// In-plane resolution V.
@@ -181,46 +242,42 @@ pub struct FamilyVolume {
     /// Slices N.
     pub slices: usize,
     /// Texels, index `(j · V + y) · V + x`.
-    pub texels: Vec<[f32; 3]>,
+    pub texels: Vec<[f32; 4]>,
+    /// Moments, same indexing, or empty.
+    pub moments: Vec<[f32; 4]>,
 }
 
 impl FamilyVolume {
+    fn dims(&self) -> [i32; 3] {
+        [self.resolution as i32, self.resolution as i32, self.slices as i32]
+    }
+
     /// Texel (x, y, slice j).
-    pub fn get(&self, x: usize, y: usize, j: usize) -> [f32; 3] {
+    pub fn get(&self, x: usize, y: usize, j: usize) -> [f32; 4] {
         self.texels[(j * self.resolution + y) * self.resolution + x]
     }
 
     /// Trilinear read at (u, v, w) ∈ \[0,1\]³ with clamp-to-edge.
-    pub fn trilinear(&self, u: f32, v: f32, w: f32) -> [f32; 3] {
-        let dims = [self.resolution as i32, self.resolution as i32, self.slices as i32];
-        let c = [u, v, w];
-        let pos: [f32; 3] = std::array::from_fn(|i| c[i] * dims[i] as f32 - 0.5);
-        let base: [i32; 3] = pos.map(|p| p.floor() as i32);
-        let frac: [f32; 3] = std::array::from_fn(|i| pos[i] - base[i] as f32);
-        let mut out = [0.0; 3];
-        for corner in 0..8 {
-            let off = [corner & 1, (corner >> 1) & 1, (corner >> 2) & 1];
-            let idx: [usize; 3] = std::array::from_fn(|i| (base[i] + off[i]).clamp(0, dims[i] - 1) as usize);
-            let weight: f32 = (0..3).map(|i| if off[i] == 1 { frac[i] } else { 1.0 - frac[i] }).product();
-            let t = self.get(idx[0], idx[1], idx[2]);
-            for i in 0..3 {
-                out[i] += weight * t[i];
-            }
-        }
-        out
+    pub fn trilinear(&self, u: f32, v: f32, w: f32) -> [f32; 4] {
+        trilinear(&self.texels, self.dims(), [u, v, w])
+    }
+
+    /// Trilinear read of the moments.
+    pub fn moments_trilinear(&self, u: f32, v: f32, w: f32) -> [f32; 4] {
+        trilinear(&self.moments, self.dims(), [u, v, w])
     }
 
     /// Tricubic B-spline read at (u, v, w) ∈ \[0,1\]³ with clamp-to-edge: per axis the texels
     /// i−1..i+2 around the position, weighted (1−f)³/6, (4−6f²+3f³)/6, (1+3f+3f²−3f³)/6, f³/6.
     /// The GPU folds these into eight trilinear fetches; this is the exact sum.
-    pub fn tricubic(&self, u: f32, v: f32, w: f32) -> [f32; 3] {
-        let dims = [self.resolution as i32, self.resolution as i32, self.slices as i32];
+    pub fn tricubic(&self, u: f32, v: f32, w: f32) -> [f32; 4] {
+        let dims = self.dims();
         let c = [u, v, w];
         let pos: [f32; 3] = std::array::from_fn(|i| c[i] * dims[i] as f32 - 0.5);
-        let mut out = [0.0; 3];
+        let mut out = [0.0; 4];
         for (idx, weight) in bspline_taps(pos, dims) {
             let t = self.get(idx[0], idx[1], idx[2]);
-            for i in 0..3 {
+            for i in 0..4 {
                 out[i] += weight * t[i];
             }
         }
@@ -228,12 +285,30 @@ impl FamilyVolume {
     }
 
     /// A read with `filter`.
-    pub fn read(&self, filter: VolumeFilter, u: f32, v: f32, w: f32) -> [f32; 3] {
+    pub fn read(&self, filter: VolumeFilter, u: f32, v: f32, w: f32) -> [f32; 4] {
         match filter {
             VolumeFilter::Trilinear => self.trilinear(u, v, w),
             VolumeFilter::Cubic => self.tricubic(u, v, w),
         }
     }
+}
+
+/// Trilinear read of `texels` (dims V × V × N, index `(j · V + y) · V + x`) with clamp-to-edge.
+fn trilinear(texels: &[[f32; 4]], dims: [i32; 3], c: [f32; 3]) -> [f32; 4] {
+    let pos: [f32; 3] = std::array::from_fn(|i| c[i] * dims[i] as f32 - 0.5);
+    let base: [i32; 3] = pos.map(|p| p.floor() as i32);
+    let frac: [f32; 3] = std::array::from_fn(|i| pos[i] - base[i] as f32);
+    let mut out = [0.0; 4];
+    for corner in 0..8 {
+        let off = [corner & 1, (corner >> 1) & 1, (corner >> 2) & 1];
+        let idx: [usize; 3] = std::array::from_fn(|i| (base[i] + off[i]).clamp(0, dims[i] - 1) as usize);
+        let weight: f32 = (0..3).map(|i| if off[i] == 1 { frac[i] } else { 1.0 - frac[i] }).product();
+        let t = texels[(idx[2] * dims[1] as usize + idx[1]) * dims[0] as usize + idx[0]];
+        for i in 0..4 {
+            out[i] += weight * t[i];
+        }
+    }
+    out
 }
 
 /// The 64 texels of a tricubic B-spline read at `pos` (texel units, centres at integers), each
@@ -269,11 +344,20 @@ pub fn transfer_lods(volume: &SceneVolume, settings: &BirsmSettings, axis: usize
 /// k = 1..T of source slice j ∓ k spread by the kernel (thesis eqs. 3.1–3.2 with the kernel of
 /// [`super::KERNEL_WIDTH_PER_DISTANCE`]): levels ⌊lod⌋ … ⌊lod⌋ + 3 bilinearly upsampled, component
 /// i blending levels ⌊lod⌋ + i and ⌊lod⌋ + i + 1 by the fraction of `lod`, times its weight,
-/// and times (plane / width)² where its width exceeds the coarsest level.
-pub fn transfer(stack: &SliceStack, lods: &[f32], j: usize, negative: bool, u: f32, v: f32) -> [f32; 3] {
+/// and times (plane / width)² where its width exceeds the coarsest level; each transfer times
+/// `transmittance(k, source, level ⌊lod⌋)`. The same for flux and moments (C channels).
+pub fn transfer<const C: usize>(
+    stack: &SliceStack<C>,
+    lods: &[f32],
+    j: usize,
+    negative: bool,
+    u: f32,
+    v: f32,
+    transmittance: &dyn Fn(i64, usize) -> f32,
+) -> [f32; C] {
     let n = stack.layers as i64;
     let max_level = stack.levels.len() - 1;
-    let mut sum = [0.0f32; 3];
+    let mut sum = [0.0f32; C];
     for (k, lod) in (1..).zip(lods) {
         let source = if negative { j as i64 + k } else { j as i64 - k };
         if !(0..n).contains(&source) {
@@ -281,13 +365,14 @@ pub fn transfer(stack: &SliceStack, lods: &[f32], j: usize, negative: bool, u: f
         }
         let base = lod.floor();
         let frac = lod - base;
-        let reads: [[f32; 3]; 4] = std::array::from_fn(|i| {
+        let reads: [[f32; C]; 4] = std::array::from_fn(|i| {
             stack.bilinear((base as usize + i).min(max_level), source as usize, u, v)
         });
+        let t = transmittance(source, (base as usize).min(max_level));
         for (i, a) in KERNEL_WEIGHTS.iter().enumerate() {
             let beyond = (lod + i as f32 - max_level as f32).max(0.0);
-            let weight = a * (-2.0 * beyond).exp2();
-            for c in 0..3 {
+            let weight = t * a * (-2.0 * beyond).exp2();
+            for c in 0..C {
                 sum[c] += weight * (reads[i][c] + (reads[i + 1][c] - reads[i][c]) * frac);
             }
         }
@@ -295,9 +380,11 @@ pub fn transfer(stack: &SliceStack, lods: &[f32], j: usize, negative: bool, u: f
     sum
 }
 
-/// Step 4: the propagation transfer into each family's V × V × N volume (f16).
+/// Step 4: the propagation transfer into each family's V × V × N volume (f16), attenuated by
+/// `opacity` when given (with [`BirsmSettings::occlusion`]), with the moments when injected.
 pub fn propagate(
-    stacks: &[SliceStack; 6],
+    slices: &Slices,
+    opacity: Option<&Opacity>,
     volume: &SceneVolume,
     settings: &BirsmSettings,
 ) -> [FamilyVolume; 6] {
@@ -305,18 +392,37 @@ pub fn propagate(
     let res = settings.volume_resolution() as usize;
     std::array::from_fn(|f| {
         let (axis, negative) = (f / 2, f % 2 == 1);
+        let (pu, pv) = plane_axes(axis);
         let lods = transfer_lods(volume, settings, axis);
-        let mut texels = vec![[0.0; 3]; res * res * n];
+        let mut texels = vec![[0.0; 4]; res * res * n];
+        let mut moments = vec![[0.0; 4]; if slices.moments.is_some() { res * res * n } else { 0 }];
         for j in 0..n {
             for y in 0..res {
                 for x in 0..res {
                     let (u, v) = ((x as f32 + 0.5) / res as f32, (y as f32 + 0.5) / res as f32);
-                    texels[(j * res + y) * res + x] =
-                        transfer(&stacks[f], &lods, j, negative, u, v).map(to_f16);
+                    let t = |source: i64, level: usize| match opacity {
+                        Some(o) => {
+                            let (lo, hi) = occluding_slices(j as i64, source);
+                            o.axes[axis].transmittance(level, lo, hi, u, v)
+                        }
+                        None => 1.0,
+                    };
+                    let flux = transfer(&slices.flux[f], &lods, j, negative, u, v, &t);
+                    let i = (j * res + y) * res + x;
+                    let mut spread = 0.0;
+                    if let Some(m) = &slices.moments {
+                        let m = transfer(&m[f], &lods, j, negative, u, v, &t);
+                        let lum = flux[0] + flux[1] + flux[2];
+                        if lum > 0.0 {
+                            spread = (m[3] - (m[pu] * m[pu] + m[pv] * m[pv]) / lum).max(0.0);
+                        }
+                        moments[i] = [m[0], m[1], m[2], lum].map(to_f16);
+                    }
+                    texels[i] = [flux[0], flux[1], flux[2], spread].map(to_f16);
                 }
             }
         }
-        FamilyVolume { resolution: res, slices: n, texels }
+        FamilyVolume { resolution: res, slices: n, texels, moments }
     })
 }
 
@@ -332,7 +438,8 @@ pub fn family_irradiance_scale(
     settings.intensity / (su * sv * flux_scale)
 }
 
-/// Step 5: indirect irradiance at world point `x` with unit normal `n` (thesis eq. 3.6).
+/// Step 5: indirect irradiance at world point `x` with unit normal `n` (thesis eq. 3.6), each
+/// family weighted by the [`Receiver`] weight or, with moments, by [`directional_weight`].
 pub fn gather(
     volumes: &[FamilyVolume; 6],
     volume: &SceneVolume,
@@ -342,21 +449,32 @@ pub fn gather(
     n: Vec3,
 ) -> Vec3 {
     let p = volume.normalize(x);
+    let q = moment_position(volume, p);
     let mut e = Vec3::ZERO;
     for (f, fv) in volumes.iter().enumerate() {
         let (axis, negative) = (f / 2, f % 2 == 1);
         let mut dir = Vec3::ZERO;
         dir[axis] = if negative { -1.0 } else { 1.0 };
-        let w = match settings.receiver {
+        let fallback = match settings.receiver {
             Receiver::Cosine => (-n.dot(dir)).max(0.0),
             Receiver::Hemisphere => 0.5 * (1.0 - n.dot(dir)),
         };
-        if w == 0.0 {
+        let directional = !fv.moments.is_empty();
+        if fallback == 0.0 && !directional {
             continue;
         }
         let (u, v) = plane_axes(axis);
         let l = fv.read(settings.filter, p[u], p[v], p[axis]);
-        e += Vec3::from(l) * (w * family_irradiance_scale(volume, settings, axis, flux_scale));
+        let mut w = fallback;
+        if directional {
+            let m = fv.moments_trilinear(p[u], p[v], p[axis]);
+            let lum = l[0] + l[1] + l[2];
+            if m[3] > 0.0 && lum > 0.0 {
+                let mean = Vec3::new(m[0], m[1], m[2]) / m[3];
+                w = directional_weight(n, dir, q - mean, l[3] / lum, fallback);
+            }
+        }
+        e += Vec3::new(l[0], l[1], l[2]) * (w * family_irradiance_scale(volume, settings, axis, flux_scale));
     }
     e
 }
@@ -379,7 +497,8 @@ mod tests {
         let ramp = FamilyVolume {
             resolution: res,
             slices,
-            texels: (0..res * res * slices).map(|i| [(i % res) as f32, 1.0, 0.0]).collect(),
+            texels: (0..res * res * slices).map(|i| [(i % res) as f32, 1.0, 0.0, 0.0]).collect(),
+            moments: Vec::new(),
         };
         for u in [0.3, 0.41, 0.5, 0.66] {
             let c = ramp.tricubic(u, 0.5, 0.5);
@@ -387,9 +506,14 @@ mod tests {
             assert!((c[0] - (u * res as f32 - 0.5)).abs() < 1e-4, "ramp at {u}: {}", c[0]);
         }
         // One bright texel: trilinear's slope jumps at the texel centres, the cubic's does not.
-        let mut spike = FamilyVolume { resolution: res, slices, texels: vec![[0.0; 3]; res * res * slices] };
+        let mut spike = FamilyVolume {
+            resolution: res,
+            slices,
+            texels: vec![[0.0; 4]; res * res * slices],
+            moments: Vec::new(),
+        };
         let centre = (4 * res + 4) * res + 4;
-        spike.texels[centre] = [1.0; 3];
+        spike.texels[centre] = [1.0; 4];
         let kink = |read: &dyn Fn(f32) -> f32| {
             // Second differences across the texel centre at u = 4.5 / 8, compared with those just
             // beside it: large for a kink, the same size for a smooth curve.
@@ -428,6 +552,7 @@ mod tests {
             for level in 0..s.mip_levels() as usize {
                 let texels_per_level0 = 4f32.powi(level as i32);
                 let sum: Vec3 = stacks
+                    .flux
                     .iter()
                     .flat_map(|st| st.levels[level].iter())
                     .map(|t| Vec3::from(*t) * texels_per_level0)
@@ -450,8 +575,13 @@ mod tests {
     #[test]
     fn a_small_emitter_spreads_like_lambertian_emitters() {
         let volume = unit_volume();
-        let settings =
-            BirsmSettings { slices: 128, transfers: 12, slice_resolution: 256, ..Default::default() };
+        let settings = BirsmSettings {
+            slices: 128,
+            transfers: 12,
+            slice_resolution: 256,
+            directional: false,
+            ..Default::default()
+        };
         let texel = 1.0 / 256.0;
         let (fine, m) = (2048, 128);
         let half_max_radius = |profile: &[f32]| {
@@ -478,10 +608,10 @@ mod tests {
                 .collect();
             let mut stacks = inject(&vpls, &volume, &settings, 16);
             build_mips(&mut stacks);
-            let stack = &stacks[family(2, false)];
+            let stack = &stacks.flux[family(2, false)];
             for k in 1..=12usize {
                 let d = k as f32 * delta;
-                let birsm = |u: f32, v: f32| transfer(stack, &lods, k, false, u, v)[0] * scale;
+                let birsm = |u: f32, v: f32| transfer(stack, &lods, k, false, u, v, &|_, _| 1.0)[0] * scale;
                 let exact = |u: f32, v: f32| {
                     vpls.iter()
                         .map(|e| {

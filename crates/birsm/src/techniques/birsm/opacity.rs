@@ -1,0 +1,289 @@
+//! What blocks propagated light: the scene's triangles voxelised on the slice grid, as optical
+//! depth prefix sums along each axis, so that the propagation attenuates a transfer from slice
+//! s to slice j with one difference of two reads (`propagate.wgsl`).
+//!
+//! Unlike LPV's geometry volume, which is built from what the RSM and the G-buffer happen to see,
+//! this one is built from the whole mesh: a block's back face blocks as well as its front.
+//!
+//! 1. **Coverage.** For slices along axis a, a level-0 cell (one slice thick, one slice-image
+//!    texel wide) is crossed by light travelling along a. A surface element of area dA and
+//!    normal n inside it hides dA·|n_a| of the cell's cross-section A_cell, so its coverage is
+//!    c = Σ A_clip·|n_a| / A_cell, A_clip the area of each triangle clipped to the cell (exact,
+//!    so a wall covers its cells fully), clamped to 1. Surfaces are opaque from both sides;
+//!    alpha cut-outs count as opaque. Cells are independent: a slanted surface whose crossing
+//!    is shared by two cells of a column leaks a little ((1 − c₁)(1 − c₂) > 0).
+//! 2. **Transmittance.** t = max(1 − c, [`MIN_TRANSMITTANCE`]); a coarser level's cell holds the
+//!    mean of its 2 × 2 children's t (light spread over a wider footprint gets through the gaps).
+//! 3. **Prefix sums.** Per level, D(j) = Σ_{m ≤ j} −ln t(m): the optical depth from the first
+//!    slice through slice j. Slices lo..=hi transmit exp(−(D(hi) − D(lo − 1))).
+//!
+//! The propagation leaves out the slice next to the source and the slice next to the receiver
+//! ([`OCCLUSION_MARGIN`]): injection splats a surface's light over two slices and the gather
+//! reads two to four, so a surface would otherwise block part of its own light and shadow itself
+//! as a receiver.
+//!
+//! It depends on the geometry and the slicing only, never on the light: built when the scene or
+//! the slicing changes, and kept while the light moves. Built on the CPU (it is also the golden
+//! model's), at scene load — the scenes here have static geometry.
+
+use super::{plane_axes, BirsmSettings, SceneVolume};
+use glam::Vec3;
+
+/// The smallest transmittance of a cell: a wall blocks all but 1/1000 of the light.
+pub const MIN_TRANSMITTANCE: f32 = 1e-3;
+
+/// Slices next to the source and next to the receiver that do not attenuate a transfer (see the
+/// module docs): transfer k is attenuated by slices j ∓ (k − 2) … j ∓ 2, none for k < 4.
+pub const OCCLUSION_MARGIN: u32 = 1;
+
+/// Optical-depth prefix sums for slices along one axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OpacityAxis {
+    /// Slices N.
+    pub slices: usize,
+    /// Level-0 in-plane resolution R.
+    pub resolution: usize,
+    /// `levels[l]` holds N layers of (R >> l)² prefix sums D(j), index `(j · S + y) · S + x`.
+    pub levels: Vec<Vec<f32>>,
+}
+
+impl OpacityAxis {
+    /// D at level `level`, slice `layer` (clamped: D(−1) = 0 is handled by the caller), texel
+    /// (x, y).
+    pub fn get(&self, level: usize, layer: usize, x: usize, y: usize) -> f32 {
+        let s = self.resolution >> level;
+        self.levels[level][(layer * s + y) * s + x]
+    }
+
+    /// Bilinear read of D(`layer`) at uv ∈ \[0,1\]², clamped to the plane's edge; D(−1) = 0.
+    pub fn depth(&self, level: usize, layer: i64, u: f32, v: f32) -> f32 {
+        if layer < 0 {
+            return 0.0;
+        }
+        let layer = (layer as usize).min(self.slices - 1);
+        let s = (self.resolution >> level) as i64;
+        let (x, y) = (u * s as f32 - 0.5, v * s as f32 - 0.5);
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        let at = |xi: i64, yi: i64| self.get(level, layer, xi.clamp(0, s - 1) as usize, yi.clamp(0, s - 1) as usize);
+        let (x0, y0) = (x0 as i64, y0 as i64);
+        let (a, b, c, d) = (at(x0, y0), at(x0 + 1, y0), at(x0, y0 + 1), at(x0 + 1, y0 + 1));
+        let top = a + (b - a) * fx;
+        let bottom = c + (d - c) * fx;
+        top + (bottom - top) * fy
+    }
+
+    /// Transmittance of slices `lo..=hi` at level `level` and uv (1 when the range is empty).
+    pub fn transmittance(&self, level: usize, lo: i64, hi: i64, u: f32, v: f32) -> f32 {
+        if hi < lo {
+            return 1.0;
+        }
+        (-(self.depth(level, hi, u, v) - self.depth(level, lo - 1, u, v))).exp()
+    }
+}
+
+/// The slices a transfer from `source` to receiver slice `j` is attenuated by, `(lo, hi)`
+/// inclusive (empty when hi < lo): all between them but the [`OCCLUSION_MARGIN`] at each end.
+pub fn occluding_slices(j: i64, source: i64) -> (i64, i64) {
+    let m = OCCLUSION_MARGIN as i64 + 1;
+    if source < j {
+        (source + m, j - m)
+    } else {
+        (j + m, source - m)
+    }
+}
+
+/// The opacity of a scene for one slicing: one [`OpacityAxis`] per axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Opacity {
+    /// Axes x, y, z.
+    pub axes: [OpacityAxis; 3],
+}
+
+impl Opacity {
+    /// Voxelises `triangles` (world space) for the slicing of `settings` over `volume`.
+    pub fn build(triangles: &[[Vec3; 3]], volume: &SceneVolume, settings: &BirsmSettings) -> Self {
+        let (n, r) = (settings.slices as usize, settings.slice_resolution as usize);
+        let levels = settings.mip_levels() as usize;
+        let coverage: Vec<Vec<f32>> = (0..3).map(|a| coverage(triangles, volume, a, n, r)).collect();
+        let axes = std::array::from_fn(|a| {
+            let mut t: Vec<f32> = coverage[a].iter().map(|c| (1.0 - c.min(1.0)).max(MIN_TRANSMITTANCE)).collect();
+            let mut out = Vec::with_capacity(levels);
+            for l in 0..levels {
+                let s = r >> l;
+                if l > 0 {
+                    let p = s * 2;
+                    t = (0..n * s * s)
+                        .map(|i| {
+                            let (x, y, j) = (i % s, (i / s) % s, i / (s * s));
+                            let at = |dx: usize, dy: usize| t[(j * p + 2 * y + dy) * p + 2 * x + dx];
+                            0.25 * (at(0, 0) + at(1, 0) + at(0, 1) + at(1, 1))
+                        })
+                        .collect();
+                }
+                let mut prefix = vec![0.0f32; n * s * s];
+                for j in 0..n {
+                    for i in 0..s * s {
+                        let before = if j == 0 { 0.0 } else { prefix[(j - 1) * s * s + i] };
+                        prefix[j * s * s + i] = before - t[j * s * s + i].ln();
+                    }
+                }
+                out.push(prefix);
+            }
+            OpacityAxis { slices: n, resolution: r, levels: out }
+        });
+        Self { axes }
+    }
+}
+
+/// Coverage of the level-0 cells of slices along `axis` (N slices of R × R texels, index
+/// `(j · R + v) · R + u`): each triangle is clipped to every cell it crosses (slab by slab,
+/// row by row, cell by cell) and adds the clipped area times |n_axis| over the cell's
+/// cross-section.
+fn coverage(triangles: &[[Vec3; 3]], volume: &SceneVolume, axis: usize, n: usize, r: usize) -> Vec<f32> {
+    let (u, v) = plane_axes(axis);
+    let counts = {
+        let mut c = [r; 3];
+        c[axis] = n;
+        c
+    };
+    let step = Vec3::from_array(std::array::from_fn(|i| volume.size[i] / counts[i] as f32));
+    let cell_area = step[u] * step[v];
+    let mut out = vec![0.0f32; n * r * r];
+    let index_range = |poly: &[Vec3], i: usize| {
+        let (lo, hi) = poly.iter().fold((f32::MAX, f32::MIN), |(lo, hi), p| (lo.min(p[i]), hi.max(p[i])));
+        let cell = |x: f32| ((x - volume.min[i]) / step[i]).floor().clamp(0.0, counts[i] as f32 - 1.0) as usize;
+        cell(lo)..=cell(hi)
+    };
+    for tri in triangles {
+        let cross = (tri[1] - tri[0]).cross(tri[2] - tri[0]);
+        let len = cross.length();
+        if !(len > 0.0) || !len.is_finite() {
+            continue;
+        }
+        let cosine = (cross[axis] / len).abs();
+        if cosine <= 0.0 {
+            continue;
+        }
+        let slab = |poly: &[Vec3], i: usize, k: usize| {
+            // The cells at the grid's ends reach to infinity: geometry just outside the padded
+            // box (it cannot be, but rounding) still counts.
+            let lo = if k == 0 { f32::MIN } else { volume.min[i] + k as f32 * step[i] };
+            let hi = if k + 1 == counts[i] { f32::MAX } else { volume.min[i] + (k + 1) as f32 * step[i] };
+            clip(&clip(poly, i, lo, true), i, hi, false)
+        };
+        let tri = tri.to_vec();
+        for j in index_range(&tri, axis) {
+            let pj = slab(&tri, axis, j);
+            if pj.len() < 3 {
+                continue;
+            }
+            for iv in index_range(&pj, v) {
+                let pv = slab(&pj, v, iv);
+                if pv.len() < 3 {
+                    continue;
+                }
+                for iu in index_range(&pv, u) {
+                    let p = slab(&pv, u, iu);
+                    if p.len() >= 3 {
+                        out[(j * r + iv) * r + iu] += area(&p) * cosine / cell_area;
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The part of convex polygon `poly` with coordinate `i` ≥ `value` (`keep_above`) or ≤ it.
+fn clip(poly: &[Vec3], i: usize, value: f32, keep_above: bool) -> Vec<Vec3> {
+    let inside = |p: &Vec3| if keep_above { p[i] >= value } else { p[i] <= value };
+    let mut out = Vec::with_capacity(poly.len() + 2);
+    for (k, a) in poly.iter().enumerate() {
+        let b = &poly[(k + 1) % poly.len()];
+        if inside(a) {
+            out.push(*a);
+        }
+        if inside(a) != inside(b) {
+            let t = (value - a[i]) / (b[i] - a[i]);
+            out.push(*a + (*b - *a) * t);
+        }
+    }
+    out
+}
+
+/// Area of a planar convex polygon.
+fn area(poly: &[Vec3]) -> f32 {
+    let mut sum = Vec3::ZERO;
+    for k in 1..poly.len() - 1 {
+        sum += (poly[k] - poly[0]).cross(poly[k + 1] - poly[0]);
+    }
+    0.5 * sum.length()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn quad(z: f32, lo: f32, hi: f32) -> [[Vec3; 3]; 2] {
+        let (a, b, c, d) =
+            (Vec3::new(lo, lo, z), Vec3::new(hi, lo, z), Vec3::new(hi, hi, z), Vec3::new(lo, hi, z));
+        [[a, b, c], [a, c, d]]
+    }
+
+    #[test]
+    fn a_wall_blocks_what_crosses_it_and_nothing_else() {
+        let volume = SceneVolume { min: Vec3::ZERO, size: Vec3::ONE };
+        let settings = BirsmSettings { slices: 16, slice_resolution: 32, ..Default::default() };
+        // A wall across z = 0.52 covering x, y ∈ [0.25, 0.75].
+        let o = Opacity::build(&quad(0.52, 0.25, 0.75), &volume, &settings);
+        let z = &o.axes[2];
+        let wall = (0.52f32 * 16.0) as i64;
+        for level in [0usize, 2] {
+            let through = z.transmittance(level, 0, 15, 0.5, 0.5);
+            assert!(through < 2.0 * MIN_TRANSMITTANCE, "level {level}: {through}");
+            assert!((z.transmittance(level, 0, wall - 1, 0.5, 0.5) - 1.0).abs() < 1e-5);
+            assert!((z.transmittance(level, wall + 1, 15, 0.5, 0.5) - 1.0).abs() < 1e-5);
+        }
+        assert!((z.transmittance(0, 0, 15, 0.1, 0.1) - 1.0).abs() < 1e-5, "beside the wall");
+        // Level 4 (2² texels): the wall covers a quarter of each; through the texel centre at
+        // uv 0.25, three quarters get through.
+        let coarse = z.transmittance(4, 0, 15, 0.25, 0.25);
+        assert!((coarse - 0.75).abs() < 0.01, "coarse: {coarse}");
+        // Light along x and y runs parallel to the wall: nothing blocked.
+        for a in [0, 1] {
+            assert!((o.axes[a].transmittance(0, 0, 15, 0.5, 0.5) - 1.0).abs() < 1e-5, "axis {a}");
+        }
+    }
+
+    #[test]
+    fn a_tilted_plane_blocks_along_the_axes_it_faces() {
+        let volume = SceneVolume { min: Vec3::ZERO, size: Vec3::ONE };
+        let settings = BirsmSettings { slices: 16, slice_resolution: 32, ..Default::default() };
+        // A plane through the box centre, its normal 60° from z and 30° from x, parallel to y.
+        let n = Vec3::new(3f32.sqrt() / 2.0, 0.0, 0.5);
+        let t = n.cross(Vec3::Y);
+        let c = Vec3::splat(0.5);
+        let corner = |a: f32, b: f32| c + t * a + Vec3::Y * b;
+        let tris = [
+            [corner(-2.0, -2.0), corner(2.0, -2.0), corner(2.0, 2.0)],
+            [corner(-2.0, -2.0), corner(2.0, 2.0), corner(-2.0, 2.0)],
+        ];
+        let o = Opacity::build(&tris, &volume, &settings);
+        // Columns along z and along x cross it (through the centre); it blocks most of their
+        // light (cells are treated as independent, so a slanted surface leaks a little).
+        let z = o.axes[2].transmittance(0, 0, 15, 0.5, 0.5);
+        let x = o.axes[0].transmittance(0, 0, 15, 0.4, 0.5);
+        assert!(z < 0.4 && x < 0.4, "along z {z}, along x {x}");
+        // Light along y runs in the plane: nothing blocked.
+        assert!((o.axes[1].transmittance(0, 0, 15, 0.5, 0.5) - 1.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn occluding_slices_leave_out_the_margins() {
+        assert_eq!(occluding_slices(10, 3), (5, 8));
+        assert_eq!(occluding_slices(3, 10), (5, 8));
+        let (lo, hi) = occluding_slices(10, 7);
+        assert!(hi < lo, "k = 3 is never attenuated");
+    }
+}
