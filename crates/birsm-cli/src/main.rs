@@ -141,15 +141,16 @@ struct SettingsArgs {
     /// (0 = off, 2..=16) [default: 0].
     #[arg(long)]
     rsm_interpolate: Option<u32>,
-    /// BIRSM preset: default (weighted, hemisphere receivers, all pixels, 32 slices of 128², 24
-    /// transfers) or thesis (dominant, cosine receivers, shadowed pixels, 32 slices of 256², 12
-    /// transfers, RSM 512²); the flags below override it.
+    /// BIRSM preset: default (weighted, hemisphere receivers, all pixels, 32 slices of 128², 32
+    /// transfers, directional, occlusion, cubic) or thesis (dominant, cosine receivers, shadowed
+    /// pixels, 32 slices of 256², 12 transfers, RSM 512², none of the three); the flags below
+    /// override it.
     #[arg(long, value_parser = parse_setting::<Preset>)]
     preset: Option<Preset>,
     /// BIRSM slices per axis N (8..=128) [default: 32].
     #[arg(long)]
     slices: Option<u32>,
-    /// BIRSM transfers T, how many slices light travels (1..=N) [default: 24, at most N; thesis: 12].
+    /// BIRSM transfers T, how many slices light travels (1..=N) [default: 32, at most N; thesis: 12].
     #[arg(long)]
     transfers: Option<u32>,
     /// BIRSM slice image resolution R, a power of two in 16..=512 [default: 128].

@@ -66,3 +66,54 @@ fn indirect_error_does_not_regress() {
         assert!(c.indirect_rel_rmse <= 1.1 * recorded, "{scene} {t} regressed: {c:?}");
     }
 }
+
+/// In `room`, the yellow cube's side faces turned away from the sunlit floor patch see none of
+/// it: directional transfer and occlusion take most of the light that the patch's family used
+/// to give them, and what is left is within a factor of two of Mitsuba's there.
+#[test]
+fn the_cube_faces_turned_away_from_the_sun_patch_stay_dark() {
+    let gpu = gpu();
+    let scene = Scene::builtin("room").unwrap();
+    let r = reference("room");
+    let (w, h) = (r.info.width, r.info.height);
+    let frame = render(&gpu, scene.clone(), technique(Technique::Birsm), (w, h));
+    let (pos, nrm, direct) =
+        (frame.read_positions().unwrap(), frame.read_normals().unwrap(), frame.read_direct().unwrap());
+    // The sunlit floor's centroid, weighted by its direct light.
+    let (mut centre, mut weight) = (glam::Vec3::ZERO, 0.0);
+    for (i, p) in pos.pixels.iter().enumerate() {
+        let d = direct.pixels[i];
+        if p[3] > 0.0 && nrm.pixels[i][1] > 0.9 && p[1] < 0.05 {
+            let l = d[0] + d[1] + d[2];
+            centre += glam::Vec3::new(p[0], p[1], p[2]) * l;
+            weight += l;
+        }
+    }
+    let centre = centre / weight;
+    // The cube's side faces (centre (1.9, 0.4, 3.1), 0.8 m, turned 25° about y) facing away.
+    let cube = glam::Vec3::new(1.9, 0.4, 3.1);
+    let mask: Vec<bool> = (0..pos.pixels.len())
+        .map(|i| {
+            let (p, n) = (pos.pixels[i], nrm.pixels[i]);
+            let (p, n) = (glam::Vec3::new(p[0], p[1], p[2]), glam::Vec3::new(n[0], n[1], n[2]));
+            pos.pixels[i][3] > 0.0
+                && (p - cube).length() < 0.7
+                && p.y > 0.05
+                && n.y.abs() < 0.5
+                && n.dot(centre - p) < 0.0
+        })
+        .collect();
+    let count = mask.iter().filter(|m| **m).count();
+    assert!(count > 200, "{count} pixels on the faces turned away");
+    let sum = |img: &birsm::HdrImage| -> f64 {
+        img.pixels.iter().zip(&mask).filter(|(_, m)| **m).map(|(p, _)| (p[0] + p[1] + p[2]) as f64).sum()
+    };
+    let indirect = |settings: RenderSettings| compare(&gpu, &scene, &settings, &r, 1).unwrap().1.indirect;
+    let mut off = technique(Technique::Birsm);
+    off.birsm.directional = false;
+    off.birsm.occlusion = false;
+    let (ours, without, mitsuba) = (sum(&indirect(technique(Technique::Birsm))), sum(&indirect(off)), sum(&r.indirect));
+    eprintln!("faces turned away ({count} px): default {ours:.3}, both off {without:.3}, Mitsuba {mitsuba:.3}");
+    assert!(ours < 0.8 * without, "default {ours} vs both off {without}");
+    assert!((0.5..2.0).contains(&(ours / mitsuba)), "default {ours} vs Mitsuba {mitsuba}");
+}

@@ -9,7 +9,7 @@
 // `directional_weight`: the mean source point p̄ = M1 / L (moment volume, trilinear) and the
 // sources' in-plane variance σ² (the flux volume's alpha over its L) give
 //     w = κ · max(0, -n·r̂) / max(dir·r̂, 0.17) + (1 - κ) · w_receiver,
-// r = x - p̄ in moment space, κ = |r| / sqrt(|r|² + σ²).
+// r = x - p̄ in moment space, κ = 1 / (1 + 0.53·√s + 0.76·s), s = σ² / |r|².
 // Golden model: techniques/birsm/reference.rs `gather`.
 // Prepended: shaders/fullscreen.wgsl, shaders/cubic.wgsl.
 
@@ -73,7 +73,10 @@ fn read_volume(volume: texture_3d<f32>, c: vec3<f32>, cubic: bool) -> vec4<f32> 
     return fetch(volume, c);
 }
 
+// techniques/birsm/mod.rs `MIN_AXIS_COSINE`, `SPREAD_SQRT`, `SPREAD_LINEAR`.
 const MIN_AXIS_COSINE: f32 = 0.17;
+const SPREAD_SQRT: f32 = 0.53;
+const SPREAD_LINEAR: f32 = 0.76;
 
 // techniques/birsm/mod.rs `directional_weight`.
 fn directional_weight(n: vec3<f32>, dir: vec3<f32>, to_receiver: vec3<f32>, spread: f32, fallback: f32) -> f32 {
@@ -82,7 +85,8 @@ fn directional_weight(n: vec3<f32>, dir: vec3<f32>, to_receiver: vec3<f32>, spre
         return fallback;
     }
     let r = to_receiver / sqrt(len2);
-    let kappa = sqrt(len2 / (len2 + max(spread, 0.0)));
+    let s = max(spread, 0.0) / len2;
+    let kappa = 1.0 / (1.0 + SPREAD_SQRT * sqrt(s) + SPREAD_LINEAR * s);
     let point = max(-dot(n, r), 0.0) / max(dot(dir, r), MIN_AXIS_COSINE);
     return kappa * point + (1.0 - kappa) * fallback;
 }

@@ -77,7 +77,7 @@ impl LightVolume {
 }
 
 /// The scene's opacity on the GPU: per axis an R × R × N `r32float` 2D array (layer = slice)
-/// with mips, the optical-depth prefix sums of [`Opacity`].
+/// with mips, the optical depths τ of [`Opacity`].
 #[derive(Debug)]
 pub struct OpacityTextures {
     /// Axes x, y, z.

@@ -9,10 +9,9 @@
 // precision. Writes the family's light volume.
 // With DIRECTIONAL the moment slices are spread by the same kernel, and the volume's alpha gets
 // the sources' in-plane variance times luminance, L·σ² = M2 − (M1_u² + M1_v²)/L, a second
-// volume the first moments and L. With OCCLUSION each transfer from slice s is attenuated by
-// exp(-(D(hi) - D(lo - 1))), D the opacity's optical-depth prefix sums at the transfer's
-// narrowest level, lo..hi the slices between s and j less one at each end
-// (techniques/birsm/opacity.rs).
+// volume the first moments and L. With OCCLUSION transfer k is attenuated by exp(-Σ τ) over the
+// slices j ∓ d, d = 2 … k - 2, each read at transfer d's level: the cone from the receiver to
+// the source is about that wide there (techniques/birsm/opacity.rs).
 // Golden model: techniques/birsm/reference.rs `transfer`, `propagate`.
 
 override DIRECTIONAL: bool = false;
@@ -74,40 +73,21 @@ fn bilinear(level: u32, layer: i32, uv: vec2<f32>) -> Texels {
     return lerp_texels(lerp_texels(a, b, f.x), lerp_texels(c, d, f.x), f.y);
 }
 
-// The optical depth D(layer) at `level`, bilinear with clamp-to-edge; D(-1) = 0.
+// The optical depth τ of slice `layer` at `level`, bilinear with clamp-to-edge.
 fn depth(level: u32, layer: i32, uv: vec2<f32>) -> f32 {
-    if layer < 0 {
-        return 0.0;
-    }
-    let l = min(layer, i32(params.config.z) - 1);
     let s = i32(params.sizes.x >> level);
     let x = uv * f32(s) - 0.5;
     let x0 = floor(x);
     let f = x - x0;
     let i0 = vec2<i32>(x0);
     let hi = vec2<i32>(s - 1);
-    let a = textureLoad(opacity, clamp(i0, vec2<i32>(0), hi), l, i32(level)).r;
-    let b = textureLoad(opacity, clamp(i0 + vec2<i32>(1, 0), vec2<i32>(0), hi), l, i32(level)).r;
-    let c = textureLoad(opacity, clamp(i0 + vec2<i32>(0, 1), vec2<i32>(0), hi), l, i32(level)).r;
-    let d = textureLoad(opacity, clamp(i0 + vec2<i32>(1, 1), vec2<i32>(0), hi), l, i32(level)).r;
+    let a = textureLoad(opacity, clamp(i0, vec2<i32>(0), hi), layer, i32(level)).r;
+    let b = textureLoad(opacity, clamp(i0 + vec2<i32>(1, 0), vec2<i32>(0), hi), layer, i32(level)).r;
+    let c = textureLoad(opacity, clamp(i0 + vec2<i32>(0, 1), vec2<i32>(0), hi), layer, i32(level)).r;
+    let d = textureLoad(opacity, clamp(i0 + vec2<i32>(1, 1), vec2<i32>(0), hi), layer, i32(level)).r;
     let top = a + (b - a) * f.x;
     let bottom = c + (d - c) * f.x;
     return top + (bottom - top) * f.y;
-}
-
-// Transmittance of the slices between source and receiver j, less the margin of one slice at
-// each end (techniques/birsm/opacity.rs `occluding_slices`).
-fn transmittance(j: i32, source: i32, level: u32, uv: vec2<f32>) -> f32 {
-    var lo = source + 2;
-    var hi = j - 2;
-    if source > j {
-        lo = j + 2;
-        hi = source - 2;
-    }
-    if hi < lo {
-        return 1.0;
-    }
-    return exp(-(depth(level, hi, uv) - depth(level, lo - 1, uv)));
 }
 
 @compute @workgroup_size(4, 4, 4)
@@ -122,6 +102,9 @@ fn cs_propagate(@builtin(global_invocation_id) id: vec3<u32>) {
     let max_level = params.sizes.z - 1u;
     var sum = vec3<f32>(0.0);
     var moments = vec4<f32>(0.0);
+    // Optical depth of the slices between: transfer k adds the slice d = k - 2 from the
+    // receiver (the margin of one slice at each end), read at transfer d's level.
+    var optical_depth = 0.0;
     for (var k = 1; k <= i32(params.config.w); k++) {
         var source = j - k;
         if params.config.y == 1u {
@@ -139,7 +122,16 @@ fn cs_propagate(@builtin(global_invocation_id) id: vec3<u32>) {
         }
         var t = 1.0;
         if OCCLUSION {
-            t = transmittance(j, source, min(u32(base), max_level), uv);
+            let d = k - 2;
+            if d > 1 {
+                var layer = j - d;
+                if params.config.y == 1u {
+                    layer = j + d;
+                }
+                let level = min(u32(floor(lods[params.sizes.w + u32(d - 1)])), max_level);
+                optical_depth += depth(level, layer, uv);
+            }
+            t = exp(-optical_depth);
         }
         // Weights of the kernel's three components (techniques/birsm/mod.rs `KERNEL_WEIGHTS`).
         var kernel = array<f32, 3>(0.2329, 0.4950, 0.2721);

@@ -107,7 +107,7 @@ impl std::fmt::Display for VolumeFilter {
 #[serde(rename_all = "lowercase")]
 pub enum Preset {
     /// Weighted six-family injection, hemisphere receivers, gather on all pixels, 32 slices of
-    /// 128², 24 transfers.
+    /// 128², 32 transfers, directional transfer and occlusion, tricubic gather.
     Default,
     /// The thesis: dominant-axis injection, shadowed pixels only, 32 slices of 256², 12
     /// transfers, RSM 512².
@@ -131,10 +131,12 @@ impl std::str::FromStr for Preset {
 pub struct BirsmSettings {
     /// Slices per axis, N. Default 32 (the thesis'); range 8..=128.
     pub slices: u32,
-    /// Transfers T: how many slices light travels. Default 24 (the thesis used 12): measured
-    /// against Mitsuba on `cornell`, 12 keeps the colour bleeding but loses half the light, 32
-    /// has the least error but washes the bleeding out; 24 keeps most of both (docs/birsm.md).
-    /// Range 1..=N.
+    /// Transfers T: how many slices light travels. Default 32, all of the default's 32 slices
+    /// (the thesis used 12): measured against Mitsuba with directional transfer and occlusion on
+    /// `cornell`, `room` and a validation scene of our own (`tools/testdata/scenes/
+    /// partition.toml`), 32 beats 24 on all three (indirect rel. RMSE 0.44 → 0.35, 1.05 → 0.67,
+    /// 1.11 → 0.85; docs/birsm.md). Without the two, 24 was the best compromise: more transfers
+    /// washed the colour bleeding out. Range 1..=N.
     pub transfers: u32,
     /// Slice image resolution R (R × R texels per slice, a power of two). Default 128;
     /// range 16..=512, and the injection buffers must fit the device's storage-buffer limit.
@@ -165,7 +167,7 @@ impl Default for BirsmSettings {
     fn default() -> Self {
         Self {
             slices: 32,
-            transfers: 24,
+            transfers: 32,
             slice_resolution: 128,
             injection: Injection::Weighted,
             receiver: Receiver::Hemisphere,
@@ -368,22 +370,42 @@ pub const MIN_AXIS_COSINE: f32 = 0.17;
 /// the irradiance of a plane parallel to the emitter).
 ///
 /// `to_receiver` = x − p̄, from the flux-weighted mean source point to the receiver, and
-/// `spread` the flux-weighted in-plane variance of the sources (moment space). For a single
+/// `spread` the flux-weighted in-plane variance σ² of the sources (moment space). For a single
 /// source the exact ratio is max(0, −n·r̂) / (dir·r̂): its own cosine at the receiver over the
 /// parallel plane's. Sources spread widely around the receiver's axis act like a uniform
 /// plane, for which the `fallback` (the [`Receiver`] weight, (1 − n·dir)/2 by default) is
-/// exact. The two are blended by κ = |r| / √(|r|² + spread) — 1 for a point, → 0 as the sources
-/// spread — the way dominant-direction lightmaps blend by the length of their mean vector.
+/// exact. The two are blended by κ(s), s = σ² / |r|², the way dominant-direction lightmaps blend
+/// by the length of their mean vector: κ(s) = 1 / (1 + [`SPREAD_SQRT`]·√s + [`SPREAD_LINEAR`]·s).
+///
+/// κ is derived, not tuned to a scene: for a uniform disk of radius a at distance d below a
+/// receiver (the sources' mean straight below), the kernel-weighted variance gives s(a/d), and
+/// the exact irradiance of a receiver perpendicular to the disk, over the facing one's, must
+/// equal (1 − κ)·½. From a/d = 0.1 to 5.7 (the kernel's reach) κ(s) needs 0.96, 0.90, 0.80,
+/// 0.64, 0.52, 0.44, 0.33, 0.20 at s = 0.005, 0.031, 0.116, 0.386, 0.70, 1.01, 1.56, 2.62; the
+/// formula gives 0.96, 0.89, 0.79, 0.62, 0.51, 0.43, 0.33, 0.26 (test
+/// `the_spread_blend_follows_uniform_disks`). Without it (κ = |r| / √(|r|² + σ²)) a wall beside
+/// a large lit floor got half the light it should.
 pub fn directional_weight(n: Vec3, dir: Vec3, to_receiver: Vec3, spread: f32, fallback: f32) -> f32 {
     let len2 = to_receiver.length_squared();
     if len2 <= 0.0 {
         return fallback;
     }
     let r = to_receiver / len2.sqrt();
-    let kappa = (len2 / (len2 + spread.max(0.0))).sqrt();
+    let kappa = spread_blend(spread.max(0.0) / len2);
     let point = (-n.dot(r)).max(0.0) / dir.dot(r).max(MIN_AXIS_COSINE);
     kappa * point + (1.0 - kappa) * fallback
 }
+
+/// κ(s) of [`directional_weight`].
+pub fn spread_blend(s: f32) -> f32 {
+    1.0 / (1.0 + SPREAD_SQRT * s.sqrt() + SPREAD_LINEAR * s)
+}
+
+/// Coefficient of √s in κ(s) ([`directional_weight`]): fitted to the uniform-disk family at
+/// s = 0.031 and s = 1.
+pub const SPREAD_SQRT: f32 = 0.53;
+/// Coefficient of s in κ(s).
+pub const SPREAD_LINEAR: f32 = 0.76;
 
 #[cfg(test)]
 mod tests {
@@ -424,6 +446,30 @@ mod tests {
                 exact(rho, 0.0)
             );
         }
+    }
+
+    /// κ(s) against the uniform-disk sources it is derived from (see [`directional_weight`]):
+    /// computed here by integrating the kernel-weighted variance and the perpendicular
+    /// receiver's irradiance over disks of radius a (distance 1).
+    #[test]
+    fn the_spread_blend_follows_uniform_disks() {
+        for a in [0.25f64, 0.5, 1.0, 2.0, 3.0, 5.7] {
+            let steps = 20000;
+            let (mut weight, mut second, mut perpendicular) = (0.0, 0.0, 0.0);
+            for i in 0..steps {
+                let rho = (i as f64 + 0.5) / steps as f64 * a;
+                let k = 1.0 / (1.0 + rho * rho).powi(2);
+                weight += k * rho;
+                second += k * rho.powi(3);
+                perpendicular += rho * rho / (1.0 + rho * rho).powi(2);
+            }
+            let s = second / weight;
+            let ratio = perpendicular / weight / std::f64::consts::PI;
+            let needed = 1.0 - 2.0 * ratio;
+            let got = spread_blend(s as f32) as f64;
+            assert!((got - needed).abs() < 0.07, "a = {a}: s = {s:.3}, κ {got:.3}, needed {needed:.3}");
+        }
+        assert_eq!(spread_blend(0.0), 1.0);
     }
 
     #[test]

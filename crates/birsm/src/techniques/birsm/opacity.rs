@@ -1,6 +1,6 @@
 //! What blocks propagated light: the scene's triangles voxelised on the slice grid, as optical
-//! depth prefix sums along each axis, so that the propagation attenuates a transfer from slice
-//! s to slice j with one difference of two reads (`propagate.wgsl`).
+//! depth per slice and mip level, read by the propagation once per transfer
+//! (`propagate.wgsl`).
 //!
 //! Unlike LPV's geometry volume, which is built from what the RSM and the G-buffer happen to see,
 //! this one is built from the whole mesh: a block's back face blocks as well as its front.
@@ -13,11 +13,17 @@
 //!    alpha cut-outs count as opaque. Cells are independent: a slanted surface whose crossing
 //!    is shared by two cells of a column leaks a little ((1 − c₁)(1 − c₂) > 0).
 //! 2. **Transmittance.** t = max(1 − c, [`MIN_TRANSMITTANCE`]); a coarser level's cell holds the
-//!    mean of its 2 × 2 children's t (light spread over a wider footprint gets through the gaps).
-//! 3. **Prefix sums.** Per level, D(j) = Σ_{m ≤ j} −ln t(m): the optical depth from the first
-//!    slice through slice j. Slices lo..=hi transmit exp(−(D(hi) − D(lo − 1))).
+//!    mean of its 2 × 2 children's t (light spread over a wider footprint gets through the gaps),
+//!    stored as optical depth τ = −ln t.
+//! 3. **Attenuation.** Light reaching a receiver from a source k slices away passes a cone whose
+//!    apex is the receiver: at d slices from it, about as wide as the kernel of transfer d
+//!    (0.95·dΔ, see `KERNEL_WIDTH_PER_DISTANCE`). So slice j ∓ d is read at transfer d's mip
+//!    level, and transfer k is attenuated by exp(−Σ_d τ), d = 2 … k − 2: a running sum over the
+//!    transfer loop, one read per transfer. (Reading every slice at transfer k's own, coarsest
+//!    level let a wall leak half the light of an emitter right behind it: test
+//!    `a_wall_slab_blocks_the_light_behind_it`.)
 //!
-//! The propagation leaves out the slice next to the source and the slice next to the receiver
+//! The sum leaves out the slice next to the source and the slice next to the receiver
 //! ([`OCCLUSION_MARGIN`]): injection splats a surface's light over two slices and the gather
 //! reads two to four, so a surface would otherwise block part of its own light and shadow itself
 //! as a receiver.
@@ -33,34 +39,29 @@ use glam::Vec3;
 pub const MIN_TRANSMITTANCE: f32 = 1e-3;
 
 /// Slices next to the source and next to the receiver that do not attenuate a transfer (see the
-/// module docs): transfer k is attenuated by slices j ∓ (k − 2) … j ∓ 2, none for k < 4.
+/// module docs): transfer k is attenuated by slices j ∓ 2 … j ∓ (k − 2), none for k < 4.
 pub const OCCLUSION_MARGIN: u32 = 1;
 
-/// Optical-depth prefix sums for slices along one axis.
+/// Optical depth per slice and level for slices along one axis.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OpacityAxis {
     /// Slices N.
     pub slices: usize,
     /// Level-0 in-plane resolution R.
     pub resolution: usize,
-    /// `levels[l]` holds N layers of (R >> l)² prefix sums D(j), index `(j · S + y) · S + x`.
+    /// `levels[l]` holds N layers of (R >> l)² optical depths τ, index `(j · S + y) · S + x`.
     pub levels: Vec<Vec<f32>>,
 }
 
 impl OpacityAxis {
-    /// D at level `level`, slice `layer` (clamped: D(−1) = 0 is handled by the caller), texel
-    /// (x, y).
+    /// τ at level `level`, slice `layer`, texel (x, y).
     pub fn get(&self, level: usize, layer: usize, x: usize, y: usize) -> f32 {
         let s = self.resolution >> level;
         self.levels[level][(layer * s + y) * s + x]
     }
 
-    /// Bilinear read of D(`layer`) at uv ∈ \[0,1\]², clamped to the plane's edge; D(−1) = 0.
-    pub fn depth(&self, level: usize, layer: i64, u: f32, v: f32) -> f32 {
-        if layer < 0 {
-            return 0.0;
-        }
-        let layer = (layer as usize).min(self.slices - 1);
+    /// Bilinear read of τ of slice `layer` at uv ∈ \[0,1\]², clamped to the plane's edge.
+    pub fn depth(&self, level: usize, layer: usize, u: f32, v: f32) -> f32 {
         let s = (self.resolution >> level) as i64;
         let (x, y) = (u * s as f32 - 0.5, v * s as f32 - 0.5);
         let (x0, y0) = (x.floor(), y.floor());
@@ -73,23 +74,32 @@ impl OpacityAxis {
         top + (bottom - top) * fy
     }
 
-    /// Transmittance of slices `lo..=hi` at level `level` and uv (1 when the range is empty).
-    pub fn transmittance(&self, level: usize, lo: i64, hi: i64, u: f32, v: f32) -> f32 {
-        if hi < lo {
-            return 1.0;
-        }
-        (-(self.depth(level, hi, u, v) - self.depth(level, lo - 1, u, v))).exp()
+    /// Transmittance of slices `lo..=hi` at one level (1 when the range is empty).
+    pub fn transmittance(&self, level: usize, lo: usize, hi: usize, u: f32, v: f32) -> f32 {
+        (-(lo..=hi).map(|j| self.depth(level, j, u, v)).sum::<f32>()).exp()
     }
-}
 
-/// The slices a transfer from `source` to receiver slice `j` is attenuated by, `(lo, hi)`
-/// inclusive (empty when hi < lo): all between them but the [`OCCLUSION_MARGIN`] at each end.
-pub fn occluding_slices(j: i64, source: i64) -> (i64, i64) {
-    let m = OCCLUSION_MARGIN as i64 + 1;
-    if source < j {
-        (source + m, j - m)
-    } else {
-        (j + m, source - m)
+    /// The transmittance of transfers k = 1 ..= `lods.len()` into slice `j` at uv: slice
+    /// j ∓ d (d = 2 … k − 2) read at level ⌊lods\[d − 1\]⌋ (clamped to the coarsest), as the
+    /// propagation's running sum does.
+    pub fn transmittances(&self, lods: &[f32], j: usize, negative: bool, u: f32, v: f32) -> Vec<f32> {
+        let max_level = self.levels.len() - 1;
+        let margin = OCCLUSION_MARGIN as i64;
+        let mut depth = 0.0f32;
+        let mut out = Vec::with_capacity(lods.len());
+        for k in 1..=lods.len() as i64 {
+            // Transfer k adds the slice at distance d = k − 1 − margin from the receiver.
+            let d = k - 1 - margin;
+            if d > margin {
+                let layer = if negative { j as i64 + d } else { j as i64 - d };
+                if (0..self.slices as i64).contains(&layer) {
+                    let level = (lods[d as usize - 1].floor() as usize).min(max_level);
+                    depth += self.depth(level, layer as usize, u, v);
+                }
+            }
+            out.push((-depth).exp());
+        }
+        out
     }
 }
 
@@ -121,14 +131,7 @@ impl Opacity {
                         })
                         .collect();
                 }
-                let mut prefix = vec![0.0f32; n * s * s];
-                for j in 0..n {
-                    for i in 0..s * s {
-                        let before = if j == 0 { 0.0 } else { prefix[(j - 1) * s * s + i] };
-                        prefix[j * s * s + i] = before - t[j * s * s + i].ln();
-                    }
-                }
-                out.push(prefix);
+                out.push(t.iter().map(|t| -t.ln()).collect());
             }
             OpacityAxis { slices: n, resolution: r, levels: out }
         });
@@ -242,8 +245,8 @@ mod tests {
         for level in [0usize, 2] {
             let through = z.transmittance(level, 0, 15, 0.5, 0.5);
             assert!(through < 2.0 * MIN_TRANSMITTANCE, "level {level}: {through}");
-            assert!((z.transmittance(level, 0, wall - 1, 0.5, 0.5) - 1.0).abs() < 1e-5);
-            assert!((z.transmittance(level, wall + 1, 15, 0.5, 0.5) - 1.0).abs() < 1e-5);
+            assert!((z.transmittance(level, 0, wall as usize - 1, 0.5, 0.5) - 1.0).abs() < 1e-5);
+            assert!((z.transmittance(level, wall as usize + 1, 15, 0.5, 0.5) - 1.0).abs() < 1e-5);
         }
         assert!((z.transmittance(0, 0, 15, 0.1, 0.1) - 1.0).abs() < 1e-5, "beside the wall");
         // Level 4 (2² texels): the wall covers a quarter of each; through the texel centre at
@@ -280,10 +283,22 @@ mod tests {
     }
 
     #[test]
-    fn occluding_slices_leave_out_the_margins() {
-        assert_eq!(occluding_slices(10, 3), (5, 8));
-        assert_eq!(occluding_slices(3, 10), (5, 8));
-        let (lo, hi) = occluding_slices(10, 7);
-        assert!(hi < lo, "k = 3 is never attenuated");
+    fn transfers_are_attenuated_by_the_slices_between_less_the_margins() {
+        let volume = SceneVolume { min: Vec3::ZERO, size: Vec3::ONE };
+        let settings = BirsmSettings { slices: 16, slice_resolution: 32, transfers: 16, ..Default::default() };
+        // A wall filling slice 5 of the z axis.
+        let o = Opacity::build(&quad(5.5 / 16.0, -1.0, 2.0), &volume, &settings);
+        let lods = crate::techniques::birsm::reference::transfer_lods(&volume, &settings, 2);
+        // Into slice 10 (+z): the wall is 5 slices back, so transfers k ≥ 7 (d = 5 ≤ k − 2) are
+        // blocked, k ≤ 6 are not.
+        let t = o.axes[2].transmittances(&lods, 10, false, 0.5, 0.5);
+        assert!(t[..6].iter().all(|t| (t - 1.0).abs() < 1e-5), "{t:?}");
+        assert!(t[6..].iter().all(|t| *t < 2.0 * MIN_TRANSMITTANCE), "{t:?}");
+        // Into slice 6: the wall is next to the receiver (the margin), never blocks.
+        let t = o.axes[2].transmittances(&lods, 6, false, 0.5, 0.5);
+        assert!(t.iter().all(|t| (t - 1.0).abs() < 1e-5), "{t:?}");
+        // Into slice 1 from above (−z): the wall at d = 4.
+        let t = o.axes[2].transmittances(&lods, 1, true, 0.5, 0.5);
+        assert!(t[..5].iter().all(|t| (t - 1.0).abs() < 1e-5) && t[5] < 0.01, "{t:?}");
     }
 }

@@ -7,7 +7,7 @@
 //! the method's physics.
 //! Meant for small sizes: it is single-threaded.
 
-use super::opacity::{occluding_slices, Opacity};
+use super::opacity::Opacity;
 use super::{
     directional_weight, family, moment_aspect, moment_position, moment_unit, plane_axes, transfer_lod,
     BirsmSettings, Injection, Receiver, SceneVolume, VolumeFilter, KERNEL_WEIGHTS, MOMENT_SCALE_DIVISOR,
@@ -344,8 +344,8 @@ pub fn transfer_lods(volume: &SceneVolume, settings: &BirsmSettings, axis: usize
 /// k = 1..T of source slice j ∓ k spread by the kernel (thesis eqs. 3.1–3.2 with the kernel of
 /// [`super::KERNEL_WIDTH_PER_DISTANCE`]): levels ⌊lod⌋ … ⌊lod⌋ + 3 bilinearly upsampled, component
 /// i blending levels ⌊lod⌋ + i and ⌊lod⌋ + i + 1 by the fraction of `lod`, times its weight,
-/// and times (plane / width)² where its width exceeds the coarsest level; each transfer times
-/// `transmittance(k, source, level ⌊lod⌋)`. The same for flux and moments (C channels).
+/// and times (plane / width)² where its width exceeds the coarsest level; transfer k times
+/// `transmittance(k)`. The same for flux and moments (C channels).
 pub fn transfer<const C: usize>(
     stack: &SliceStack<C>,
     lods: &[f32],
@@ -353,7 +353,7 @@ pub fn transfer<const C: usize>(
     negative: bool,
     u: f32,
     v: f32,
-    transmittance: &dyn Fn(i64, usize) -> f32,
+    transmittance: &dyn Fn(usize) -> f32,
 ) -> [f32; C] {
     let n = stack.layers as i64;
     let max_level = stack.levels.len() - 1;
@@ -368,7 +368,7 @@ pub fn transfer<const C: usize>(
         let reads: [[f32; C]; 4] = std::array::from_fn(|i| {
             stack.bilinear((base as usize + i).min(max_level), source as usize, u, v)
         });
-        let t = transmittance(source, (base as usize).min(max_level));
+        let t = transmittance(k as usize);
         for (i, a) in KERNEL_WEIGHTS.iter().enumerate() {
             let beyond = (lod + i as f32 - max_level as f32).max(0.0);
             let weight = t * a * (-2.0 * beyond).exp2();
@@ -400,13 +400,8 @@ pub fn propagate(
             for y in 0..res {
                 for x in 0..res {
                     let (u, v) = ((x as f32 + 0.5) / res as f32, (y as f32 + 0.5) / res as f32);
-                    let t = |source: i64, level: usize| match opacity {
-                        Some(o) => {
-                            let (lo, hi) = occluding_slices(j as i64, source);
-                            o.axes[axis].transmittance(level, lo, hi, u, v)
-                        }
-                        None => 1.0,
-                    };
+                    let attenuation = opacity.map(|o| o.axes[axis].transmittances(&lods, j, negative, u, v));
+                    let t = |k: usize| attenuation.as_ref().map_or(1.0, |a| a[k - 1]);
                     let flux = transfer(&slices.flux[f], &lods, j, negative, u, v, &t);
                     let i = (j * res + y) * res + x;
                     let mut spread = 0.0;
@@ -565,6 +560,119 @@ mod tests {
         }
     }
 
+    /// A small emitter on the floor of a unit box, receivers around it: with moments, each gets
+    /// its own cosine's share of the light (within a stated factor of the exact irradiance of
+    /// the emitter), where the hemisphere weight gives every vertical receiver half of a facing
+    /// one's.
+    #[test]
+    fn directional_receivers_take_their_cosine_share() {
+        let volume = unit_volume();
+        let base = BirsmSettings {
+            slices: 32,
+            transfers: 32,
+            slice_resolution: 64,
+            occlusion: false,
+            filter: VolumeFilter::Trilinear,
+            ..Default::default()
+        };
+        // 4 × 4 VPLs, 1/64 of the box wide, facing up, at the centre of the floor.
+        let vpls: Vec<Vpl> = (0..16)
+            .map(|i| Vpl {
+                position: Vec3::new(
+                    0.5 + ((i % 4) as f32 - 1.5) / 256.0,
+                    0.5 / 32.0,
+                    0.5 + ((i / 4) as f32 - 1.5) / 256.0,
+                ),
+                normal: Vec3::Y,
+                flux: Vec3::splat(1.0 / 16.0),
+            })
+            .collect();
+        let exact = |x: Vec3, n: Vec3| {
+            vpls.iter()
+                .map(|e| {
+                    let d = x - e.position;
+                    let r2 = d.length_squared();
+                    let r = d / r2.sqrt();
+                    e.flux.x * e.normal.dot(r).max(0.0) * (-n.dot(r)).max(0.0) / (PI * r2)
+                })
+                .sum::<f32>()
+        };
+        let run = |directional: bool| {
+            let s = BirsmSettings { directional, ..base.clone() };
+            let mut slices = inject(&vpls, &volume, &s, 16);
+            build_mips(&mut slices);
+            let volumes = propagate(&slices, None, &volume, &s);
+            move |x: Vec3, n: Vec3| gather(&volumes, &volume, &s, 1.0, x, n).x
+        };
+        let (with, without) = (run(true), run(false));
+        // Straight above, facing down; beside the beam, vertical; off to the side at 45°.
+        let above = Vec3::new(0.5, 0.5, 0.5);
+        let side = Vec3::new(0.8, 0.3, 0.5);
+        let cases = [
+            ("above, facing down", above, -Vec3::Y),
+            ("side, facing the emitter", side, Vec3::new(-0.3, -0.28, 0.0).normalize()),
+            ("side, facing down", side, -Vec3::Y),
+        ];
+        for (what, x, n) in cases {
+            let (e, w) = (exact(x, n), with(x, n));
+            eprintln!("{what}: exact {e:.4}, directional {w:.4}, hemisphere {:.4}", without(x, n));
+            assert!((0.6..1.6).contains(&(w / e)), "{what}: directional {w} vs exact {e}");
+        }
+        // Straight above the emitter a vertical receiver sees it edge-on: (almost) nothing,
+        // where the hemisphere weight gives it half of what a facing one gets.
+        let facing = with(above, -Vec3::Y);
+        let edge_on = with(above, Vec3::X);
+        assert!(edge_on < 0.15 * facing, "edge-on {edge_on} vs facing {facing}");
+        assert!(without(above, Vec3::X) > 0.4 * without(above, -Vec3::Y));
+    }
+
+    /// Behind a wall slab an emitter's receiver gets almost nothing with occlusion, all of it
+    /// without; beside the slab the light is unchanged.
+    #[test]
+    fn a_wall_slab_blocks_the_light_behind_it() {
+        use super::super::opacity::Opacity;
+        let volume = unit_volume();
+        let s = BirsmSettings {
+            slices: 32,
+            transfers: 32,
+            slice_resolution: 64,
+            filter: VolumeFilter::Trilinear,
+            ..Default::default()
+        };
+        let vpls: Vec<Vpl> = (0..64)
+            .map(|i| Vpl {
+                position: Vec3::new(0.3 + (i % 8) as f32 / 64.0, 0.5 / 32.0, 0.45 + (i / 8) as f32 / 64.0),
+                normal: Vec3::Y,
+                flux: Vec3::splat(1.0 / 64.0),
+            })
+            .collect();
+        // A horizontal slab at y = 0.4 over x, z ∈ [0.1, 0.6] × [0.2, 0.8] (two triangles).
+        let (a, b, c, d) = (
+            Vec3::new(0.1, 0.4, 0.2),
+            Vec3::new(0.6, 0.4, 0.2),
+            Vec3::new(0.6, 0.4, 0.8),
+            Vec3::new(0.1, 0.4, 0.8),
+        );
+        let slab = Opacity::build(&[[a, b, c], [a, c, d]], &volume, &s);
+        let empty = Opacity::build(&[], &volume, &s);
+        let mut slices = inject(&vpls, &volume, &s, 64);
+        build_mips(&mut slices);
+        let light = |o: Option<&Opacity>, x: Vec3| {
+            let volumes = propagate(&slices, o, &volume, &s);
+            gather(&volumes, &volume, &s, 1.0, x, -Vec3::Y).x
+        };
+        let behind = Vec3::new(0.35, 0.7, 0.5);
+        let open = light(Some(&empty), behind);
+        let blocked = light(Some(&slab), behind);
+        assert!(open > 0.0);
+        assert!(blocked < 0.05 * open, "behind the slab: {blocked} of {open}");
+        assert_eq!(light(None, behind), open, "no opacity: as without the slab");
+        // Beside it (x = 0.85, above floor outside the slab's shadow column) nearly unchanged.
+        let beside = Vec3::new(0.85, 0.7, 0.5);
+        let (o, b) = (light(Some(&empty), beside), light(Some(&slab), beside));
+        assert!(b > 0.6 * o, "beside the slab: {b} of {o}");
+    }
+
     /// The kernel test of SPEC §2.5: a small emitter (a square of 4 × 4 VPLs at level-0 texel
     /// centres, two slices wide) in the middle of a slice plane 128 slices wide, propagated over
     /// T = 12 slices. At
@@ -611,7 +719,7 @@ mod tests {
             let stack = &stacks.flux[family(2, false)];
             for k in 1..=12usize {
                 let d = k as f32 * delta;
-                let birsm = |u: f32, v: f32| transfer(stack, &lods, k, false, u, v, &|_, _| 1.0)[0] * scale;
+                let birsm = |u: f32, v: f32| transfer(stack, &lods, k, false, u, v, &|_| 1.0)[0] * scale;
                 let exact = |u: f32, v: f32| {
                     vpls.iter()
                         .map(|e| {
