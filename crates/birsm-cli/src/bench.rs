@@ -126,15 +126,22 @@ fn mesa_cache_warm(driver: &str) -> Option<bool> {
 fn table_rows() -> Vec<(&'static str, RenderSettings, bool)> {
     let with = |technique| RenderSettings { technique, ..Default::default() };
     let birsm = |b: BirsmSettings| RenderSettings { birsm: b, ..with(Technique::Birsm) };
-    let thesis_t = BirsmSettings { transfers: 12, ..Default::default() };
+    // The thesis' method on our injection and kernel: no directional transfer, no occlusion.
+    let plain = BirsmSettings { directional: false, occlusion: false, ..Default::default() };
+    let thesis_t = BirsmSettings { transfers: 12, ..plain.clone() };
     vec![
         ("direct", with(Technique::Direct), true),
         ("rsm", with(Technique::Rsm), true),
         ("birsm", birsm(thesis_t.clone()), true),
         ("birsm-static", birsm(thesis_t), false),
-        ("birsm-8", birsm(BirsmSettings { slices: 8, transfers: 8, ..Default::default() }), true),
+        ("birsm-8", birsm(BirsmSettings { slices: 8, transfers: 8, ..plain.clone() }), true),
         ("birsm-thesis", with(Technique::Birsm).with_preset(Preset::Thesis), true),
+        ("birsm-previous", birsm(BirsmSettings { transfers: 24, ..plain.clone() }), true),
+        ("birsm-plain", birsm(plain.clone()), true),
+        ("birsm-directional", birsm(BirsmSettings { occlusion: false, ..Default::default() }), true),
+        ("birsm-occlusion", birsm(BirsmSettings { directional: false, ..Default::default() }), true),
         ("birsm-default", with(Technique::Birsm), true),
+        ("birsm-default-static", with(Technique::Birsm), false),
         (
             "birsm-trilinear",
             birsm(BirsmSettings { filter: VolumeFilter::Trilinear, ..Default::default() }),

@@ -26,9 +26,18 @@ fn main() -> birsm::Result<()> {
         s.birsm.filter = filter;
         s
     };
+    let without = |directional, occlusion| {
+        let mut s = birsm(VolumeFilter::Cubic);
+        s.birsm.directional = directional;
+        s.birsm.occlusion = occlusion;
+        s
+    };
     let rows = [
         ("birsm trilinear", birsm(VolumeFilter::Trilinear)),
         ("birsm cubic", birsm(VolumeFilter::Cubic)),
+        ("birsm cubic, no occlusion", without(true, false)),
+        ("birsm cubic, not directional", without(false, true)),
+        ("birsm cubic, neither", without(false, false)),
         ("rsm", RenderSettings { technique: Technique::Rsm, ..Default::default() }),
         ("lpv trilinear", RenderSettings { technique: Technique::Lpv, ..Default::default() }),
         ("lpv cubic", {

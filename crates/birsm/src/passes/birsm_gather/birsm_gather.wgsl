@@ -6,7 +6,7 @@
 // converted to irradiance by
 // the family's scale (1 / (texel area · RSM flux scale)). Radiance albedo/π · E, times the
 // `shadowed` mask when asked. With DIRECTIONAL the weight is techniques/birsm/mod.rs
-// `directional_weight`: the mean source point p̄ = M1 / L (moment volume, trilinear) and the
+// `directional_weight`: the mean source point p̄ = M1 / L (moment volume, same filter) and the
 // sources' in-plane variance σ² (the flux volume's alpha over its L) give
 //     w = κ · max(0, -n·r̂) / max(dir·r̂, 0.17) + (1 - κ) · w_receiver,
 // r = x - p̄ in moment space, κ = 1 / (1 + 0.53·√s + 0.76·s), s = σ² / |r|².
@@ -66,12 +66,6 @@ fn tricubic(volume: texture_3d<f32>, t: CubicTaps) -> vec4<f32> {
     return sum;
 }
 
-fn read_volume(volume: texture_3d<f32>, c: vec3<f32>, cubic: bool) -> vec4<f32> {
-    if cubic {
-        return tricubic(volume, cubic_taps(c, vec3<f32>(textureDimensions(volume))));
-    }
-    return fetch(volume, c);
-}
 
 // techniques/birsm/mod.rs `MIN_AXIS_COSINE`, `SPREAD_SQRT`, `SPREAD_LINEAR`.
 const MIN_AXIS_COSINE: f32 = 0.17;
@@ -106,10 +100,24 @@ fn family_light(
     if !DIRECTIONAL && fallback <= 0.0 {
         return vec3<f32>(0.0);
     }
-    let l = read_volume(volume, c, cubic);
+    // The moments are read with the same filter as the flux (a trilinear ratio would kink at
+    // every texel centre: slice bands again).
+    var l: vec4<f32>;
+    var m: vec4<f32>;
+    if cubic {
+        let t = cubic_taps(c, vec3<f32>(textureDimensions(volume)));
+        l = tricubic(volume, t);
+        if DIRECTIONAL {
+            m = tricubic(moments, t);
+        }
+    } else {
+        l = fetch(volume, c);
+        if DIRECTIONAL {
+            m = fetch(moments, c);
+        }
+    }
     var w = fallback;
     if DIRECTIONAL {
-        let m = fetch(moments, c);
         let lum = l.r + l.g + l.b;
         if m.w > 0.0 && lum > 0.0 {
             w = directional_weight(n, dir, q - m.xyz / m.w, l.a / lum, fallback);

@@ -148,6 +148,8 @@ pub struct PropagateParams {
     pub config: [u32; 4],
     /// R, V, mip levels, offset of the axis' lods.
     pub sizes: [u32; 4],
+    /// Opacity: resolution R_o, level offset log2(R / R_o), its levels.
+    pub opacity: [u32; 4],
 }
 
 /// The propagation pipeline.

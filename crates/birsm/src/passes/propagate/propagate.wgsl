@@ -24,6 +24,9 @@ struct PropagateParams {
     // x: slice resolution R; y: volume resolution V; z: mip levels; w: offset of this axis'
     // lods in `lods`.
     sizes: vec4<u32>,
+    // x: opacity resolution R_o; y: level offset (slice level l reads opacity level l - y); z: its
+    // levels.
+    opacity: vec4<u32>,
 };
 
 @group(0) @binding(0) var slices: texture_2d_array<f32>;
@@ -73,9 +76,11 @@ fn bilinear(level: u32, layer: i32, uv: vec2<f32>) -> Texels {
     return lerp_texels(lerp_texels(a, b, f.x), lerp_texels(c, d, f.x), f.y);
 }
 
-// The optical depth τ of slice `layer` at `level`, bilinear with clamp-to-edge.
-fn depth(level: u32, layer: i32, uv: vec2<f32>) -> f32 {
-    let s = i32(params.sizes.x >> level);
+// The optical depth τ of slice `layer` at slice level `slice_level` (finer ones clamped to the
+// opacity's finest), bilinear with clamp-to-edge.
+fn depth(slice_level: u32, layer: i32, uv: vec2<f32>) -> f32 {
+    let level = min(u32(max(i32(slice_level) - i32(params.opacity.y), 0)), params.opacity.z - 1u);
+    let s = i32(params.opacity.x >> level);
     let x = uv * f32(s) - 0.5;
     let x0 = floor(x);
     let f = x - x0;

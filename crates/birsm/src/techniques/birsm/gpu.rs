@@ -135,6 +135,10 @@ impl BirsmResources {
                     settings.mip_levels(),
                     (f / 2) as u32 * settings.transfers,
                 ],
+                opacity: {
+                    let r = super::opacity::opacity_resolution(settings);
+                    [r, (settings.slice_resolution / r).trailing_zeros(), r.trailing_zeros() + 1, 0]
+                },
             };
             uniform(device, "birsm_propagate_params", bytemuck::bytes_of(&p))
         });

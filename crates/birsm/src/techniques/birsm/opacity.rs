@@ -47,21 +47,34 @@ pub const OCCLUSION_MARGIN: u32 = 1;
 pub struct OpacityAxis {
     /// Slices N.
     pub slices: usize,
-    /// Level-0 in-plane resolution R.
+    /// Finest in-plane resolution R_o = min(R, N rounded up to a power of two): no transfer
+    /// reads a finer level ([`opacity_resolution`]).
     pub resolution: usize,
-    /// `levels[l]` holds N layers of (R >> l)² optical depths τ, index `(j · S + y) · S + x`.
+    /// Slice-image level l is opacity level l − `level_offset` (log2(R / R_o)).
+    pub level_offset: usize,
+    /// `levels[l]` holds N layers of (R_o >> l)² optical depths τ, index `(j · S + y) · S + x`.
     pub levels: Vec<Vec<f32>>,
 }
 
+/// The opacity's finest in-plane resolution for `settings`: the slices' R, but at most N rounded
+/// up to a power of two, since the finest level a transfer reads (d = 2, a footprint of about
+/// two slices) is coarser than one texel per slice in a box that is not much flatter along one
+/// axis than 2:1 (a flatter one reads its thin axis at that coarsest-needed level, clamped).
+pub fn opacity_resolution(settings: &BirsmSettings) -> u32 {
+    settings.slice_resolution.min(settings.slices.next_power_of_two())
+}
+
 impl OpacityAxis {
-    /// τ at level `level`, slice `layer`, texel (x, y).
+    /// τ at opacity level `level`, slice `layer`, texel (x, y).
     pub fn get(&self, level: usize, layer: usize, x: usize, y: usize) -> f32 {
         let s = self.resolution >> level;
         self.levels[level][(layer * s + y) * s + x]
     }
 
-    /// Bilinear read of τ of slice `layer` at uv ∈ \[0,1\]², clamped to the plane's edge.
+    /// Bilinear read of τ of slice `layer` at slice-image level `level` (finer ones clamped to
+    /// the opacity's finest) and uv ∈ \[0,1\]², clamped to the plane's edge.
     pub fn depth(&self, level: usize, layer: usize, u: f32, v: f32) -> f32 {
+        let level = level.saturating_sub(self.level_offset).min(self.levels.len() - 1);
         let s = (self.resolution >> level) as i64;
         let (x, y) = (u * s as f32 - 0.5, v * s as f32 - 0.5);
         let (x0, y0) = (x.floor(), y.floor());
@@ -74,7 +87,7 @@ impl OpacityAxis {
         top + (bottom - top) * fy
     }
 
-    /// Transmittance of slices `lo..=hi` at one level (1 when the range is empty).
+    /// Transmittance of slices `lo..=hi` at one slice-image level (1 when the range is empty).
     pub fn transmittance(&self, level: usize, lo: usize, hi: usize, u: f32, v: f32) -> f32 {
         (-(lo..=hi).map(|j| self.depth(level, j, u, v)).sum::<f32>()).exp()
     }
@@ -83,7 +96,7 @@ impl OpacityAxis {
     /// j ∓ d (d = 2 … k − 2) read at level ⌊lods\[d − 1\]⌋ (clamped to the coarsest), as the
     /// propagation's running sum does.
     pub fn transmittances(&self, lods: &[f32], j: usize, negative: bool, u: f32, v: f32) -> Vec<f32> {
-        let max_level = self.levels.len() - 1;
+        let max_level = self.levels.len() - 1 + self.level_offset;
         let margin = OCCLUSION_MARGIN as i64;
         let mut depth = 0.0f32;
         let mut out = Vec::with_capacity(lods.len());
@@ -113,8 +126,9 @@ pub struct Opacity {
 impl Opacity {
     /// Voxelises `triangles` (world space) for the slicing of `settings` over `volume`.
     pub fn build(triangles: &[[Vec3; 3]], volume: &SceneVolume, settings: &BirsmSettings) -> Self {
-        let (n, r) = (settings.slices as usize, settings.slice_resolution as usize);
-        let levels = settings.mip_levels() as usize;
+        let (n, r) = (settings.slices as usize, opacity_resolution(settings) as usize);
+        let level_offset = (settings.slice_resolution as usize / r).trailing_zeros() as usize;
+        let levels = r.trailing_zeros() as usize + 1;
         let coverage: Vec<Vec<f32>> = (0..3).map(|a| coverage(triangles, volume, a, n, r)).collect();
         let axes = std::array::from_fn(|a| {
             let mut t: Vec<f32> = coverage[a].iter().map(|c| (1.0 - c.min(1.0)).max(MIN_TRANSMITTANCE)).collect();
@@ -133,7 +147,7 @@ impl Opacity {
                 }
                 out.push(t.iter().map(|t| -t.ln()).collect());
             }
-            OpacityAxis { slices: n, resolution: r, levels: out }
+            OpacityAxis { slices: n, resolution: r, level_offset, levels: out }
         });
         Self { axes }
     }

@@ -262,26 +262,19 @@ impl FamilyVolume {
         trilinear(&self.texels, self.dims(), [u, v, w])
     }
 
-    /// Trilinear read of the moments.
-    pub fn moments_trilinear(&self, u: f32, v: f32, w: f32) -> [f32; 4] {
-        trilinear(&self.moments, self.dims(), [u, v, w])
+    /// A read of the moments with `filter` (the gather reads them as it reads the flux).
+    pub fn moments_read(&self, filter: VolumeFilter, u: f32, v: f32, w: f32) -> [f32; 4] {
+        match filter {
+            VolumeFilter::Trilinear => trilinear(&self.moments, self.dims(), [u, v, w]),
+            VolumeFilter::Cubic => tricubic(&self.moments, self.dims(), [u, v, w]),
+        }
     }
 
     /// Tricubic B-spline read at (u, v, w) ∈ \[0,1\]³ with clamp-to-edge: per axis the texels
     /// i−1..i+2 around the position, weighted (1−f)³/6, (4−6f²+3f³)/6, (1+3f+3f²−3f³)/6, f³/6.
     /// The GPU folds these into eight trilinear fetches; this is the exact sum.
     pub fn tricubic(&self, u: f32, v: f32, w: f32) -> [f32; 4] {
-        let dims = self.dims();
-        let c = [u, v, w];
-        let pos: [f32; 3] = std::array::from_fn(|i| c[i] * dims[i] as f32 - 0.5);
-        let mut out = [0.0; 4];
-        for (idx, weight) in bspline_taps(pos, dims) {
-            let t = self.get(idx[0], idx[1], idx[2]);
-            for i in 0..4 {
-                out[i] += weight * t[i];
-            }
-        }
-        out
+        tricubic(&self.texels, self.dims(), [u, v, w])
     }
 
     /// A read with `filter`.
@@ -291,6 +284,20 @@ impl FamilyVolume {
             VolumeFilter::Cubic => self.tricubic(u, v, w),
         }
     }
+}
+
+/// Tricubic B-spline read of `texels` (dims V × V × N, index `(j · V + y) · V + x`) with
+/// clamp-to-edge.
+fn tricubic(texels: &[[f32; 4]], dims: [i32; 3], c: [f32; 3]) -> [f32; 4] {
+    let pos: [f32; 3] = std::array::from_fn(|i| c[i] * dims[i] as f32 - 0.5);
+    let mut out = [0.0; 4];
+    for (idx, weight) in bspline_taps(pos, dims) {
+        let t = texels[(idx[2] * dims[1] as usize + idx[1]) * dims[0] as usize + idx[0]];
+        for i in 0..4 {
+            out[i] += weight * t[i];
+        }
+    }
+    out
 }
 
 /// Trilinear read of `texels` (dims V × V × N, index `(j · V + y) · V + x`) with clamp-to-edge.
@@ -462,7 +469,7 @@ pub fn gather(
         let l = fv.read(settings.filter, p[u], p[v], p[axis]);
         let mut w = fallback;
         if directional {
-            let m = fv.moments_trilinear(p[u], p[v], p[axis]);
+            let m = fv.moments_read(settings.filter, p[u], p[v], p[axis]);
             let lum = l[0] + l[1] + l[2];
             if m[3] > 0.0 && lum > 0.0 {
                 let mean = Vec3::new(m[0], m[1], m[2]) / m[3];
