@@ -53,7 +53,10 @@ print("gather); `birsm-previous` the default before directional transfer and occ
 print("transfers, neither); `birsm-plain` 32 transfers and neither; `birsm-directional` and")
 print("`birsm-occlusion` one of the two; `birsm-trilinear` the default with the trilinear gather.")
 print("`partition` is a validation scene (tools/testdata/scenes/partition.toml), not a built-in one:")
-print("no constant was chosen on it.\n")
+print("no constant was chosen on it. Its direct column is large for every row but `direct`: those")
+print("techniques take their shadows from the 512² RSM, which lets light through at about 80 contact")
+print("pixels (cabinet and partition feet) where the 2048² shadow map of `direct` does not, and the")
+print("reference's mean over the interior pixels there is small (most of the right half is unlit).\n")
 for scene in ["cornell", "room", "partition"]:
     first = json.load(open(os.path.join(d, f"{scene}-direct.json")))
     n = first["figures"]["reference_noise"]

@@ -10,7 +10,7 @@
 // With DIRECTIONAL the moment slices are spread by the same kernel, and the volume's alpha gets
 // the sources' in-plane variance times luminance, L·σ² = M2 − (M1_u² + M1_v²)/L, a second
 // volume the first moments and L. With OCCLUSION transfer k is attenuated by exp(-Σ τ) over the
-// slices j ∓ d, d = 2 … k - 2, each read at transfer d's level: the cone from the receiver to
+// slices j ∓ d, d = 3 … k - 2, each read at transfer d's level: the cone from the receiver to
 // the source is about that wide there (techniques/birsm/opacity.rs).
 // Golden model: techniques/birsm/reference.rs `transfer`, `propagate`.
 
@@ -108,7 +108,8 @@ fn cs_propagate(@builtin(global_invocation_id) id: vec3<u32>) {
     var sum = vec3<f32>(0.0);
     var moments = vec4<f32>(0.0);
     // Optical depth of the slices between: transfer k adds the slice d = k - 2 from the
-    // receiver (the margin of one slice at each end), read at transfer d's level.
+    // receiver (a margin of one slice at the source, two at the receiver), read at transfer d's
+    // level.
     var optical_depth = 0.0;
     for (var k = 1; k <= i32(params.config.w); k++) {
         var source = j - k;
@@ -128,7 +129,7 @@ fn cs_propagate(@builtin(global_invocation_id) id: vec3<u32>) {
         var t = 1.0;
         if OCCLUSION {
             let d = k - 2;
-            if d > 1 {
+            if d > 2 {
                 var layer = j - d;
                 if params.config.y == 1u {
                     layer = j + d;

@@ -18,15 +18,16 @@
 //! 3. **Attenuation.** Light reaching a receiver from a source k slices away passes a cone whose
 //!    apex is the receiver: at d slices from it, about as wide as the kernel of transfer d
 //!    (0.95·dΔ, see `KERNEL_WIDTH_PER_DISTANCE`). So slice j ∓ d is read at transfer d's mip
-//!    level, and transfer k is attenuated by exp(−Σ_d τ), d = 2 … k − 2: a running sum over the
+//!    level, and transfer k is attenuated by exp(−Σ_d τ), d = 3 … k − 2: a running sum over the
 //!    transfer loop, one read per transfer. (Reading every slice at transfer k's own, coarsest
 //!    level let a wall leak half the light of an emitter right behind it: test
 //!    `a_wall_slab_blocks_the_light_behind_it`.)
 //!
-//! The sum leaves out the slice next to the source and the slice next to the receiver
-//! ([`OCCLUSION_MARGIN`]): injection splats a surface's light over two slices and the gather
-//! reads two to four, so a surface would otherwise block part of its own light and shadow itself
-//! as a receiver.
+//! The sum leaves out the slice next to the source
+//! and the two slices next to the receiver ([`SOURCE_MARGIN`], [`RECEIVER_MARGIN`]): injection
+//! splats a surface's light over two slices and the tricubic gather reads up to two slices
+//! beyond the receiver's, so a surface would otherwise block part of its own light and shadow
+//! itself as a receiver.
 //!
 //! It depends on the geometry and the slicing only, never on the light: built when the scene or
 //! the slicing changes, and kept while the light moves. Built on the CPU (it is also the golden
@@ -38,9 +39,15 @@ use glam::Vec3;
 /// The smallest transmittance of a cell: a wall blocks all but 1/1000 of the light.
 pub const MIN_TRANSMITTANCE: f32 = 1e-3;
 
-/// Slices next to the source and next to the receiver that do not attenuate a transfer (see the
-/// module docs): transfer k is attenuated by slices j ∓ 2 … j ∓ (k − 2), none for k < 4.
-pub const OCCLUSION_MARGIN: u32 = 1;
+/// Slices next to the source that do not attenuate a transfer (see the module docs): injection
+/// splats a surface's light over the two slices nearest to it.
+pub const SOURCE_MARGIN: u32 = 1;
+
+/// Slices next to the receiver that do not attenuate a transfer: the tricubic gather reads up
+/// to two slices beyond the one a receiver lies in, so a surface (a wall 0.2 m thick, a block)
+/// would otherwise shadow itself. Transfer k is attenuated by slices j ∓ 3 … j ∓ (k − 2), none
+/// for k < 5.
+pub const RECEIVER_MARGIN: u32 = 2;
 
 /// Optical depth per slice and level for slices along one axis.
 #[derive(Debug, Clone, PartialEq)]
@@ -93,17 +100,17 @@ impl OpacityAxis {
     }
 
     /// The transmittance of transfers k = 1 ..= `lods.len()` into slice `j` at uv: slice
-    /// j ∓ d (d = 2 … k − 2) read at level ⌊lods\[d − 1\]⌋ (clamped to the coarsest), as the
+    /// j ∓ d (d = 3 … k − 2) read at level ⌊lods\[d − 1\]⌋ (clamped to the coarsest), as the
     /// propagation's running sum does.
     pub fn transmittances(&self, lods: &[f32], j: usize, negative: bool, u: f32, v: f32) -> Vec<f32> {
         let max_level = self.levels.len() - 1 + self.level_offset;
-        let margin = OCCLUSION_MARGIN as i64;
+        let (source_margin, receiver_margin) = (SOURCE_MARGIN as i64, RECEIVER_MARGIN as i64);
         let mut depth = 0.0f32;
         let mut out = Vec::with_capacity(lods.len());
         for k in 1..=lods.len() as i64 {
-            // Transfer k adds the slice at distance d = k − 1 − margin from the receiver.
-            let d = k - 1 - margin;
-            if d > margin {
+            // Transfer k adds the slice at distance d = k − 1 − source margin from the receiver.
+            let d = k - 1 - source_margin;
+            if d > receiver_margin {
                 let layer = if negative { j as i64 + d } else { j as i64 - d };
                 if (0..self.slices as i64).contains(&layer) {
                     let level = (lods[d as usize - 1].floor() as usize).min(max_level);
@@ -308,8 +315,10 @@ mod tests {
         let t = o.axes[2].transmittances(&lods, 10, false, 0.5, 0.5);
         assert!(t[..6].iter().all(|t| (t - 1.0).abs() < 1e-5), "{t:?}");
         assert!(t[6..].iter().all(|t| *t < 2.0 * MIN_TRANSMITTANCE), "{t:?}");
-        // Into slice 6: the wall is next to the receiver (the margin), never blocks.
+        // Into slices 6 and 7: the wall is within the receiver's margin, never blocks.
         let t = o.axes[2].transmittances(&lods, 6, false, 0.5, 0.5);
+        assert!(t.iter().all(|t| (t - 1.0).abs() < 1e-5), "{t:?}");
+        let t = o.axes[2].transmittances(&lods, 7, false, 0.5, 0.5);
         assert!(t.iter().all(|t| (t - 1.0).abs() < 1e-5), "{t:?}");
         // Into slice 1 from above (−z): the wall at d = 4.
         let t = o.axes[2].transmittances(&lods, 1, true, 0.5, 0.5);
