@@ -200,6 +200,10 @@ fn birsm_is_the_default_and_takes_its_options() {
         "hemisphere",
         "--birsm-filter",
         "cubic",
+        "--birsm-directional",
+        "on",
+        "--birsm-occlusion",
+        "off",
         "--rsm-res",
         "128",
         "-o",
@@ -217,6 +221,7 @@ fn birsm_is_the_default_and_takes_its_options() {
         (vec!["--preset", "fancy"], "unknown preset 'fancy'"),
         (vec!["--receiver", "sideways"], "--receiver"),
         (vec!["--birsm-filter", "lanczos"], "unknown volume filter 'lanczos'"),
+        (vec!["--birsm-occlusion", "maybe"], "'maybe' is neither on nor off"),
         (vec!["--technique", "lpv", "--lpv-filter", "box"], "unknown volume filter 'box'"),
     ] {
         let mut all = vec!["render", "--width", "16"];

@@ -395,20 +395,9 @@ pub(crate) fn dispatch(
 }
 
 /// A fullscreen-triangle render pipeline (`vs_main` of `shaders/fullscreen.wgsl`, fragment
-/// entry `entry`) over the bind groups `layouts`, writing `targets`.
+/// entry `entry`) over the bind groups `layouts`, writing `targets`, with values for the
+/// fragment stage's `override` constants.
 pub(crate) fn fullscreen_pipeline(
-    device: &wgpu::Device,
-    label: &str,
-    module: &wgpu::ShaderModule,
-    entry: &str,
-    layouts: &[&wgpu::BindGroupLayout],
-    targets: &[wgpu::TextureFormat],
-) -> wgpu::RenderPipeline {
-    fullscreen_pipeline_with(device, label, module, entry, layouts, targets, &[])
-}
-
-/// [`fullscreen_pipeline`] with values for the fragment stage's `override` constants.
-pub(crate) fn fullscreen_pipeline_with(
     device: &wgpu::Device,
     label: &str,
     module: &wgpu::ShaderModule,
@@ -459,7 +448,7 @@ pub(crate) fn filter_pipelines(
     ["trilinear", "cubic"].map(|filter| {
         let label = format!("{label}_{filter}_pipeline");
         let format = rsm_gather::INDIRECT_FORMAT;
-        fullscreen_pipeline_with(device, &label, module, &format!("fs_{filter}"), layouts, &[format], constants)
+        fullscreen_pipeline(device, &label, module, &format!("fs_{filter}"), layouts, &[format], constants)
     })
 }
 

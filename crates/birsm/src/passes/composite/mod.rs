@@ -67,6 +67,7 @@ impl CompositePass {
             "fs_main",
             &[&layout],
             &[format, LINEAR_FORMAT],
+            &[],
         );
         Self { pipeline, layout, format }
     }

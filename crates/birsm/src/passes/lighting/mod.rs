@@ -71,6 +71,7 @@ impl LightingPass {
             "fs_main",
             &[&layout],
             &[DIRECT_FORMAT],
+            &[],
         );
         Self { pipeline, layout }
     }

@@ -103,7 +103,7 @@ impl RsmGatherPass {
             entries: &[texture_entry(0, fragment)],
         });
         let pipeline = |label: &str, entry: &str, layouts: &[&wgpu::BindGroupLayout]| {
-            super::fullscreen_pipeline(device, label, &module, entry, layouts, &[INDIRECT_FORMAT])
+            super::fullscreen_pipeline(device, label, &module, entry, layouts, &[INDIRECT_FORMAT], &[])
         };
         let two = [&frame_layout, &rsm_layout];
         let three = [&frame_layout, &rsm_layout, &lowres_layout];
