@@ -128,7 +128,7 @@ pub struct PanelState {
 pub const HISTORY: usize = 120;
 
 /// Pass names in frame order, which also fixes their colours in the graph.
-const PASS_ORDER: [&str; 13] = birsm::renderer::PASS_NAMES;
+const PASS_ORDER: [&str; 14] = birsm::renderer::PASS_NAMES;
 
 fn pass_colour(name: &str) -> Color32 {
     const PALETTE: [Color32; 13] = [

@@ -25,7 +25,7 @@ use wgpu::util::DeviceExt;
 
 /// Every pass the frame recipe can run, in frame order, by the name
 /// [`Renderer::last_frame_passes`] and the per-pass timings use.
-pub const PASS_NAMES: [&str; 13] = [
+pub const PASS_NAMES: [&str; 14] = [
     "shadow",
     "rsm",
     "gbuffer",
@@ -34,6 +34,7 @@ pub const PASS_NAMES: [&str; 13] = [
     "inject",
     "mips",
     "propagate",
+    "birsm_cube",
     "birsm_gather",
     "lpv_inject",
     "lpv_propagate",
@@ -564,7 +565,8 @@ impl Renderer {
             }
             Technique::Birsm => {
                 let b = self.birsm.as_ref().expect("BIRSM resources exist while the technique is birsm");
-                // 4a–c. Injection → mips → propagation, unless the light is unchanged.
+                // 4a–d. Injection → mips → propagation (→ ambient cube, with directional
+                //       transfer), unless the light is unchanged.
                 if !light_cached {
                     b.encode_inject(&mut encoder, &p.birsm);
                     done(&mut encoder, "inject");
@@ -572,8 +574,12 @@ impl Renderer {
                     done(&mut encoder, "mips");
                     b.encode_propagate(&mut encoder, &p.birsm);
                     done(&mut encoder, "propagate");
+                    if b.cube.is_some() {
+                        b.encode_cube(&mut encoder, &p.birsm);
+                        done(&mut encoder, "birsm_cube");
+                    }
                 }
-                // 4d. Gather from the light volume.
+                // 4e. Gather from the light volume (or the ambient cube).
                 encoder.push_debug_group("birsm_gather");
                 b.encode_gather(&mut encoder, &p.birsm, &t.indirect.view, self.settings.birsm.filter);
                 encoder.pop_debug_group();

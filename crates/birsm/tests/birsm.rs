@@ -108,6 +108,7 @@ fn gpu_matches_the_golden_model() {
         moments: gpu_volume_moments[f].clone(),
         ..volumes[f].clone()
     });
+    let cube = reference::ambient_cube(&volumes, &volume, b, frame.renderer.rsm_flux_scale());
     let mut frame = frame;
     for filter in [VolumeFilter::Cubic, VolumeFilter::Trilinear] {
         let mut s = settings.clone();
@@ -129,6 +130,7 @@ fn gpu_matches_the_golden_model() {
             let a = albedos.get(x, y);
             let e = reference::gather(
                 &volumes,
+                Some(&cube),
                 &volume,
                 b,
                 flux_scale,

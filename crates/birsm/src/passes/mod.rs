@@ -2,6 +2,7 @@
 //! pipeline and bind-group layout (made once); the textures it writes live in a `…Targets`
 //! struct that is rebuilt only when its size changes.
 
+pub mod birsm_cube;
 pub mod birsm_gather;
 pub mod composite;
 pub mod gbuffer;
@@ -437,18 +438,19 @@ pub(crate) fn fullscreen_pipeline(
 }
 
 /// The two pipelines of a volume gather into the indirect image, one per reconstruction:
-/// `[trilinear, cubic]` from the entry points `fs_trilinear` and `fs_cubic` of `module`.
+/// `[trilinear, cubic]` from the entry points `{prefix}_trilinear` and `{prefix}_cubic` of
+/// `module`.
 pub(crate) fn filter_pipelines(
     device: &wgpu::Device,
     label: &str,
     module: &wgpu::ShaderModule,
+    prefix: &str,
     layouts: &[&wgpu::BindGroupLayout],
-    constants: &[(&str, f64)],
 ) -> [wgpu::RenderPipeline; 2] {
     ["trilinear", "cubic"].map(|filter| {
         let label = format!("{label}_{filter}_pipeline");
         let format = rsm_gather::INDIRECT_FORMAT;
-        fullscreen_pipeline(device, &label, module, &format!("fs_{filter}"), layouts, &[format], constants)
+        fullscreen_pipeline(device, &label, module, &format!("{prefix}_{filter}"), layouts, &[format], &[])
     })
 }
 

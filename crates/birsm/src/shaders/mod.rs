@@ -36,6 +36,7 @@ pub fn all_modules() -> Vec<(&'static str, String)> {
         ("birsm_inject_resolve", inject::InjectPass::resolve_source()),
         ("birsm_mips", mips::MipsPass::source()),
         ("birsm_propagate", propagate::PropagatePass::source()),
+        ("birsm_cube", birsm_cube::AmbientCubePass::source()),
         ("birsm_gather", birsm_gather::BirsmGatherPass::source()),
         ("lpv_inject", lpv_inject::LpvInjectPass::source()),
         ("lpv_propagate", lpv_propagate::LpvPropagatePass::source()),

@@ -1,13 +1,13 @@
 //! BIRSM gather (thesis §3.6, eq. 3.6): per camera pixel, reads of the six family volumes at
-//! the pixel's normalized position (tricubic or trilinear), weighted by the receiver weight or,
-//! with moments, by the directional weight, times albedo/π (`birsm_gather.wgsl`). A
-//! post-process over the G-buffer, like the RSM gather.
+//! the pixel's normalized position (tricubic or trilinear) weighted by the receiver weight or,
+//! with directional transfer, up to three reads of the ambient cube weighted n_a², times
+//! albedo/π (`birsm_gather.wgsl`). A post-process over the G-buffer, like the RSM gather.
 //!
-//! Input: [`GBufferTargets`], the direct image (shadow mask), [`LightVolume`].
+//! Input: [`GBufferTargets`], the direct image (shadow mask), the family volumes
+//! ([`super::propagate::LightVolume`]) or the ambient cube ([`super::birsm_cube::AmbientCube`]).
 //! Output: indirect radiance.
 
 use super::gbuffer::GBufferTargets;
-use super::propagate::LightVolume;
 use super::{texture_entry_dim, view_entry};
 use crate::shaders;
 
@@ -23,20 +23,20 @@ pub struct BirsmGatherParams {
     pub family_scale: [f32; 4],
     /// Shadowed-only (0/1), hemisphere receiver (0/1).
     pub config: [u32; 4],
-    /// Moment-space aspect (size / max size).
-    pub aspect: [f32; 4],
 }
 
 /// The gather pipeline.
 #[derive(Debug)]
 pub struct BirsmGatherPass {
-    /// `[directional][cubic]`: trilinear (`fs_trilinear`) and tricubic (`fs_cubic`)
-    /// reconstruction, without and with moments (`DIRECTIONAL`), each its own pipeline, so that
-    /// none pays for another's code (a CPU rasteriser runs both sides of a branch).
+    /// `[cube][cubic]`: trilinear (`fs_trilinear`) and tricubic (`fs_cubic`) reconstruction
+    /// of the family volumes, and of the ambient cube (`fs_cube_*`, with directional
+    /// transfer), each its own pipeline, so that none pays for another's code (a CPU rasteriser
+    /// runs both sides of a branch).
     pipelines: [[wgpu::RenderPipeline; 2]; 2],
     /// Group 0: the frame.
     pub frame_layout: wgpu::BindGroupLayout,
-    /// Group 1: the six volumes, their trilinear sampler and the six moment volumes.
+    /// Group 1: the six family volumes, or the six ambient-cube volumes, and their trilinear
+    /// sampler.
     pub volume_layout: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
 }
@@ -54,18 +54,16 @@ impl BirsmGatherPass {
         let mut volume_entries: Vec<_> =
             (0..6).map(|i| texture_entry_dim(i, fragment, wgpu::TextureViewDimension::D3, true)).collect();
         volume_entries.push(super::sampler_entry(6, fragment));
-        volume_entries
-            .extend((7..13).map(|i| texture_entry_dim(i, fragment, wgpu::TextureViewDimension::D3, true)));
         let volume_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("birsm_gather_volume_layout"),
             entries: &volume_entries,
         });
         let module = shaders::module(device, "birsm_gather_shader", Self::source());
-        let pipelines = [false, true].map(|on| {
-            let label = if on { "birsm_gather_directional" } else { "birsm_gather" };
-            let constants = [("DIRECTIONAL", on as u32 as f64)];
-            super::filter_pipelines(device, label, &module, &[&frame_layout, &volume_layout], &constants)
-        });
+        let layouts = [&frame_layout, &volume_layout];
+        let pipelines = [
+            super::filter_pipelines(device, "birsm_gather", &module, "fs", &layouts),
+            super::filter_pipelines(device, "birsm_gather_cube", &module, "fs_cube", &layouts),
+        ];
         let sampler = super::linear_sampler(device, "birsm_gather_volume_sampler");
         Self { pipelines, frame_layout, volume_layout, sampler }
     }
@@ -88,14 +86,13 @@ impl BirsmGatherPass {
         )
     }
 
-    /// Group 1 over the volumes.
-    pub fn bind_volume(&self, device: &wgpu::Device, volume: &LightVolume) -> wgpu::BindGroup {
-        let mut entries: Vec<_> = (0..6).map(|f| view_entry(f as u32, &volume.views[f])).collect();
+    /// Group 1 over the family volumes of `volume`, or over six ambient-cube `views`.
+    pub fn bind_volume(&self, device: &wgpu::Device, views: &[wgpu::TextureView; 6]) -> wgpu::BindGroup {
+        let mut entries: Vec<_> = (0..6).map(|f| view_entry(f as u32, &views[f])).collect();
         entries.push(wgpu::BindGroupEntry {
             binding: 6,
             resource: wgpu::BindingResource::Sampler(&self.sampler),
         });
-        entries.extend((0..6).map(|f| view_entry(7 + f as u32, &volume.moment_views[f])));
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("birsm_gather_volume_bind_group"),
             layout: &self.volume_layout,
@@ -103,8 +100,8 @@ impl BirsmGatherPass {
         })
     }
 
-    /// Records the gather into `out`, with the tricubic reconstruction when `cubic`, with the
-    /// directional weights when `directional`.
+    /// Records the gather into `out`, with the tricubic reconstruction when `cubic`, from the
+    /// ambient cube (bound as `volume`) when `cube`.
     pub fn encode(
         &self,
         encoder: &mut wgpu::CommandEncoder,
@@ -112,9 +109,9 @@ impl BirsmGatherPass {
         frame: &wgpu::BindGroup,
         volume: &wgpu::BindGroup,
         cubic: bool,
-        directional: bool,
+        cube: bool,
     ) {
-        let pipeline = &self.pipelines[directional as usize][cubic as usize];
+        let pipeline = &self.pipelines[cube as usize][cubic as usize];
         super::draw_fullscreen(encoder, "birsm_gather_pass", pipeline, &[frame, volume], &[out]);
     }
 }

@@ -57,7 +57,7 @@ impl LpvGatherPass {
             ],
         });
         let pipelines =
-            super::filter_pipelines(device, "lpv_gather", &module, &[&frame_layout, &grid_layout], &[]);
+            super::filter_pipelines(device, "lpv_gather", &module, "fs", &[&frame_layout, &grid_layout]);
         let sampler = super::linear_sampler(device, "lpv_gather_grid_sampler");
         Self { pipelines, frame_layout, grid_layout, sampler }
     }

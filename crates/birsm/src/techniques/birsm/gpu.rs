@@ -8,6 +8,7 @@ use super::{
     moment_aspect, moment_unit, BirsmSettings, Injection, Receiver, SceneVolume, VolumeFilter,
     MOMENT_SCALE_DIVISOR,
 };
+use crate::passes::birsm_cube::{AmbientCube, AmbientCubePass, CubeParams};
 use crate::passes::birsm_gather::{BirsmGatherParams, BirsmGatherPass};
 use crate::passes::gbuffer::GBufferTargets;
 use crate::passes::inject::{InjectParams, InjectPass, ResolveParams, SliceImages};
@@ -26,6 +27,8 @@ pub struct BirsmPasses {
     pub mips: MipsPass,
     /// Propagation transfer.
     pub propagate: PropagatePass,
+    /// Ambient cube (with directional transfer).
+    pub cube: AmbientCubePass,
     /// Gather.
     pub gather: BirsmGatherPass,
 }
@@ -37,6 +40,7 @@ impl BirsmPasses {
             inject: InjectPass::new(device),
             mips: MipsPass::new(device),
             propagate: PropagatePass::new(device),
+            cube: AmbientCubePass::new(device),
             gather: BirsmGatherPass::new(device),
         }
     }
@@ -57,6 +61,10 @@ pub struct BirsmResources {
     pub light: LightVolume,
     /// The scene's opacity (placeholders without occlusion).
     pub opacity: OpacityTextures,
+    /// The ambient cube, with directional transfer.
+    pub cube: Option<AmbientCube>,
+    /// Its parameters per normal, and bind groups.
+    cube_work: Option<([wgpu::Buffer; 6], [wgpu::BindGroup; 6])>,
     gather_params: wgpu::Buffer,
     inject_group: wgpu::BindGroup,
     resolve_groups: [wgpu::BindGroup; 6],
@@ -152,7 +160,16 @@ impl BirsmResources {
         let propagate_groups = std::array::from_fn(|f| {
             passes.propagate.bind(device, &slices, &lods_buffer, &propagate_buffers[f], &light, &opacity, f)
         });
-        let gather_volume_group = passes.gather.bind_volume(device, &light);
+        let cube = settings.directional.then(|| AmbientCube::new(device, settings.slices));
+        let cube_work = cube.as_ref().map(|c| {
+            let buffers: [wgpu::Buffer; 6] = std::array::from_fn(|_| {
+                uniform(device, "birsm_cube_params", bytemuck::bytes_of(&CubeParams::zeroed()))
+            });
+            let groups = std::array::from_fn(|b| passes.cube.bind(device, &light, &buffers[b], c, b));
+            (buffers, groups)
+        });
+        // With directional transfer the gather reads the ambient cube, else the families.
+        let gather_volume_group = passes.gather.bind_volume(device, cube.as_ref().map_or(&light.views, |c| &c.views));
         let gather_frame_group = passes.gather.bind_frame(device, gbuffer, direct, &gather_params);
         let mut buffers = vec![inject_buffer, lods_buffer];
         buffers.extend(resolve_buffers);
@@ -164,6 +181,8 @@ impl BirsmResources {
             slices,
             light,
             opacity,
+            cube,
+            cube_work,
             gather_params,
             inject_group,
             resolve_groups,
@@ -187,17 +206,29 @@ impl BirsmResources {
         self.gather_frame_group = passes.gather.bind_frame(device, gbuffer, direct, &self.gather_params);
     }
 
-    /// Writes the gather's per-frame parameters: the RSM's flux scale depends on the light.
+    /// Writes the gather's (and the ambient cube's) per-frame parameters: the RSM's flux scale
+    /// depends on the light.
     pub fn write_gather_params(&self, queue: &wgpu::Queue, flux_scale: f32, shadowed: bool) {
         let scale = |a| family_irradiance_scale(&self.volume, &self.settings, a, flux_scale);
+        let family_scale = [scale(0), scale(1), scale(2), 0.0];
+        let hemisphere = (self.settings.receiver == Receiver::Hemisphere) as u32;
         let p = BirsmGatherParams {
             volume_min: self.volume.min.extend(0.0).to_array(),
             volume_inv_size: self.volume.size.recip().extend(0.0).to_array(),
-            family_scale: [scale(0), scale(1), scale(2), 0.0],
-            config: [shadowed as u32, (self.settings.receiver == Receiver::Hemisphere) as u32, 0, 0],
-            aspect: moment_aspect(&self.volume).extend(0.0).to_array(),
+            family_scale,
+            config: [shadowed as u32, hemisphere, 0, 0],
         };
         queue.write_buffer(&self.gather_params, 0, bytemuck::bytes_of(&p));
+        if let Some((buffers, _)) = &self.cube_work {
+            for (b, buffer) in buffers.iter().enumerate() {
+                let c = CubeParams {
+                    family_scale,
+                    aspect: moment_aspect(&self.volume).extend(0.0).to_array(),
+                    config: [self.settings.slices, b as u32, hemisphere, 0],
+                };
+                queue.write_buffer(buffer, 0, bytemuck::bytes_of(&c));
+            }
+        }
     }
 
     /// Records the injection (clear, scatter, resolve); with mips and propagation, what the
@@ -232,6 +263,15 @@ impl BirsmResources {
         encoder.pop_debug_group();
     }
 
+    /// Records the ambient cube (with directional transfer; nothing without).
+    pub fn encode_cube(&self, encoder: &mut wgpu::CommandEncoder, passes: &BirsmPasses) {
+        if let (Some(cube), Some((_, groups))) = (&self.cube, &self.cube_work) {
+            encoder.push_debug_group("birsm_cube");
+            passes.cube.encode(encoder, cube, groups);
+            encoder.pop_debug_group();
+        }
+    }
+
     /// Records the gather into `out`.
     pub fn encode_gather(
         &self,
@@ -242,6 +282,6 @@ impl BirsmResources {
     ) {
         let cubic = filter == VolumeFilter::Cubic;
         let (frame, volume) = (&self.gather_frame_group, &self.gather_volume_group);
-        passes.gather.encode(encoder, out, frame, volume, cubic, self.settings.directional);
+        passes.gather.encode(encoder, out, frame, volume, cubic, self.cube.is_some());
     }
 }

@@ -440,10 +440,74 @@ pub fn family_irradiance_scale(
     settings.intensity / (su * sv * flux_scale)
 }
 
-/// Step 5: indirect irradiance at world point `x` with unit normal `n` (thesis eq. 3.6), each
-/// family weighted by the [`Receiver`] weight or, with moments, by [`directional_weight`].
+/// The receiver weight of family light along `dir` for normal `n` ([`Receiver`]).
+fn receiver_weight(settings: &BirsmSettings, n: Vec3, dir: Vec3) -> f32 {
+    match settings.receiver {
+        Receiver::Cosine => (-n.dot(dir)).max(0.0),
+        Receiver::Hemisphere => 0.5 * (1.0 - n.dot(dir)),
+    }
+}
+
+/// The direction of family 2a + s.
+fn family_direction(f: usize) -> Vec3 {
+    let mut dir = Vec3::ZERO;
+    dir[f / 2] = if f % 2 == 1 { -1.0 } else { 1.0 };
+    dir
+}
+
+/// Step 4b (with directional transfer): the ambient cube, the irradiance of the six axis
+/// normals +X, −X, +Y, −Y, +Z, −Z (index 2b + s) at the centres of an N³ world-aligned grid
+/// (index `(z · N + y) · N + x`), each family read trilinearly at the centre and weighted by
+/// [`directional_weight`] (passes/birsm_cube).
+pub fn ambient_cube(
+    volumes: &[FamilyVolume; 6],
+    volume: &SceneVolume,
+    settings: &BirsmSettings,
+    flux_scale: f32,
+) -> [FamilyVolume; 6] {
+    let n = settings.slices as usize;
+    std::array::from_fn(|b| {
+        let mut normal = Vec3::ZERO;
+        normal[b / 2] = if b % 2 == 1 { -1.0 } else { 1.0 };
+        let texels = (0..n * n * n)
+            .map(|i| {
+                let cell = Vec3::new((i % n) as f32, ((i / n) % n) as f32, (i / (n * n)) as f32);
+                let p = (cell + Vec3::splat(0.5)) / n as f32;
+                let q = moment_position(volume, p);
+                let mut e = Vec3::ZERO;
+                for (f, fv) in volumes.iter().enumerate() {
+                    let (axis, dir) = (f / 2, family_direction(f));
+                    let (u, v) = plane_axes(axis);
+                    let l = fv.trilinear(p[u], p[v], p[axis]);
+                    let m = fv.moments_read(VolumeFilter::Trilinear, p[u], p[v], p[axis]);
+                    let fallback = receiver_weight(settings, normal, dir);
+                    let lum = l[0] + l[1] + l[2];
+                    let w = if m[3] > 0.0 && lum > 0.0 {
+                        let mean = Vec3::new(m[0], m[1], m[2]) / m[3];
+                        directional_weight(normal, dir, q - mean, l[3] / lum, fallback)
+                    } else {
+                        fallback
+                    };
+                    e += Vec3::new(l[0], l[1], l[2]) * (w * family_irradiance_scale(volume, settings, axis, flux_scale));
+                }
+                [e.x, e.y, e.z, 0.0].map(to_f16)
+            })
+            .collect();
+        FamilyVolume { resolution: n, slices: n, texels, moments: Vec::new() }
+    })
+}
+
+/// Normal components whose square is below this do not read the ambient cube (≤ 0.1 % of the
+/// light): G-buffer normals of axis-aligned faces are off by rounding, which would otherwise
+/// read all three axes (birsm_gather.wgsl).
+pub const CUBE_MIN_WEIGHT: f32 = 1e-3;
+
+/// Step 5: indirect irradiance at world point `x` with unit normal `n` (thesis eq. 3.6): the
+/// families weighted by the [`Receiver`] weight or, with directional transfer, the ambient
+/// `cube` ([`ambient_cube`], required then) weighted n_a² by the sign of each n_a.
 pub fn gather(
     volumes: &[FamilyVolume; 6],
+    cube: Option<&[FamilyVolume; 6]>,
     volume: &SceneVolume,
     settings: &BirsmSettings,
     flux_scale: f32,
@@ -451,31 +515,26 @@ pub fn gather(
     n: Vec3,
 ) -> Vec3 {
     let p = volume.normalize(x);
-    let q = moment_position(volume, p);
+    if settings.directional {
+        let cube = cube.expect("the ambient cube, with directional transfer");
+        let mut e = Vec3::ZERO;
+        for a in 0..3 {
+            if n[a] * n[a] >= CUBE_MIN_WEIGHT {
+                let l = cube[2 * a + (n[a] < 0.0) as usize].read(settings.filter, p.x, p.y, p.z);
+                e += Vec3::new(l[0], l[1], l[2]) * (n[a] * n[a]);
+            }
+        }
+        return e;
+    }
     let mut e = Vec3::ZERO;
     for (f, fv) in volumes.iter().enumerate() {
-        let (axis, negative) = (f / 2, f % 2 == 1);
-        let mut dir = Vec3::ZERO;
-        dir[axis] = if negative { -1.0 } else { 1.0 };
-        let fallback = match settings.receiver {
-            Receiver::Cosine => (-n.dot(dir)).max(0.0),
-            Receiver::Hemisphere => 0.5 * (1.0 - n.dot(dir)),
-        };
-        let directional = !fv.moments.is_empty();
-        if fallback == 0.0 && !directional {
+        let (axis, dir) = (f / 2, family_direction(f));
+        let w = receiver_weight(settings, n, dir);
+        if w == 0.0 {
             continue;
         }
         let (u, v) = plane_axes(axis);
         let l = fv.read(settings.filter, p[u], p[v], p[axis]);
-        let mut w = fallback;
-        if directional {
-            let m = fv.moments_read(settings.filter, p[u], p[v], p[axis]);
-            let lum = l[0] + l[1] + l[2];
-            if m[3] > 0.0 && lum > 0.0 {
-                let mean = Vec3::new(m[0], m[1], m[2]) / m[3];
-                w = directional_weight(n, dir, q - mean, l[3] / lum, fallback);
-            }
-        }
         e += Vec3::new(l[0], l[1], l[2]) * (w * family_irradiance_scale(volume, settings, axis, flux_scale));
     }
     e
@@ -609,7 +668,8 @@ mod tests {
             let mut slices = inject(&vpls, &volume, &s, 16);
             build_mips(&mut slices);
             let volumes = propagate(&slices, None, &volume, &s);
-            move |x: Vec3, n: Vec3| gather(&volumes, &volume, &s, 1.0, x, n).x
+            let cube = s.directional.then(|| ambient_cube(&volumes, &volume, &s, 1.0));
+            move |x: Vec3, n: Vec3| gather(&volumes, cube.as_ref(), &volume, &s, 1.0, x, n).x
         };
         let (with, without) = (run(true), run(false));
         // Straight above, facing down; beside the beam, vertical; off to the side at 45°.
@@ -666,7 +726,8 @@ mod tests {
         build_mips(&mut slices);
         let light = |o: Option<&Opacity>, x: Vec3| {
             let volumes = propagate(&slices, o, &volume, &s);
-            gather(&volumes, &volume, &s, 1.0, x, -Vec3::Y).x
+            let cube = ambient_cube(&volumes, &volume, &s, 1.0);
+            gather(&volumes, Some(&cube), &volume, &s, 1.0, x, -Vec3::Y).x
         };
         let behind = Vec3::new(0.35, 0.7, 0.5);
         let open = light(Some(&empty), behind);

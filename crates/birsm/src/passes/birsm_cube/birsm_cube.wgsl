@@ -1,0 +1,94 @@
+// BIRSM ambient cube (with directional transfer): for every cell of an N³ world-aligned grid,
+// the irradiance E_b of a receiver whose normal is one of ±X, ±Y, ±Z (one dispatch per
+// normal), from the six family volumes read at the cell's centre:
+//     E_b = Σ_f scale_f · w(n_b, dir_f, r_f, σ²_f) · L_f,
+// w = techniques/birsm/mod.rs `directional_weight`: the mean source point p̄ = M1 / L (moment
+// volume) and the sources' in-plane variance σ² (the flux volume's alpha over its L) give
+//     w = κ · max(0, -n·r̂) / max(dir·r̂, 0.17) + (1 - κ) · w_receiver,
+// r = x - p̄ in moment space, κ = 1 / (1 + 0.53·√s + 0.76·s), s = σ² / |r|².
+// The gather then needs, per pixel, at most three of the six volumes (one per axis, by the sign
+// of the normal's component), weighted n_a² (the "ambient cube" basis), instead of flux and
+// moments of all six families.
+// Golden model: techniques/birsm/reference.rs `ambient_cube`.
+
+struct CubeParams {
+    // Irradiance per volume unit, for slices along x, y, z (with the RSM's flux scale).
+    family_scale: vec4<f32>,
+    // xyz: moment-space aspect (size / max size).
+    aspect: vec4<f32>,
+    // x: cells per axis N; y: the normal, 2b + s (+X, -X, +Y, -Y, +Z, -Z); z: receiver weight,
+    // 0 = cosine max(0, -n·d), 1 = hemisphere (1 - n·d)/2.
+    config: vec4<u32>,
+};
+
+// Families 2a + s: light travelling along +a (s = 0) or -a (s = 1).
+@group(0) @binding(0) var volume_px: texture_3d<f32>;
+@group(0) @binding(1) var volume_nx: texture_3d<f32>;
+@group(0) @binding(2) var volume_py: texture_3d<f32>;
+@group(0) @binding(3) var volume_ny: texture_3d<f32>;
+@group(0) @binding(4) var volume_pz: texture_3d<f32>;
+@group(0) @binding(5) var volume_nz: texture_3d<f32>;
+@group(0) @binding(6) var volume_sampler: sampler;
+@group(0) @binding(7) var moments_px: texture_3d<f32>;
+@group(0) @binding(8) var moments_nx: texture_3d<f32>;
+@group(0) @binding(9) var moments_py: texture_3d<f32>;
+@group(0) @binding(10) var moments_ny: texture_3d<f32>;
+@group(0) @binding(11) var moments_pz: texture_3d<f32>;
+@group(0) @binding(12) var moments_nz: texture_3d<f32>;
+@group(0) @binding(13) var<storage, read> params: CubeParams;
+@group(0) @binding(14) var cube: texture_storage_3d<rgba16float, write>;
+
+// techniques/birsm/mod.rs `MIN_AXIS_COSINE`, `SPREAD_SQRT`, `SPREAD_LINEAR`.
+const MIN_AXIS_COSINE: f32 = 0.17;
+const SPREAD_SQRT: f32 = 0.53;
+const SPREAD_LINEAR: f32 = 0.76;
+
+fn directional_weight(n: vec3<f32>, dir: vec3<f32>, to_receiver: vec3<f32>, spread: f32, fallback: f32) -> f32 {
+    let len2 = dot(to_receiver, to_receiver);
+    if len2 <= 0.0 {
+        return fallback;
+    }
+    let r = to_receiver / sqrt(len2);
+    let s = max(spread, 0.0) / len2;
+    let kappa = 1.0 / (1.0 + SPREAD_SQRT * sqrt(s) + SPREAD_LINEAR * s);
+    let point = max(-dot(n, r), 0.0) / max(dot(dir, r), MIN_AXIS_COSINE);
+    return kappa * point + (1.0 - kappa) * fallback;
+}
+
+// One family's irradiance (volume units) at volume coordinate c (its texture order).
+fn family(volume: texture_3d<f32>, moments: texture_3d<f32>, c: vec3<f32>, q: vec3<f32>, n: vec3<f32>, dir: vec3<f32>) -> vec3<f32> {
+    var fallback = max(-dot(n, dir), 0.0);
+    if params.config.z == 1u {
+        fallback = 0.5 * (1.0 - dot(n, dir));
+    }
+    let l = textureSampleLevel(volume, volume_sampler, c, 0.0);
+    let m = textureSampleLevel(moments, volume_sampler, c, 0.0);
+    var w = fallback;
+    let lum = l.r + l.g + l.b;
+    if m.w > 0.0 && lum > 0.0 {
+        w = directional_weight(n, dir, q - m.xyz / m.w, l.a / lum, fallback);
+    }
+    return w * l.rgb;
+}
+
+@compute @workgroup_size(4, 4, 4)
+fn cs_cube(@builtin(global_invocation_id) id: vec3<u32>) {
+    let size = params.config.x;
+    if any(id >= vec3<u32>(size)) {
+        return;
+    }
+    let p = (vec3<f32>(id) + 0.5) / f32(size);
+    let q = (p - vec3<f32>(0.5)) * params.aspect.xyz;
+    let b = params.config.y;
+    var n = vec3<f32>(0.0);
+    n[b / 2u] = select(1.0, -1.0, b % 2u == 1u);
+    let x = vec3<f32>(1.0, 0.0, 0.0);
+    let y = vec3<f32>(0.0, 1.0, 0.0);
+    let z = vec3<f32>(0.0, 0.0, 1.0);
+    // Slices along x read (y, z, x); along y (z, x, y); along z (x, y, z).
+    let lx = family(volume_px, moments_px, p.yzx, q, n, x) + family(volume_nx, moments_nx, p.yzx, q, n, -x);
+    let ly = family(volume_py, moments_py, p.zxy, q, n, y) + family(volume_ny, moments_ny, p.zxy, q, n, -y);
+    let lz = family(volume_pz, moments_pz, p.xyz, q, n, z) + family(volume_nz, moments_nz, p.xyz, q, n, -z);
+    let e = params.family_scale.x * lx + params.family_scale.y * ly + params.family_scale.z * lz;
+    textureStore(cube, vec3<i32>(id), vec4<f32>(e, 0.0));
+}

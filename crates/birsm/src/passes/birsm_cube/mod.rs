@@ -1,0 +1,128 @@
+//! BIRSM ambient cube (with directional transfer): the six family volumes, their moments and the
+//! directional weights turned, once per light change, into the irradiance of the six axis
+//! normals ±X, ±Y, ±Z on an N³ world-aligned grid (`birsm_cube.wgsl`), so that the gather reads
+//! at most three volumes a pixel instead of flux and moments of six. It runs with the
+//! light-dependent stages and is kept by the static-light cache.
+//!
+//! Input: [`LightVolume`] (flux and moments). Output: [`AmbientCube`].
+
+use super::propagate::{LightVolume, VOLUME_FORMAT};
+use super::{buffer_entry, dispatch, params_entry, texture_entry_dim, view_entry};
+use crate::shaders;
+
+/// Names of the six normals 2b + s, for labels.
+pub const NORMAL_NAMES: [&str; 6] = ["px", "nx", "py", "ny", "pz", "nz"];
+
+/// The ambient cube: one N³ 3D texture per normal +X, −X, +Y, −Y, +Z, −Z, world order (x, y, z),
+/// RGB irradiance.
+#[derive(Debug)]
+pub struct AmbientCube {
+    /// Cells per axis N.
+    pub size: u32,
+    /// The textures, normals 2b + s.
+    pub textures: [wgpu::Texture; 6],
+    /// Their views.
+    pub views: [wgpu::TextureView; 6],
+}
+
+impl AmbientCube {
+    /// Allocates an N³ cube.
+    pub fn new(device: &wgpu::Device, size: u32) -> Self {
+        let textures: [wgpu::Texture; 6] = std::array::from_fn(|b| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(&format!("birsm_ambient_cube_{}", NORMAL_NAMES[b])),
+                size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: size },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D3,
+                format: VOLUME_FORMAT,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING
+                    | wgpu::TextureUsages::STORAGE_BINDING
+                    | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            })
+        });
+        let views = std::array::from_fn(|b| {
+            textures[b].create_view(&wgpu::TextureViewDescriptor {
+                label: Some(&format!("birsm_ambient_cube_{}_view", NORMAL_NAMES[b])),
+                ..Default::default()
+            })
+        });
+        Self { size, textures, views }
+    }
+}
+
+/// Mirror of WGSL `CubeParams`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct CubeParams {
+    /// Irradiance per volume unit for slices along x, y, z.
+    pub family_scale: [f32; 4],
+    /// Moment-space aspect.
+    pub aspect: [f32; 4],
+    /// N, normal 2b + s, hemisphere receiver (0/1), unused.
+    pub config: [u32; 4],
+}
+
+/// The ambient-cube pipeline.
+#[derive(Debug)]
+pub struct AmbientCubePass {
+    pipeline: wgpu::ComputePipeline,
+    /// Layout: families, sampler, moments, params, output.
+    pub layout: wgpu::BindGroupLayout,
+    sampler: wgpu::Sampler,
+}
+
+impl AmbientCubePass {
+    /// The WGSL.
+    pub fn source() -> String {
+        shaders::compose(&[include_str!("birsm_cube.wgsl")])
+    }
+
+    /// Builds the pipeline.
+    pub fn new(device: &wgpu::Device) -> Self {
+        let compute = wgpu::ShaderStages::COMPUTE;
+        let volume = |i| texture_entry_dim(i, compute, wgpu::TextureViewDimension::D3, true);
+        let mut entries: Vec<_> = (0..6).map(volume).collect();
+        entries.push(super::sampler_entry(6, compute));
+        entries.extend((7..13).map(volume));
+        entries.push(params_entry(13, compute));
+        entries.push(super::storage_texture_entry(14, wgpu::TextureViewDimension::D3));
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("birsm_cube_layout"),
+            entries: &entries,
+        });
+        let module = shaders::module(device, "birsm_cube_shader", Self::source());
+        let pipeline = super::compute_pipeline(device, "birsm_cube_pipeline", &module, "cs_cube", &layout);
+        let sampler = super::linear_sampler(device, "birsm_cube_sampler");
+        Self { pipeline, layout, sampler }
+    }
+
+    /// Bind group writing normal `b` of `out` from `light`.
+    pub fn bind(
+        &self,
+        device: &wgpu::Device,
+        light: &LightVolume,
+        params: &wgpu::Buffer,
+        out: &AmbientCube,
+        b: usize,
+    ) -> wgpu::BindGroup {
+        let mut entries: Vec<_> = (0..6).map(|f| view_entry(f as u32, &light.views[f])).collect();
+        entries.push(wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::Sampler(&self.sampler) });
+        entries.extend((0..6).map(|f| view_entry(7 + f as u32, &light.moment_views[f])));
+        entries.push(buffer_entry(13, params));
+        entries.push(view_entry(14, &out.views[b]));
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(&format!("birsm_cube_bind_group_{}", NORMAL_NAMES[b])),
+            layout: &self.layout,
+            entries: &entries,
+        })
+    }
+
+    /// Records the six normals.
+    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, out: &AmbientCube, groups: &[wgpu::BindGroup; 6]) {
+        let g = out.size.div_ceil(4);
+        let work: Vec<_> = groups.iter().map(|bg| (bg, [g, g, g])).collect();
+        dispatch(encoder, "birsm_cube_pass", &self.pipeline, &work);
+    }
+}
