@@ -14,9 +14,16 @@
 //!    `Σ_{k=1..T} spread(j−k, k)`: source slice j−k read at a fractional mip level chosen from
 //!    the distance k·Δ, two neighbouring levels bilinearly upsampled and blended. The level is
 //!    derived from the diffuse-emitter kernel (see [`transfer_lod`]). [`crate::passes::propagate`].
-//! 5. **Gather** (thesis §3.6, eq. 3.6): per camera pixel, reads of the six family volumes
-//!    (tricubic B-spline by default, trilinear as in the thesis: [`VolumeFilter`]), weighted by max(0, −n·dir_f) (the thesis) or by default by (1 − n·dir_f)/2, times
-//!    albedo/π ([`Receiver`]). [`crate::passes::birsm_gather`].
+//!    With [`BirsmSettings::directional`] the slices also carry the moments of their light's
+//!    source positions, spread by the same kernel; with [`BirsmSettings::occlusion`] each
+//!    transfer is attenuated by the scene's [`opacity`] between its slices.
+//! 5. **Ambient cube** (with directional transfer): per cell of an N³ world grid, the
+//!    irradiance of the six axis normals, each family weighted by [`directional_weight`].
+//!    [`crate::passes::birsm_cube`].
+//! 6. **Gather** (thesis §3.6, eq. 3.6): per camera pixel, reads of the six family volumes
+//!    weighted by max(0, −n·dir_f) (the thesis) or (1 − n·dir_f)/2 ([`Receiver`]), or with
+//!    directional transfer of the ambient cube weighted n_a², times albedo/π (tricubic B-spline
+//!    by default, trilinear as in the thesis: [`VolumeFilter`]). [`crate::passes::birsm_gather`].
 //!
 //! [`reference`](mod@reference) is the same computation in plain Rust, the shaders' golden model.
 //!
@@ -152,10 +159,10 @@ pub struct BirsmSettings {
     /// thesis preset uses [`VolumeFilter::Trilinear`].
     pub filter: VolumeFilter,
     /// Where the light came from: the slices also carry the flux-weighted first and second
-    /// moments of the source positions, propagated with the same kernel, and the gather weights
-    /// each family by the cosines towards the mean source, blended with the [`Receiver`] weight
-    /// by how spread the sources are ([`directional_weight`]). Default on; the thesis preset
-    /// has it off.
+    /// moments of the source positions, propagated with the same kernel, and each family is
+    /// weighted by the cosines towards its mean source, blended with the [`Receiver`] weight by
+    /// how spread the sources are ([`directional_weight`]), into an ambient cube that the
+    /// gather reads. Default on; the thesis preset has it off.
     pub directional: bool,
     /// Blocking of propagated light: every transfer is attenuated by the transmittance of the
     /// scene's triangles between source and receiver slice ([`opacity`]). Default on; the thesis
