@@ -131,7 +131,7 @@ pub const HISTORY: usize = 120;
 const PASS_ORDER: [&str; 14] = birsm::renderer::PASS_NAMES;
 
 fn pass_colour(name: &str) -> Color32 {
-    const PALETTE: [Color32; 13] = [
+    const PALETTE: [Color32; PASS_ORDER.len()] = [
         Color32::from_rgb(120, 120, 120),
         Color32::from_rgb(230, 159, 0),
         Color32::from_rgb(86, 180, 233),
@@ -145,6 +145,7 @@ fn pass_colour(name: &str) -> Color32 {
         Color32::from_rgb(150, 110, 230),
         Color32::from_rgb(120, 230, 220),
         Color32::from_rgb(200, 200, 255),
+        Color32::from_rgb(255, 220, 180),
     ];
     PASS_ORDER.iter().position(|p| *p == name).map_or(Color32::WHITE, |i| PALETTE[i])
 }
