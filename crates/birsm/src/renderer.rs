@@ -140,6 +140,8 @@ pub struct Renderer {
     /// The scene's opacity for BIRSM's occlusion, for the slicing (N, R) it was built for:
     /// kept while the light moves and settings change, rebuilt only for another slicing.
     opacity_cache: Option<((u32, u32), std::sync::Arc<Opacity>)>,
+    /// How many times the opacity was built (see [`Renderer::opacity_builds`]).
+    opacity_builds: u32,
     /// LPV's grids, allocated while the technique is `lpv`.
     lpv: Option<LpvResources>,
     /// What the light-dependent targets currently hold.
@@ -233,6 +235,7 @@ impl Renderer {
             last_light: bytemuck::Zeroable::zeroed(),
             birsm: None,
             opacity_cache: None,
+            opacity_builds: 0,
             lpv: None,
             light_cache: None,
             last_passes: Vec::new(),
@@ -264,6 +267,7 @@ impl Renderer {
                     _ => {
                         let o = std::sync::Arc::new(Opacity::build(&self.scene.triangles, &volume, &s.birsm));
                         self.opacity_cache = Some((key, o.clone()));
+                        self.opacity_builds += 1;
                         o
                     }
                 }
@@ -330,6 +334,12 @@ impl Renderer {
     /// Milliseconds per pass of the last frame (waits for it), when timing is on.
     pub fn last_frame_pass_times(&self) -> Result<Option<Vec<(&'static str, f64)>>> {
         self.timer.as_ref().map(|t| t.read(&self.device)).transpose()
+    }
+
+    /// How many times BIRSM's opacity volume has been voxelised from the scene: once per slicing
+    /// (N, R) in a row, never for a light move or another setting.
+    pub fn opacity_builds(&self) -> u32 {
+        self.opacity_builds
     }
 
     /// BIRSM's slice images and light volume, while the technique is `birsm`.

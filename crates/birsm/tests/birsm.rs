@@ -211,6 +211,15 @@ fn a_static_light_skips_injection_and_propagation() {
     }
     frame.render().unwrap();
     assert!(frame.renderer.last_frame_passes().contains(&"inject"));
+    // The opacity volume depends on the geometry and the slicing only: built once through all
+    // of the above, again for another slicing.
+    assert_eq!(frame.renderer.opacity_builds(), 1);
+    let mut sliced = frame.renderer.settings().clone();
+    sliced.birsm.slices = 8;
+    sliced.birsm.transfers = 8;
+    frame.renderer.set_settings(sliced).unwrap();
+    frame.render().unwrap();
+    assert_eq!(frame.renderer.opacity_builds(), 2);
 }
 
 fn floor_redness(indirect: &HdrImage, pos: &HdrImage, lo: f32, hi: f32) -> Vec3 {
