@@ -44,7 +44,7 @@ fn main() -> Result<(), birsm::Error> {
     let rows: Vec<(&str, RenderSettings, bool)> = vec![
         ("direct", with(Technique::Direct), true),
         ("rsm (400 samples)", with(Technique::Rsm), true),
-        ("birsm default (32 slices, 24 transfers)", with(Technique::Birsm), true),
+        ("birsm default (32 slices, 32 transfers, direction, occlusion)", with(Technique::Birsm), true),
         ("birsm (32 slices, 12 transfers)", birsm_thesis_t.clone(), true),
         ("birsm static light (cache)", with(Technique::Birsm), false),
         (
