@@ -30,9 +30,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "transfers" => s.birsm.transfers = value.parse()?,
             "slices" => s.birsm.slices = value.parse()?,
             "filter" => s.birsm.filter = value.parse()?,
-            "receiver" => {
-                s.birsm.receiver = serde_json::from_value(serde_json::Value::String(value.into()))?
-            }
+            "receiver" => s.birsm.receiver = serde_json::from_value(serde_json::Value::String(value.into()))?,
             _ => return Err(format!("unknown key '{key}'").into()),
         }
     }

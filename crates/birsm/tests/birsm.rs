@@ -61,7 +61,11 @@ fn gpu_matches_the_golden_model() {
         |gpu: f32, cpu: f32, scale: f32| (gpu - cpu).abs() <= 2e-3 * cpu.abs() + 1e-3 * scale + 1.8e-7;
     // `loose` channels are differences of nearly equal sums (the variance L·σ² = M2 − |M1|²/L),
     // which amplify the f16 rounding of their inputs: up to 3 % of their largest value.
-    let compare = |what: &str, gpu: &[Vec<[f32; 4]>; 6], cpu: &dyn Fn(usize) -> Vec<[f32; 4]>, channels: usize, loose: usize| {
+    let compare = |what: &str,
+                   gpu: &[Vec<[f32; 4]>; 6],
+                   cpu: &dyn Fn(usize) -> Vec<[f32; 4]>,
+                   channels: usize,
+                   loose: usize| {
         for f in 0..6 {
             let cpu = cpu(f);
             assert_eq!(gpu[f].len(), cpu.len(), "{what} family {f}");
@@ -84,7 +88,13 @@ fn gpu_matches_the_golden_model() {
     for level in [0u32, 2, 5] {
         let gpu_slices = frame.read_birsm_slices(level).unwrap().unwrap();
         let l = level as usize;
-        compare(&format!("slices level {level}"), &gpu_slices, &|f| stacks.flux[f].levels[l].iter().map(widen).collect(), 3, 4);
+        compare(
+            &format!("slices level {level}"),
+            &gpu_slices,
+            &|f| stacks.flux[f].levels[l].iter().map(widen).collect(),
+            3,
+            4,
+        );
         let gpu_moments = frame.read_birsm_slice_moments(level).unwrap().unwrap();
         compare(&format!("moments level {level}"), &gpu_moments, &|f| moments[f].levels[l].clone(), 4, 4);
     }

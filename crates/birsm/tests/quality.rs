@@ -113,8 +113,11 @@ fn the_cube_faces_turned_away_from_the_sun_patch_stay_dark() {
     let mut off = technique(Technique::Birsm);
     off.birsm.directional = false;
     off.birsm.occlusion = false;
-    let (ours, without, mitsuba) = (sum(&indirect(technique(Technique::Birsm))), sum(&indirect(off)), sum(&r.indirect));
-    eprintln!("faces turned away ({count} px): default {ours:.3}, both off {without:.3}, Mitsuba {mitsuba:.3}");
+    let (ours, without, mitsuba) =
+        (sum(&indirect(technique(Technique::Birsm))), sum(&indirect(off)), sum(&r.indirect));
+    eprintln!(
+        "faces turned away ({count} px): default {ours:.3}, both off {without:.3}, Mitsuba {mitsuba:.3}"
+    );
     assert!(ours < 0.8 * without, "default {ours} vs both off {without}");
     assert!((0.5..2.0).contains(&(ours / mitsuba)), "default {ours} vs Mitsuba {mitsuba}");
 }

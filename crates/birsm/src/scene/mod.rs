@@ -388,7 +388,9 @@ impl Scene {
     pub fn triangles(&self) -> Vec<[Vec3; 3]> {
         self.meshes
             .iter()
-            .flat_map(|m| m.indices.chunks_exact(3).map(move |t| [0, 1, 2].map(|c| m.positions[t[c] as usize])))
+            .flat_map(|m| {
+                m.indices.chunks_exact(3).map(move |t| [0, 1, 2].map(|c| m.positions[t[c] as usize]))
+            })
             .collect()
     }
 

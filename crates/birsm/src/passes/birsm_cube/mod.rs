@@ -108,7 +108,10 @@ impl AmbientCubePass {
         b: usize,
     ) -> wgpu::BindGroup {
         let mut entries: Vec<_> = (0..6).map(|f| view_entry(f as u32, &light.views[f])).collect();
-        entries.push(wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::Sampler(&self.sampler) });
+        entries.push(wgpu::BindGroupEntry {
+            binding: 6,
+            resource: wgpu::BindingResource::Sampler(&self.sampler),
+        });
         entries.extend((0..6).map(|f| view_entry(7 + f as u32, &light.moment_views[f])));
         entries.push(buffer_entry(13, params));
         entries.push(view_entry(14, &out.views[b]));
@@ -120,7 +123,12 @@ impl AmbientCubePass {
     }
 
     /// Records the six normals.
-    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, out: &AmbientCube, groups: &[wgpu::BindGroup; 6]) {
+    pub fn encode(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        out: &AmbientCube,
+        groups: &[wgpu::BindGroup; 6],
+    ) {
         let g = out.size.div_ceil(4);
         let work: Vec<_> = groups.iter().map(|bg| (bg, [g, g, g])).collect();
         dispatch(encoder, "birsm_cube_pass", &self.pipeline, &work);

@@ -94,7 +94,15 @@ impl SliceImages {
         } else {
             SliceArray::new(device, "birsm_slice_moments_unused", 1, 1, 1)
         };
-        Self { slices: n, resolution: r, mip_levels: mips, directional: settings.directional, accumulators, flux, moments }
+        Self {
+            slices: n,
+            resolution: r,
+            mip_levels: mips,
+            directional: settings.directional,
+            accumulators,
+            flux,
+            moments,
+        }
     }
 }
 
@@ -179,13 +187,14 @@ impl InjectPass {
         });
         let inject_module = shaders::module(device, "birsm_inject_shader", Self::inject_source());
         let resolve_module = shaders::module(device, "birsm_inject_resolve_shader", Self::resolve_source());
-        let variants = |label: &str, module: &wgpu::ShaderModule, entry: &str, layout: &wgpu::BindGroupLayout| {
-            [false, true].map(|on| {
-                let constants = [("DIRECTIONAL", on as u32 as f64)];
-                let label = format!("{label}{}_pipeline", if on { "_directional" } else { "" });
-                super::compute_pipeline_with(device, &label, module, entry, &[layout], &constants)
-            })
-        };
+        let variants =
+            |label: &str, module: &wgpu::ShaderModule, entry: &str, layout: &wgpu::BindGroupLayout| {
+                [false, true].map(|on| {
+                    let constants = [("DIRECTIONAL", on as u32 as f64)];
+                    let label = format!("{label}{}_pipeline", if on { "_directional" } else { "" });
+                    super::compute_pipeline_with(device, &label, module, entry, &[layout], &constants)
+                })
+            };
         Self {
             inject: variants("birsm_inject", &inject_module, "cs_inject", &inject_layout),
             resolve: variants("birsm_inject_resolve", &resolve_module, "cs_resolve", &resolve_layout),

@@ -51,7 +51,12 @@ impl MipsPass {
 
     /// Bind groups `[family][level − 1]` writing level `level` from `level − 1` of `array`
     /// (the flux or the moments of `slices`).
-    pub fn bind(&self, device: &wgpu::Device, slices: &SliceImages, array: &SliceArray) -> [Vec<wgpu::BindGroup>; 6] {
+    pub fn bind(
+        &self,
+        device: &wgpu::Device,
+        slices: &SliceImages,
+        array: &SliceArray,
+    ) -> [Vec<wgpu::BindGroup>; 6] {
         std::array::from_fn(|f| {
             (1..slices.mip_levels as usize)
                 .map(|l| {

@@ -42,7 +42,8 @@ impl LightVolume {
         let (v, n) = (settings.volume_resolution(), settings.slices);
         let (textures, views) = Self::family_textures(device, "birsm_light_volume", v, n);
         let (mv, mn) = if settings.directional { (v, n) } else { (1, 1) };
-        let (moment_textures, moment_views) = Self::family_textures(device, "birsm_light_volume_moments", mv, mn);
+        let (moment_textures, moment_views) =
+            Self::family_textures(device, "birsm_light_volume_moments", mv, mn);
         Self { resolution: v, slices: n, textures, views, moment_textures, moment_views }
     }
 

@@ -156,7 +156,8 @@ impl BirsmResources {
         let resolve_groups =
             std::array::from_fn(|f| passes.inject.bind_resolve(device, &slices, f, &resolve_buffers[f]));
         let mip_groups = passes.mips.bind(device, &slices, &slices.flux);
-        let moment_mip_groups = settings.directional.then(|| passes.mips.bind(device, &slices, &slices.moments));
+        let moment_mip_groups =
+            settings.directional.then(|| passes.mips.bind(device, &slices, &slices.moments));
         let propagate_groups = std::array::from_fn(|f| {
             passes.propagate.bind(device, &slices, &lods_buffer, &propagate_buffers[f], &light, &opacity, f)
         });
@@ -169,7 +170,8 @@ impl BirsmResources {
             (buffers, groups)
         });
         // With directional transfer the gather reads the ambient cube, else the families.
-        let gather_volume_group = passes.gather.bind_volume(device, cube.as_ref().map_or(&light.views, |c| &c.views));
+        let gather_volume_group =
+            passes.gather.bind_volume(device, cube.as_ref().map_or(&light.views, |c| &c.views));
         let gather_frame_group = passes.gather.bind_frame(device, gbuffer, direct, &gather_params);
         let mut buffers = vec![inject_buffer, lods_buffer];
         buffers.extend(resolve_buffers);

@@ -86,7 +86,9 @@ impl OpacityAxis {
         let (x, y) = (u * s as f32 - 0.5, v * s as f32 - 0.5);
         let (x0, y0) = (x.floor(), y.floor());
         let (fx, fy) = (x - x0, y - y0);
-        let at = |xi: i64, yi: i64| self.get(level, layer, xi.clamp(0, s - 1) as usize, yi.clamp(0, s - 1) as usize);
+        let at = |xi: i64, yi: i64| {
+            self.get(level, layer, xi.clamp(0, s - 1) as usize, yi.clamp(0, s - 1) as usize)
+        };
         let (x0, y0) = (x0 as i64, y0 as i64);
         let (a, b, c, d) = (at(x0, y0), at(x0 + 1, y0), at(x0, y0 + 1), at(x0 + 1, y0 + 1));
         let top = a + (b - a) * fx;
@@ -138,7 +140,8 @@ impl Opacity {
         let levels = r.trailing_zeros() as usize + 1;
         let coverage: Vec<Vec<f32>> = (0..3).map(|a| coverage(triangles, volume, a, n, r)).collect();
         let axes = std::array::from_fn(|a| {
-            let mut t: Vec<f32> = coverage[a].iter().map(|c| (1.0 - c.min(1.0)).max(MIN_TRANSMITTANCE)).collect();
+            let mut t: Vec<f32> =
+                coverage[a].iter().map(|c| (1.0 - c.min(1.0)).max(MIN_TRANSMITTANCE)).collect();
             let mut out = Vec::with_capacity(levels);
             for l in 0..levels {
                 let s = r >> l;
@@ -176,7 +179,8 @@ fn coverage(triangles: &[[Vec3; 3]], volume: &SceneVolume, axis: usize, n: usize
     let mut out = vec![0.0f32; n * r * r];
     let index_range = |poly: &[Vec3], i: usize| {
         let (lo, hi) = poly.iter().fold((f32::MAX, f32::MIN), |(lo, hi), p| (lo.min(p[i]), hi.max(p[i])));
-        let cell = |x: f32| ((x - volume.min[i]) / step[i]).floor().clamp(0.0, counts[i] as f32 - 1.0) as usize;
+        let cell =
+            |x: f32| ((x - volume.min[i]) / step[i]).floor().clamp(0.0, counts[i] as f32 - 1.0) as usize;
         cell(lo)..=cell(hi)
     };
     for tri in triangles {
@@ -306,7 +310,8 @@ mod tests {
     #[test]
     fn transfers_are_attenuated_by_the_slices_between_less_the_margins() {
         let volume = SceneVolume { min: Vec3::ZERO, size: Vec3::ONE };
-        let settings = BirsmSettings { slices: 16, slice_resolution: 32, transfers: 16, ..Default::default() };
+        let settings =
+            BirsmSettings { slices: 16, slice_resolution: 32, transfers: 16, ..Default::default() };
         // A wall filling slice 5 of the z axis.
         let o = Opacity::build(&quad(5.5 / 16.0, -1.0, 2.0), &volume, &settings);
         let lods = crate::techniques::birsm::reference::transfer_lods(&volume, &settings, 2);

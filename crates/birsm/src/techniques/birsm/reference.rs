@@ -488,7 +488,8 @@ pub fn ambient_cube(
                     } else {
                         fallback
                     };
-                    e += Vec3::new(l[0], l[1], l[2]) * (w * family_irradiance_scale(volume, settings, axis, flux_scale));
+                    e += Vec3::new(l[0], l[1], l[2])
+                        * (w * family_irradiance_scale(volume, settings, axis, flux_scale));
                 }
                 [e.x, e.y, e.z, 0.0].map(to_f16)
             })
