@@ -66,13 +66,13 @@ fn gpu_matches_the_golden_model() {
                    cpu: &dyn Fn(usize) -> Vec<[f32; 4]>,
                    channels: usize,
                    loose: usize| {
-        for f in 0..6 {
+        for (f, gpu) in gpu.iter().enumerate() {
             let cpu = cpu(f);
-            assert_eq!(gpu[f].len(), cpu.len(), "{what} family {f}");
+            assert_eq!(gpu.len(), cpu.len(), "{what} family {f}");
             for i in 0..channels {
                 let max = cpu.iter().map(|t| t[i].abs()).fold(0.0, f32::max);
                 let scale = if i >= loose { 30.0 * max } else { max };
-                for (t, (g, c)) in gpu[f].iter().zip(&cpu).enumerate() {
+                for (t, (g, c)) in gpu.iter().zip(&cpu).enumerate() {
                     assert!(
                         close(g[i], c[i], scale),
                         "{what} family {f} texel {t} channel {i}: GPU {} vs CPU {} (max {scale})",
@@ -100,8 +100,8 @@ fn gpu_matches_the_golden_model() {
     }
     let opacity = Opacity::build(&scene.triangles(), &volume, b);
     let volumes: [FamilyVolume; 6] = reference::propagate(&stacks, Some(&opacity), &volume, b);
-    for f in 0..6 {
-        assert!(volumes[f].texels.iter().any(|t| t[0] > 0.0) || f == 3, "family {f} is empty");
+    for (f, v) in volumes.iter().enumerate() {
+        assert!(v.texels.iter().any(|t| t[0] > 0.0) || f == 3, "family {f} is empty");
     }
     // Occlusion has an effect here, or the comparison would not test it.
     let open: [FamilyVolume; 6] = reference::propagate(&stacks, None, &volume, b);

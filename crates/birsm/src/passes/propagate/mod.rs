@@ -195,6 +195,7 @@ impl PropagatePass {
     }
 
     /// Bind group of family `f`.
+    #[allow(clippy::too_many_arguments)]
     pub fn bind(
         &self,
         device: &wgpu::Device,

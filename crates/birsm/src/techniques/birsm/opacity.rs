@@ -186,7 +186,7 @@ fn coverage(triangles: &[[Vec3; 3]], volume: &SceneVolume, axis: usize, n: usize
     for tri in triangles {
         let cross = (tri[1] - tri[0]).cross(tri[2] - tri[0]);
         let len = cross.length();
-        if !(len > 0.0) || !len.is_finite() {
+        if !len.is_finite() || len <= 0.0 {
             continue;
         }
         let cosine = (cross[axis] / len).abs();

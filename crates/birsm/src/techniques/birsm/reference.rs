@@ -149,8 +149,8 @@ pub fn inject(vpls: &[Vpl], volume: &SceneVolume, settings: &BirsmSettings, rsm_
                     for (iu, wu) in split(p[u], r) {
                         let share = w * wj * wv * wu;
                         let texel = &mut acc[f][(j * r + iv) * r + iu];
-                        for c in 0..3 {
-                            texel[c] = texel[c].wrapping_add((vpl.flux[c] * share * scale + 0.5) as u32);
+                        for (t, flux) in texel.iter_mut().zip(vpl.flux.to_array()) {
+                            *t = t.wrapping_add((flux * share * scale + 0.5) as u32);
                         }
                         if settings.directional {
                             let lum = (vpl.flux.x + vpl.flux.y + vpl.flux.z) * share;
