@@ -6,7 +6,7 @@
 //!
 //! Input: [`LightVolume`] (flux and moments). Output: [`AmbientCube`].
 
-use super::propagate::{LightVolume, VOLUME_FORMAT};
+use super::propagate::LightVolume;
 use super::{buffer_entry, dispatch, params_entry, texture_entry_dim, view_entry};
 use crate::shaders;
 
@@ -28,26 +28,7 @@ pub struct AmbientCube {
 impl AmbientCube {
     /// Allocates an N³ cube.
     pub fn new(device: &wgpu::Device, size: u32) -> Self {
-        let textures: [wgpu::Texture; 6] = std::array::from_fn(|b| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(&format!("birsm_ambient_cube_{}", NORMAL_NAMES[b])),
-                size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: size },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D3,
-                format: VOLUME_FORMAT,
-                usage: wgpu::TextureUsages::TEXTURE_BINDING
-                    | wgpu::TextureUsages::STORAGE_BINDING
-                    | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            })
-        });
-        let views = std::array::from_fn(|b| {
-            textures[b].create_view(&wgpu::TextureViewDescriptor {
-                label: Some(&format!("birsm_ambient_cube_{}_view", NORMAL_NAMES[b])),
-                ..Default::default()
-            })
-        });
+        let (textures, views) = LightVolume::family_textures(device, "birsm_ambient_cube", size, size);
         Self { size, textures, views }
     }
 }

@@ -47,7 +47,8 @@ impl LightVolume {
         Self { resolution: v, slices: n, textures, views, moment_textures, moment_views }
     }
 
-    fn family_textures(
+    /// Six `v × v × n` 3D volume textures (labels `{label}_px` … `{label}_nz`) and their views.
+    pub(crate) fn family_textures(
         device: &wgpu::Device,
         label: &str,
         v: u32,
