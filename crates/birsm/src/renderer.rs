@@ -15,7 +15,7 @@ use crate::passes::{Target, READABLE_TARGET};
 use crate::scene::{Camera, Light, Scene};
 use crate::settings::{validate_size, IndirectOn, RenderSettings, Technique};
 use crate::techniques::birsm::gpu::{BirsmPasses, BirsmResources};
-use crate::techniques::birsm::opacity::Opacity;
+use crate::techniques::birsm::opacity::{opacity_resolution, Opacity};
 use crate::techniques::birsm::{BirsmSettings, SceneVolume};
 use crate::techniques::lpv::gpu::{LpvPasses, LpvResources};
 use crate::techniques::lpv::{LpvGrid, LpvSettings};
@@ -137,8 +137,9 @@ pub struct Renderer {
     last_light: LightUniform,
     /// BIRSM's slices and volume, allocated while the technique is `birsm`.
     birsm: Option<BirsmResources>,
-    /// The scene's opacity for BIRSM's occlusion, for the slicing (N, R) it was built for:
-    /// kept while the light moves and settings change, rebuilt only for another slicing.
+    /// The scene's opacity for BIRSM's occlusion, for the grid it was built on (N slices of
+    /// R_o² cells, `opacity::opacity_resolution`): kept while the light moves and settings
+    /// change, rebuilt only for another grid.
     opacity_cache: Option<((u32, u32), std::sync::Arc<Opacity>)>,
     /// How many times the opacity was built (see [`Renderer::opacity_builds`]).
     opacity_builds: u32,
@@ -261,7 +262,7 @@ impl Renderer {
             self.birsm = None;
             let volume = SceneVolume::new(&self.scene.bounds);
             let opacity = s.birsm.occlusion.then(|| {
-                let key = (s.birsm.slices, s.birsm.slice_resolution);
+                let key = (s.birsm.slices, opacity_resolution(&s.birsm));
                 match &self.opacity_cache {
                     Some((k, o)) if *k == key => o.clone(),
                     _ => {
@@ -336,8 +337,8 @@ impl Renderer {
         self.timer.as_ref().map(|t| t.read(&self.device)).transpose()
     }
 
-    /// How many times BIRSM's opacity volume has been voxelised from the scene: once per slicing
-    /// (N, R) in a row, never for a light move or another setting.
+    /// How many times BIRSM's opacity volume has been voxelised from the scene: once per grid
+    /// (N, R_o) in a row, never for a light move or another setting.
     pub fn opacity_builds(&self) -> u32 {
         self.opacity_builds
     }

@@ -338,22 +338,11 @@ pub(crate) fn compute_pipeline(
     entry: &str,
     layout: &wgpu::BindGroupLayout,
 ) -> wgpu::ComputePipeline {
-    compute_pipeline_groups(device, label, module, entry, &[layout])
+    compute_pipeline_with(device, label, module, entry, &[layout], &[])
 }
 
-/// A compute pipeline over several bind groups (group i = `layouts[i]`).
-pub(crate) fn compute_pipeline_groups(
-    device: &wgpu::Device,
-    label: &str,
-    module: &wgpu::ShaderModule,
-    entry: &str,
-    layouts: &[&wgpu::BindGroupLayout],
-) -> wgpu::ComputePipeline {
-    compute_pipeline_with(device, label, module, entry, layouts, &[])
-}
-
-/// A compute pipeline over several bind groups with values for the module's `override`
-/// constants (a pipeline per combination: a CPU driver runs both sides of a branch, a constant
+/// A compute pipeline over several bind groups (group i = `layouts[i]`) with values for the
+/// module's `override` constants (a pipeline per combination: a CPU driver runs both sides of a branch, a constant
 /// one is folded away).
 pub(crate) fn compute_pipeline_with(
     device: &wgpu::Device,

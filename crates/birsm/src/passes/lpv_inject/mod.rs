@@ -77,12 +77,13 @@ impl LpvInjectPass {
             super::compute_pipeline(device, &format!("lpv_inject_{entry}_pipeline"), &module, entry, &layout)
         };
         let two = |entry: &str| {
-            super::compute_pipeline_groups(
+            super::compute_pipeline_with(
                 device,
                 &format!("lpv_inject_{entry}_pipeline"),
                 &module,
                 entry,
                 &[&layout, &output_layout],
+                &[],
             )
         };
         Self {

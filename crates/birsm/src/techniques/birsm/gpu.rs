@@ -102,7 +102,13 @@ impl BirsmResources {
     ) -> Self {
         let slices = SliceImages::new(device, settings);
         let light = LightVolume::new(device, settings);
-        let opacity = OpacityTextures::new(device, queue, opacity.filter(|_| settings.occlusion));
+        let scene_opacity = opacity.filter(|_| settings.occlusion);
+        // The opacity grid's resolution, level offset and levels (unused without occlusion).
+        let opacity_grid = scene_opacity.map_or([0; 4], |o| {
+            let a = &o.axes[0];
+            [a.resolution as u32, a.level_offset as u32, a.levels.len() as u32, 0]
+        });
+        let opacity = OpacityTextures::new(device, queue, scene_opacity);
         let inv = volume.size.recip();
         let scale = fixed_point_scale(rsm.resolution * rsm.resolution);
         let moment_scale = scale / MOMENT_SCALE_DIVISOR;
@@ -143,10 +149,7 @@ impl BirsmResources {
                     settings.mip_levels(),
                     (f / 2) as u32 * settings.transfers,
                 ],
-                opacity: {
-                    let r = super::opacity::opacity_resolution(settings);
-                    [r, (settings.slice_resolution / r).trailing_zeros(), r.trailing_zeros() + 1, 0]
-                },
+                opacity: opacity_grid,
             };
             uniform(device, "birsm_propagate_params", bytemuck::bytes_of(&p))
         });

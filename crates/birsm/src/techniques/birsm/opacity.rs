@@ -64,9 +64,10 @@ pub struct OpacityAxis {
 }
 
 /// The opacity's finest in-plane resolution for `settings`: the slices' R, but at most N rounded
-/// up to a power of two, since the finest level a transfer reads (d = 2, a footprint of about
-/// two slices) is coarser than one texel per slice in a box that is not much flatter along one
-/// axis than 2:1 (a flatter one reads its thin axis at that coarsest-needed level, clamped).
+/// up to a power of two, since the finest level a transfer reads (d = 3, a footprint 0.95·3
+/// slices wide) is no finer than one texel per slice unless the box is more than about 2.85
+/// times thinner along that axis than across it (there the thin axis reads the opacity's
+/// finest level instead, clamped).
 pub fn opacity_resolution(settings: &BirsmSettings) -> u32 {
     settings.slice_resolution.min(settings.slices.next_power_of_two())
 }

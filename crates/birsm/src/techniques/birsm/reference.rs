@@ -262,12 +262,9 @@ impl FamilyVolume {
         trilinear(&self.texels, self.dims(), [u, v, w])
     }
 
-    /// A read of the moments with `filter` (the gather reads them as it reads the flux).
-    pub fn moments_read(&self, filter: VolumeFilter, u: f32, v: f32, w: f32) -> [f32; 4] {
-        match filter {
-            VolumeFilter::Trilinear => trilinear(&self.moments, self.dims(), [u, v, w]),
-            VolumeFilter::Cubic => tricubic(&self.moments, self.dims(), [u, v, w]),
-        }
+    /// Trilinear read of the moments (the ambient cube reads them at texel centres).
+    pub fn moments_trilinear(&self, u: f32, v: f32, w: f32) -> [f32; 4] {
+        trilinear(&self.moments, self.dims(), [u, v, w])
     }
 
     /// Tricubic B-spline read at (u, v, w) ∈ \[0,1\]³ with clamp-to-edge: per axis the texels
@@ -479,7 +476,7 @@ pub fn ambient_cube(
                     let (axis, dir) = (f / 2, family_direction(f));
                     let (u, v) = plane_axes(axis);
                     let l = fv.trilinear(p[u], p[v], p[axis]);
-                    let m = fv.moments_read(VolumeFilter::Trilinear, p[u], p[v], p[axis]);
+                    let m = fv.moments_trilinear(p[u], p[v], p[axis]);
                     let fallback = receiver_weight(settings, normal, dir);
                     let lum = l[0] + l[1] + l[2];
                     let w = if m[3] > 0.0 && lum > 0.0 {
