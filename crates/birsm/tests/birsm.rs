@@ -7,7 +7,9 @@ use birsm::scene::{Light, Scene};
 use birsm::settings::IndirectOn;
 use birsm::techniques::birsm::opacity::Opacity;
 use birsm::techniques::birsm::reference::{self, FamilyVolume};
-use birsm::techniques::birsm::{BirsmSettings, Injection, Preset, SceneVolume, VolumeFilter};
+use birsm::techniques::birsm::{
+    transfer_groups, BirsmSettings, Injection, Preset, SceneVolume, VolumeFilter,
+};
 use birsm::techniques::rsm::RsmSettings;
 use birsm::{HdrImage, Offscreen, RenderSettings, Technique};
 use common::*;
@@ -54,6 +56,9 @@ fn gpu_matches_the_golden_model() {
     let vpls = frame.read_rsm_vpls().unwrap();
     let volume = SceneVolume::new(&scene.bounds());
     let b = &settings.birsm;
+    // The propagation's coarse transfer groups are part of what is compared.
+    let groups = transfer_groups(&reference::transfer_lods(&volume, b, 0), b);
+    assert!(groups.iter().filter(|g| g.resolution < b.volume_resolution()).count() >= 2, "{groups:?}");
     let mut stacks = reference::inject(&vpls, &volume, b, 64 * 64);
     reference::build_mips(&mut stacks);
     // Relative, plus a little of the channel's largest value, plus three f16 subnormal steps.

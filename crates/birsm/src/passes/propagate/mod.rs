@@ -1,18 +1,21 @@
 //! BIRSM propagation transfer (thesis eqs. 3.1–3.2): for each family, every slice sums the light
 //! of the T slices behind it, each read at the mip level whose spread matches a Lambertian
-//! emitter at that distance (`propagate.wgsl`), into the family's 3D light volume.
+//! emitter at that distance (`propagate.wgsl`), into the family's 3D light volume. Transfers
+//! are summed in groups at the resolution of the level they read ([`TransferGroup`]) and the
+//! groups upsampled and added, so the cost grows with log T, not T.
 //!
 //! With moments (`DIRECTIONAL`) the same kernel spreads them; with occlusion (`OCCLUSION`) each
 //! transfer is attenuated by the scene's opacity between its slices ([`OpacityTextures`]).
 //!
-//! Input: [`SliceImages`] with mips, the per-axis transfer lods, [`OpacityTextures`]. Output:
-//! [`LightVolume`].
+//! Input: [`SliceImages`] with mips, the per-axis transfer lods, [`TransferPlanes`] (the groups
+//! and their intermediate sums), [`OpacityTextures`]. Output: [`LightVolume`].
 
 use super::inject::{SliceImages, FAMILY_NAMES};
 use super::{buffer_entry, dispatch, params_entry, view_entry};
 use crate::shaders;
 use crate::techniques::birsm::opacity::Opacity;
-use crate::techniques::birsm::BirsmSettings;
+use crate::techniques::birsm::{BirsmSettings, TransferGroup};
+use wgpu::util::DeviceExt;
 
 /// Format of the light volume.
 pub const VOLUME_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
@@ -142,6 +145,59 @@ impl OpacityTextures {
     }
 }
 
+/// The transfer groups of the three axes and the buffer their sums go to, between the two
+/// stages of the propagation.
+#[derive(Debug)]
+pub struct TransferPlanes {
+    /// The groups of all axes: (resolution s, first k, last k, first texel in the family).
+    pub table: wgpu::Buffer,
+    /// The group sums of all families (vec4 flux, and moments after each with moments).
+    pub planes: wgpu::Buffer,
+    /// Per family: [groups, first table entry, first element in `planes`, group texels P].
+    pub families: [[u32; 4]; 6],
+}
+
+impl TransferPlanes {
+    /// Lays out and allocates the sums of `groups` (one list per axis) for `settings`.
+    pub fn new(device: &wgpu::Device, settings: &BirsmSettings, groups: &[Vec<TransferGroup>; 3]) -> Self {
+        let n = settings.slices;
+        let stride = if settings.directional { 2 } else { 1 };
+        let mut table: Vec<[u32; 4]> = Vec::new();
+        let mut families = [[0u32; 4]; 6];
+        let mut element = 0u32;
+        for f in 0..6 {
+            let axis = &groups[f / 2];
+            // Both families of an axis share its table entries.
+            if f % 2 == 1 {
+                let texels = families[f - 1][3];
+                families[f] = [axis.len() as u32, families[f - 1][1], element, texels];
+                element += texels * stride;
+                continue;
+            }
+            let first_entry = table.len() as u32;
+            let mut texels = 0u32;
+            for g in axis {
+                table.push([g.resolution, g.first, g.last, texels]);
+                texels += g.resolution * g.resolution * n;
+            }
+            families[f] = [axis.len() as u32, first_entry, element, texels];
+            element += texels * stride;
+        }
+        let table = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("birsm_propagate_groups"),
+            contents: bytemuck::cast_slice(&table),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        let planes = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("birsm_propagate_planes"),
+            size: 16 * u64::from(element.max(1)),
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        Self { table, planes, families }
+    }
+}
+
 /// Mirror of WGSL `PropagateParams`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -152,13 +208,18 @@ pub struct PropagateParams {
     pub sizes: [u32; 4],
     /// Opacity: resolution R_o, level offset log2(R / R_o), its levels.
     pub opacity: [u32; 4],
+    /// Transfer groups, first table entry, first element in the planes, group texels
+    /// ([`TransferPlanes::families`]).
+    pub groups: [u32; 4],
 }
 
-/// The propagation pipeline.
+/// The propagation pipelines.
 #[derive(Debug)]
 pub struct PropagatePass {
-    /// Index 2 · directional + occlusion: each combination its own pipeline.
-    pipelines: [wgpu::ComputePipeline; 4],
+    /// Stage 1 (group sums), index 2 · directional + occlusion: each combination its own.
+    groups: [wgpu::ComputePipeline; 4],
+    /// Stage 2 (upsample and add), the same.
+    collect: [wgpu::ComputePipeline; 4],
     /// Layout: slices, lods, params, volume.
     pub layout: wgpu::BindGroupLayout,
 }
@@ -182,17 +243,22 @@ impl PropagatePass {
                 super::texture_entry_dim(4, compute, wgpu::TextureViewDimension::D2Array, false),
                 super::storage_texture_entry(5, wgpu::TextureViewDimension::D3),
                 super::texture_entry_dim(6, compute, wgpu::TextureViewDimension::D2Array, false),
+                super::storage_entry_rw(7, true),
+                super::storage_entry_rw(8, false),
             ],
         });
         let module = shaders::module(device, "birsm_propagate_shader", Self::source());
-        let pipelines = std::array::from_fn(|i| {
-            let (directional, occlusion) = (i / 2 == 1, i % 2 == 1);
-            let constants =
-                [("DIRECTIONAL", directional as u32 as f64), ("OCCLUSION", occlusion as u32 as f64)];
-            let label = format!("birsm_propagate_pipeline_directional_{directional}_occlusion_{occlusion}");
-            super::compute_pipeline_with(device, &label, &module, "cs_propagate", &[&layout], &constants)
-        });
-        Self { pipelines, layout }
+        let pipelines = |entry: &str| -> [wgpu::ComputePipeline; 4] {
+            std::array::from_fn(|i| {
+                let (directional, occlusion) = (i / 2 == 1, i % 2 == 1);
+                let constants =
+                    [("DIRECTIONAL", directional as u32 as f64), ("OCCLUSION", occlusion as u32 as f64)];
+                let label =
+                    format!("birsm_propagate_{entry}_directional_{directional}_occlusion_{occlusion}");
+                super::compute_pipeline_with(device, &label, &module, entry, &[&layout], &constants)
+            })
+        };
+        Self { groups: pipelines("cs_groups"), collect: pipelines("cs_collect"), layout }
     }
 
     /// Bind group of family `f`.
@@ -205,6 +271,7 @@ impl PropagatePass {
         params: &wgpu::Buffer,
         out: &LightVolume,
         opacity: &OpacityTextures,
+        planes: &TransferPlanes,
         f: usize,
     ) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -218,22 +285,37 @@ impl PropagatePass {
                 view_entry(4, &slices.moments.views[f]),
                 view_entry(5, &out.moment_views[f]),
                 view_entry(6, &opacity.views[f / 2]),
+                buffer_entry(7, &planes.table),
+                buffer_entry(8, &planes.planes),
             ],
         })
     }
 
-    /// Records the transfer of all six families, with moments and occlusion as asked.
+    /// Records the transfer of all six families, with moments and occlusion as asked: the group
+    /// sums, then their collection into the volume.
     pub fn encode(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         out: &LightVolume,
+        planes: &TransferPlanes,
         groups: &[wgpu::BindGroup; 6],
         directional: bool,
         occlusion: bool,
     ) {
+        let variant = 2 * directional as usize + occlusion as usize;
+        let work: Vec<_> = groups
+            .iter()
+            .zip(&planes.families)
+            .map(|(g, family)| {
+                // One invocation per group texel, in rows of at most 65535 workgroups.
+                let workgroups = family[3].div_ceil(64).max(1);
+                let x = workgroups.min(65535);
+                (g, [x, workgroups.div_ceil(x), 1])
+            })
+            .collect();
+        dispatch(encoder, "birsm_propagate_groups_pass", &self.groups[variant], &work);
         let (v, n) = (out.resolution.div_ceil(4), out.slices.div_ceil(4));
         let work: Vec<_> = groups.iter().map(|g| (g, [v, v, n])).collect();
-        let pipeline = &self.pipelines[2 * directional as usize + occlusion as usize];
-        dispatch(encoder, "birsm_propagate_pass", pipeline, &work);
+        dispatch(encoder, "birsm_propagate_collect_pass", &self.collect[variant], &work);
     }
 }

@@ -1,4 +1,4 @@
-// BIRSM propagation transfer (thesis eqs. 3.1-3.2; SPEC §2.5): slice j of family ±a receives
+// BIRSM propagation transfer (thesis eqs. 3.1-3.2; docs/birsm.md): slice j of family ±a receives
 //     transfer(j) = Σ_{k=1..T} spread(j ∓ k, k),
 // the source slice spread like a Lambertian emitter at distance k·Δ: three B-spline components
 // of widths 0.95·k·Δ·2^i (mip levels lod(k) + i, each blending two neighbouring levels by the
@@ -6,13 +6,19 @@
 // scaled down where wider than the plane; reads outside the plane are zero (the light left
 // through the box's side). Derivation: techniques/birsm/mod.rs `KERNEL_WIDTH_PER_DISTANCE`.
 // Filtering is done here with texel loads, so the result does not depend on the sampler's
-// precision. Writes the family's light volume.
+// precision.
+// Two stages, so that the cost does not grow with T (a convolution pyramid): `cs_groups` sums
+// each group of transfers whose finest read is the same level at that level's texel centres
+// (min(V, R >> ⌊lod⌋)² per slice, techniques/birsm/mod.rs `transfer_groups`) into a buffer;
+// `cs_collect` reads every group bilinearly (zero outside) at the volume's texels, adds them and
+// writes the family's light volume.
 // With DIRECTIONAL the moment slices are spread by the same kernel, and the volume's alpha gets
 // the sources' in-plane variance times luminance, L·σ² = M2 − (M1_u² + M1_v²)/L, a second
 // volume the first moments and L. With OCCLUSION transfer k is attenuated by exp(-Σ τ) over the
 // slices j ∓ d, d = 3 … k - 2, each read at transfer d's level: the cone from the receiver to
-// the source is about that wide there (techniques/birsm/opacity.rs).
-// Golden model: techniques/birsm/reference.rs `transfer`, `propagate`.
+// the source is about that wide there (techniques/birsm/opacity.rs); evaluated at the group's
+// texel centres.
+// Golden model: techniques/birsm/reference.rs `transfer`, `group_plane`, `collect`.
 
 override DIRECTIONAL: bool = false;
 override OCCLUSION: bool = false;
@@ -27,6 +33,15 @@ struct PropagateParams {
     // x: opacity resolution R_o; y: level offset (slice level l reads opacity level l - y); z: its
     // levels.
     opacity: vec4<u32>,
+    // x: transfer groups; y: this axis' first entry in `groups`; z: this family's first element
+    // in `planes`; w: the family's group texels P = Σ s² · N.
+    groups: vec4<u32>,
+};
+
+// One transfer group: x: resolution s; y: first k; z: last k; w: its first texel (within the
+// family's P).
+struct Group {
+    v: vec4<u32>,
 };
 
 @group(0) @binding(0) var slices: texture_2d_array<f32>;
@@ -36,6 +51,9 @@ struct PropagateParams {
 @group(0) @binding(4) var moment_slices: texture_2d_array<f32>;
 @group(0) @binding(5) var moment_volume: texture_storage_3d<rgba16float, write>;
 @group(0) @binding(6) var opacity: texture_2d_array<f32>;
+@group(0) @binding(7) var<storage, read> groups: array<Group>;
+// Group texels: flux (rgb, 0) and with DIRECTIONAL the moments after it.
+@group(0) @binding(8) var<storage, read_write> planes: array<vec4<f32>>;
 
 struct Texels {
     flux: vec3<f32>,
@@ -95,28 +113,76 @@ fn depth(slice_level: u32, layer: i32, uv: vec2<f32>) -> f32 {
     return top + (bottom - top) * f.y;
 }
 
-@compute @workgroup_size(4, 4, 4)
-fn cs_propagate(@builtin(global_invocation_id) id: vec3<u32>) {
-    let v = params.sizes.y;
-    let n = i32(params.config.z);
-    if id.x >= v || id.y >= v || i32(id.z) >= n {
+fn stride() -> u32 {
+    if DIRECTIONAL {
+        return 2u;
+    }
+    return 1u;
+}
+
+// Slice `source` of transfer k (1-based) into slice j, or -1 outside the slices.
+fn source_slice(j: i32, k: i32) -> i32 {
+    var source = j - k;
+    if params.config.y == 1u {
+        source = j + k;
+    }
+    if source < 0 || source >= i32(params.config.z) {
+        return -1;
+    }
+    return source;
+}
+
+// The optical depth of the slices between receiver j and the source of transfer k: the
+// running sum's term d = k - 2 (a margin of one slice at the source, two at the receiver),
+// read at transfer d's level; zero where there is none.
+fn depth_term(j: i32, k: i32, uv: vec2<f32>) -> f32 {
+    let d = k - 2;
+    if d <= 2 {
+        return 0.0;
+    }
+    var layer = j - d;
+    if params.config.y == 1u {
+        layer = j + d;
+    }
+    if layer < 0 || layer >= i32(params.config.z) {
+        return 0.0;
+    }
+    let level = min(u32(floor(lods[params.sizes.w + u32(d - 1)])), params.sizes.z - 1u);
+    return depth(level, layer, uv);
+}
+
+// Stage 1: one texel of one transfer group (flattened over the family's groups).
+@compute @workgroup_size(64)
+fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) count: vec3<u32>) {
+    let index = id.x + id.y * count.x * 64u;
+    if index >= params.groups.w {
         return;
     }
-    let uv = (vec2<f32>(id.xy) + 0.5) / f32(v);
-    let j = i32(id.z);
+    var g = groups[params.groups.y].v;
+    for (var i = 1u; i < params.groups.x; i++) {
+        let next = groups[params.groups.y + i].v;
+        if index < next.w {
+            break;
+        }
+        g = next;
+    }
+    let s = g.x;
+    let local = index - g.w;
+    let uv = (vec2<f32>(vec2<u32>(local % s, (local / s) % s)) + 0.5) / f32(s);
+    let j = i32(local / (s * s));
     let max_level = params.sizes.z - 1u;
     var sum = vec3<f32>(0.0);
     var moments = vec4<f32>(0.0);
-    // Optical depth of the slices between: transfer k adds the slice d = k - 2 from the
-    // receiver (a margin of one slice at the source, two at the receiver), read at transfer d's
-    // level.
+    // The optical depth of the transfers before this group's.
     var optical_depth = 0.0;
-    for (var k = 1; k <= i32(params.config.w); k++) {
-        var source = j - k;
-        if params.config.y == 1u {
-            source = j + k;
+    if OCCLUSION {
+        for (var k = 1; k < i32(g.y); k++) {
+            optical_depth += depth_term(j, k, uv);
         }
-        if source < 0 || source >= n {
+    }
+    for (var k = i32(g.y); k <= i32(g.z); k++) {
+        let source = source_slice(j, k);
+        if source < 0 {
             break;
         }
         let lod = lods[params.sizes.w + u32(k - 1)];
@@ -128,15 +194,7 @@ fn cs_propagate(@builtin(global_invocation_id) id: vec3<u32>) {
         }
         var t = 1.0;
         if OCCLUSION {
-            let d = k - 2;
-            if d > 2 {
-                var layer = j - d;
-                if params.config.y == 1u {
-                    layer = j + d;
-                }
-                let level = min(u32(floor(lods[params.sizes.w + u32(d - 1)])), max_level);
-                optical_depth += depth(level, layer, uv);
-            }
+            optical_depth += depth_term(j, k, uv);
             t = exp(-optical_depth);
         }
         // Weights of the kernel's three components (techniques/birsm/mod.rs `KERNEL_WEIGHTS`).
@@ -151,16 +209,68 @@ fn cs_propagate(@builtin(global_invocation_id) id: vec3<u32>) {
             }
         }
     }
+    let at = params.groups.z + index * stride();
+    planes[at] = vec4<f32>(sum, 0.0);
+    if DIRECTIONAL {
+        planes[at + 1u] = moments;
+    }
+}
+
+// Texel (x, y) of slice j of group g, zero outside its plane.
+fn plane_texel(g: vec4<u32>, c: vec2<i32>, j: u32) -> Texels {
+    var t: Texels;
+    let s = i32(g.x);
+    if any(c < vec2<i32>(0)) || any(c >= vec2<i32>(s)) {
+        return t;
+    }
+    let at = params.groups.z + (g.w + (j * g.x + u32(c.y)) * g.x + u32(c.x)) * stride();
+    t.flux = planes[at].rgb;
+    if DIRECTIONAL {
+        t.moments = planes[at + 1u];
+    }
+    return t;
+}
+
+// Stage 2: the sum of every group's bilinear read at a volume texel.
+@compute @workgroup_size(4, 4, 4)
+fn cs_collect(@builtin(global_invocation_id) id: vec3<u32>) {
+    let v = params.sizes.y;
+    if id.x >= v || id.y >= v || id.z >= params.config.z {
+        return;
+    }
+    let uv = (vec2<f32>(id.xy) + 0.5) / f32(v);
+    var sum: Texels;
+    for (var i = 0u; i < params.groups.x; i++) {
+        let g = groups[params.groups.y + i].v;
+        var c: Texels;
+        if g.x == v {
+            c = plane_texel(g, vec2<i32>(id.xy), id.z);
+        } else {
+            let x = uv * f32(g.x) - 0.5;
+            let x0 = floor(x);
+            let f = x - x0;
+            let i0 = vec2<i32>(x0);
+            let a = plane_texel(g, i0, id.z);
+            let b = plane_texel(g, i0 + vec2<i32>(1, 0), id.z);
+            let cc = plane_texel(g, i0 + vec2<i32>(0, 1), id.z);
+            let d = plane_texel(g, i0 + vec2<i32>(1, 1), id.z);
+            c = lerp_texels(lerp_texels(a, b, f.x), lerp_texels(cc, d, f.x), f.y);
+        }
+        sum.flux += c.flux;
+        if DIRECTIONAL {
+            sum.moments += c.moments;
+        }
+    }
     var spread = 0.0;
     if DIRECTIONAL {
-        let lum = sum.x + sum.y + sum.z;
+        let lum = sum.flux.x + sum.flux.y + sum.flux.z;
         let axis = params.config.x;
-        let mu = moments[(axis + 1u) % 3u];
-        let mv = moments[(axis + 2u) % 3u];
+        let mu = sum.moments[(axis + 1u) % 3u];
+        let mv = sum.moments[(axis + 2u) % 3u];
         if lum > 0.0 {
-            spread = max(moments.w - (mu * mu + mv * mv) / lum, 0.0);
+            spread = max(sum.moments.w - (mu * mu + mv * mv) / lum, 0.0);
         }
-        textureStore(moment_volume, vec3<i32>(id), vec4<f32>(moments.xyz, lum));
+        textureStore(moment_volume, vec3<i32>(id), vec4<f32>(sum.moments.xyz, lum));
     }
-    textureStore(volume, vec3<i32>(id), vec4<f32>(sum, spread));
+    textureStore(volume, vec3<i32>(id), vec4<f32>(sum.flux, spread));
 }

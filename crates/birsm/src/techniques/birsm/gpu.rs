@@ -4,6 +4,7 @@
 
 use super::opacity::Opacity;
 use super::reference::{family_irradiance_scale, fixed_point_scale, transfer_lods};
+use super::transfer_groups;
 use super::{
     moment_aspect, moment_unit, BirsmSettings, Injection, Receiver, SceneVolume, VolumeFilter,
     MOMENT_SCALE_DIVISOR,
@@ -13,7 +14,9 @@ use crate::passes::birsm_gather::{BirsmGatherParams, BirsmGatherPass};
 use crate::passes::gbuffer::GBufferTargets;
 use crate::passes::inject::{InjectParams, InjectPass, ResolveParams, SliceImages};
 use crate::passes::mips::MipsPass;
-use crate::passes::propagate::{LightVolume, OpacityTextures, PropagateParams, PropagatePass};
+use crate::passes::propagate::{
+    LightVolume, OpacityTextures, PropagateParams, PropagatePass, TransferPlanes,
+};
 use crate::passes::rsm::RsmTargets;
 use bytemuck::Zeroable as _;
 use wgpu::util::DeviceExt;
@@ -61,6 +64,8 @@ pub struct BirsmResources {
     pub light: LightVolume,
     /// The scene's opacity (placeholders without occlusion).
     pub opacity: OpacityTextures,
+    /// The propagation's transfer groups and their sums.
+    pub planes: TransferPlanes,
     /// The ambient cube, with directional transfer.
     pub cube: Option<AmbientCube>,
     /// Its parameters per normal, and bind groups.
@@ -134,7 +139,13 @@ impl BirsmResources {
             };
             uniform(device, "birsm_inject_resolve_params", bytemuck::bytes_of(&p))
         });
-        let lods: Vec<f32> = (0..3).flat_map(|a| transfer_lods(&volume, settings, a)).collect();
+        let axis_lods: [Vec<f32>; 3] = std::array::from_fn(|a| transfer_lods(&volume, settings, a));
+        let planes = TransferPlanes::new(
+            device,
+            settings,
+            &std::array::from_fn(|a| transfer_groups(&axis_lods[a], settings)),
+        );
+        let lods: Vec<f32> = axis_lods.concat();
         let lods_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("birsm_propagate_lods"),
             contents: bytemuck::cast_slice(&lods),
@@ -150,6 +161,7 @@ impl BirsmResources {
                     (f / 2) as u32 * settings.transfers,
                 ],
                 opacity: opacity_grid,
+                groups: planes.families[f],
             };
             uniform(device, "birsm_propagate_params", bytemuck::bytes_of(&p))
         });
@@ -162,7 +174,16 @@ impl BirsmResources {
         let moment_mip_groups =
             settings.directional.then(|| passes.mips.bind(device, &slices, &slices.moments));
         let propagate_groups = std::array::from_fn(|f| {
-            passes.propagate.bind(device, &slices, &lods_buffer, &propagate_buffers[f], &light, &opacity, f)
+            passes.propagate.bind(
+                device,
+                &slices,
+                &lods_buffer,
+                &propagate_buffers[f],
+                &light,
+                &opacity,
+                &planes,
+                f,
+            )
         });
         let cube = settings.directional.then(|| AmbientCube::new(device, settings.slices));
         let cube_work = cube.as_ref().map(|c| {
@@ -186,6 +207,7 @@ impl BirsmResources {
             slices,
             light,
             opacity,
+            planes,
             cube,
             cube_work,
             gather_params,
@@ -264,7 +286,14 @@ impl BirsmResources {
     pub fn encode_propagate(&self, encoder: &mut wgpu::CommandEncoder, passes: &BirsmPasses) {
         encoder.push_debug_group("birsm_propagate");
         let s = &self.settings;
-        passes.propagate.encode(encoder, &self.light, &self.propagate_groups, s.directional, s.occlusion);
+        passes.propagate.encode(
+            encoder,
+            &self.light,
+            &self.planes,
+            &self.propagate_groups,
+            s.directional,
+            s.occlusion,
+        );
         encoder.pop_debug_group();
     }
 

@@ -339,6 +339,42 @@ pub fn transfer_lod(volume: &SceneVolume, settings: &BirsmSettings, axis: usize,
     (width / (su * sv).sqrt()).log2().max(0.0)
 }
 
+/// Transfers `first ..= last` (1-based k) of one axis, whose narrowest component reads mip
+/// levels no finer than `resolution`² texels: the propagation sums them at that resolution's
+/// texel centres and upsamples the sum bilinearly to the light volume (a convolution pyramid,
+/// docs/birsm.md "Propagation at the resolution it needs"), so its cost does not grow with T.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TransferGroup {
+    /// In-plane resolution the group is summed at: min(V, R >> ⌊lod⌋), lod its transfers'.
+    pub resolution: u32,
+    /// First transfer k.
+    pub first: u32,
+    /// Last transfer k (inclusive).
+    pub last: u32,
+}
+
+/// The transfer groups of the transfer lods `lods` (k = 1 ..= T, one axis): consecutive
+/// transfers of the same [`TransferGroup::resolution`].
+///
+/// Summing a group at the texel centres of its finest level loses nothing for the level-⌊lod⌋
+/// part of the kernel (bilinear upsampling of a level's own texels reproduces its bilinear
+/// read, zero outside the plane as the slices are); the coarser components, themselves
+/// bilinear reads of coarser levels, are resampled once more, which widens them slightly
+/// (the kernel test bounds it).
+pub fn transfer_groups(lods: &[f32], settings: &BirsmSettings) -> Vec<TransferGroup> {
+    let (r, v) = (settings.slice_resolution, settings.volume_resolution());
+    let max_level = settings.mip_levels() - 1;
+    let mut groups: Vec<TransferGroup> = Vec::new();
+    for (k, lod) in (1u32..).zip(lods) {
+        let resolution = v.min(r >> (lod.floor() as u32).min(max_level));
+        match groups.last_mut() {
+            Some(g) if g.resolution == resolution => g.last = k,
+            _ => groups.push(TransferGroup { resolution, first: k, last: k }),
+        }
+    }
+    groups
+}
+
 /// Moments are kept in *moment space*: the scene box centred on the origin and scaled by its
 /// largest side, so that distances are isotropic (a box is rarely a cube) and coordinates lie
 /// in \[−½, ½\]. This is that scale per axis, `size / max(size)`.

@@ -9,8 +9,9 @@
 
 use super::opacity::Opacity;
 use super::{
-    directional_weight, family, moment_aspect, moment_position, moment_unit, plane_axes, transfer_lod,
-    BirsmSettings, Injection, Receiver, SceneVolume, VolumeFilter, KERNEL_WEIGHTS, MOMENT_SCALE_DIVISOR,
+    directional_weight, family, moment_aspect, moment_position, moment_unit, plane_axes, transfer_groups,
+    transfer_lod, BirsmSettings, Injection, Receiver, SceneVolume, TransferGroup, VolumeFilter,
+    KERNEL_WEIGHTS, MOMENT_SCALE_DIVISOR,
 };
 use glam::Vec3;
 use half::f16;
@@ -67,25 +68,36 @@ impl<const C: usize> SliceStack<C> {
     /// Bilinear read at uv ∈ \[0,1\]², texel centres at (i + ½)/S, zero outside the plane: light
     /// spread beyond the scene box's side is lost, as it would be in the walls there.
     pub fn bilinear(&self, level: usize, layer: usize, u: f32, v: f32) -> [f32; C] {
-        let s = (self.resolution >> level) as i32;
-        let (x, y) = (u * s as f32 - 0.5, v * s as f32 - 0.5);
-        let (x0, y0) = (x.floor(), y.floor());
-        let (fx, fy) = (x - x0, y - y0);
-        let at = |xi: i32, yi: i32| {
-            if (0..s).contains(&xi) && (0..s).contains(&yi) {
-                self.get(level, layer, xi as usize, yi as usize)
-            } else {
-                [0.0; C]
-            }
-        };
-        let (x0, y0) = (x0 as i32, y0 as i32);
-        let (a, b, c, d) = (at(x0, y0), at(x0 + 1, y0), at(x0, y0 + 1), at(x0 + 1, y0 + 1));
-        std::array::from_fn(|i| {
-            let top = a[i] + (b[i] - a[i]) * fx;
-            let bottom = c[i] + (d[i] - c[i]) * fx;
-            top + (bottom - top) * fy
-        })
+        bilinear_zero(self.resolution >> level, u, v, |x, y| self.get(level, layer, x, y))
     }
+}
+
+/// Bilinear read at uv ∈ \[0,1\]² of an s × s grid whose texel (x, y) is `at(x, y)`, texel
+/// centres at (i + ½)/s, zero outside.
+pub fn bilinear_zero<const C: usize>(
+    s: usize,
+    u: f32,
+    v: f32,
+    at: impl Fn(usize, usize) -> [f32; C],
+) -> [f32; C] {
+    let s = s as i32;
+    let (x, y) = (u * s as f32 - 0.5, v * s as f32 - 0.5);
+    let (x0, y0) = (x.floor(), y.floor());
+    let (fx, fy) = (x - x0, y - y0);
+    let at = |xi: i32, yi: i32| {
+        if (0..s).contains(&xi) && (0..s).contains(&yi) {
+            at(xi as usize, yi as usize)
+        } else {
+            [0.0; C]
+        }
+    };
+    let (x0, y0) = (x0 as i32, y0 as i32);
+    let (a, b, c, d) = (at(x0, y0), at(x0 + 1, y0), at(x0, y0 + 1), at(x0 + 1, y0 + 1));
+    std::array::from_fn(|i| {
+        let top = a[i] + (b[i] - a[i]) * fx;
+        let bottom = c[i] + (d[i] - c[i]) * fx;
+        top + (bottom - top) * fy
+    })
 }
 
 /// What injection produces: the flux slices of the six families and, with
@@ -344,15 +356,17 @@ pub fn transfer_lods(volume: &SceneVolume, settings: &BirsmSettings, axis: usize
     (1..=settings.transfers).map(|k| transfer_lod(volume, settings, axis, k)).collect()
 }
 
-/// The light arriving at slice `j` of a family, at in-plane position (u, v): the sum over
-/// k = 1..T of source slice j ∓ k spread by the kernel (thesis eqs. 3.1–3.2 with the kernel of
-/// [`super::KERNEL_WIDTH_PER_DISTANCE`]): levels ⌊lod⌋ … ⌊lod⌋ + 3 bilinearly upsampled, component
-/// i blending levels ⌊lod⌋ + i and ⌊lod⌋ + i + 1 by the fraction of `lod`, times its weight,
-/// and times (plane / width)² where its width exceeds the coarsest level; transfer k times
-/// `transmittance(k)`. The same for flux and moments (C channels).
+/// The light arriving at slice `j` of a family, at in-plane position (u, v), from transfers
+/// k ∈ `ks`: the sum of source slice j ∓ k spread by the kernel (thesis eqs. 3.1–3.2 with the
+/// kernel of [`super::KERNEL_WIDTH_PER_DISTANCE`]): levels ⌊lod⌋ … ⌊lod⌋ + 3 bilinearly
+/// upsampled, component i blending levels ⌊lod⌋ + i and ⌊lod⌋ + i + 1 by the fraction of `lod`,
+/// times its weight, and times (plane / width)² where its width exceeds the coarsest level;
+/// transfer k times `transmittance(k)`. The same for flux and moments (C channels).
+#[allow(clippy::too_many_arguments)]
 pub fn transfer<const C: usize>(
     stack: &SliceStack<C>,
     lods: &[f32],
+    ks: std::ops::RangeInclusive<u32>,
     j: usize,
     negative: bool,
     u: f32,
@@ -362,7 +376,9 @@ pub fn transfer<const C: usize>(
     let n = stack.layers as i64;
     let max_level = stack.levels.len() - 1;
     let mut sum = [0.0f32; C];
-    for (k, lod) in (1..).zip(lods) {
+    for k in ks {
+        let lod = lods[k as usize - 1];
+        let k = k as i64;
         let source = if negative { j as i64 + k } else { j as i64 - k };
         if !(0..n).contains(&source) {
             break;
@@ -384,8 +400,51 @@ pub fn transfer<const C: usize>(
     sum
 }
 
+/// Transfer group `g` summed at its s × s texel centres for receiving slice `j`, each texel's
+/// transfers attenuated by `transmittances(u, v)` (one per k, from k = 1) at its centre: the
+/// propagation's first stage.
+pub fn group_plane<const C: usize>(
+    stack: &SliceStack<C>,
+    lods: &[f32],
+    g: &TransferGroup,
+    j: usize,
+    negative: bool,
+    transmittances: &dyn Fn(f32, f32) -> Option<Vec<f32>>,
+) -> Vec<[f32; C]> {
+    let s = g.resolution as usize;
+    (0..s * s)
+        .map(|i| {
+            let (u, v) = (((i % s) as f32 + 0.5) / s as f32, ((i / s) as f32 + 0.5) / s as f32);
+            let t = transmittances(u, v);
+            let t = |k: usize| t.as_ref().map_or(1.0, |t| t[k - 1]);
+            transfer(stack, lods, g.first..=g.last, j, negative, u, v, &t)
+        })
+        .collect()
+}
+
+/// The propagation's second stage at uv: the sum over groups of their planes ([`group_plane`])
+/// read bilinearly, zero outside.
+pub fn collect<const C: usize>(
+    groups: &[TransferGroup],
+    planes: &[Vec<[f32; C]>],
+    u: f32,
+    v: f32,
+) -> [f32; C] {
+    let mut sum = [0.0f32; C];
+    for (g, plane) in groups.iter().zip(planes) {
+        let s = g.resolution as usize;
+        let read = bilinear_zero(s, u, v, |x, y| plane[y * s + x]);
+        for c in 0..C {
+            sum[c] += read[c];
+        }
+    }
+    sum
+}
+
 /// Step 4: the propagation transfer into each family's V × V × N volume (f16), attenuated by
-/// `opacity` when given (with [`BirsmSettings::occlusion`]), with the moments when injected.
+/// `opacity` when given (with [`BirsmSettings::occlusion`]), with the moments when injected:
+/// each [`TransferGroup`] summed at its own resolution ([`group_plane`]), then upsampled and
+/// added ([`collect`]).
 pub fn propagate(
     slices: &Slices,
     opacity: Option<&Opacity>,
@@ -398,19 +457,25 @@ pub fn propagate(
         let (axis, negative) = (f / 2, f % 2 == 1);
         let (pu, pv) = plane_axes(axis);
         let lods = transfer_lods(volume, settings, axis);
+        let groups = transfer_groups(&lods, settings);
         let mut texels = vec![[0.0; 4]; res * res * n];
         let mut moments = vec![[0.0; 4]; if slices.moments.is_some() { res * res * n } else { 0 }];
         for j in 0..n {
+            let t = |u: f32, v: f32| opacity.map(|o| o.axes[axis].transmittances(&lods, j, negative, u, v));
+            let flux_planes: Vec<Vec<[f32; 3]>> =
+                groups.iter().map(|g| group_plane(&slices.flux[f], &lods, g, j, negative, &t)).collect();
+            let moment_planes: Option<Vec<Vec<[f32; 4]>>> = slices
+                .moments
+                .as_ref()
+                .map(|m| groups.iter().map(|g| group_plane(&m[f], &lods, g, j, negative, &t)).collect());
             for y in 0..res {
                 for x in 0..res {
                     let (u, v) = ((x as f32 + 0.5) / res as f32, (y as f32 + 0.5) / res as f32);
-                    let attenuation = opacity.map(|o| o.axes[axis].transmittances(&lods, j, negative, u, v));
-                    let t = |k: usize| attenuation.as_ref().map_or(1.0, |a| a[k - 1]);
-                    let flux = transfer(&slices.flux[f], &lods, j, negative, u, v, &t);
+                    let flux = collect(&groups, &flux_planes, u, v);
                     let i = (j * res + y) * res + x;
                     let mut spread = 0.0;
-                    if let Some(m) = &slices.moments {
-                        let m = transfer(&m[f], &lods, j, negative, u, v, &t);
+                    if let Some(planes) = &moment_planes {
+                        let m = collect(&groups, planes, u, v);
                         let lum = flux[0] + flux[1] + flux[2];
                         if lum > 0.0 {
                             spread = (m[3] - (m[pu] * m[pu] + m[pv] * m[pv]) / lum).max(0.0);
@@ -763,6 +828,9 @@ mod tests {
             0.5 * profile.iter().filter(|e| **e >= 0.5 * peak).count() as f32 / profile.len() as f32
         };
         let lods = transfer_lods(&volume, &settings, 2);
+        let groups = transfer_groups(&lods, &settings);
+        // The test covers groups summed below the volume's resolution.
+        assert!(groups.iter().filter(|g| g.resolution < 128).count() >= 2, "{groups:?}");
         let scale = family_irradiance_scale(&volume, &settings, 2, 1.0);
         let delta = 1.0 / 128.0;
         let positions = 8;
@@ -785,7 +853,10 @@ mod tests {
             let stack = &stacks.flux[family(2, false)];
             for k in 1..=12usize {
                 let d = k as f32 * delta;
-                let birsm = |u: f32, v: f32| transfer(stack, &lods, k, false, u, v, &|_| 1.0)[0] * scale;
+                // As the propagation computes it: each group at its resolution, upsampled.
+                let planes: Vec<_> =
+                    groups.iter().map(|g| group_plane(stack, &lods, g, k, false, &|_, _| None)).collect();
+                let birsm = |u: f32, v: f32| collect(&groups, &planes, u, v)[0] * scale;
                 let exact = |u: f32, v: f32| {
                     vpls.iter()
                         .map(|e| {
