@@ -46,7 +46,7 @@ pub struct BenchArgs {
     #[arg(long)]
     plot: Option<PathBuf>,
     /// Instead of the rows: ms per frame of direct, rsm and birsm over slices (8/16/32/64),
-    /// transfers (4/8/12/16) or resolution (256², 512², 1280×720, 1920×1080).
+    /// transfers (4/8/16/32) or resolution (256², 512², 1280×720, 1920×1080).
     #[arg(long, value_enum)]
     sweep: Option<Sweep>,
 }
@@ -142,6 +142,7 @@ fn table_rows() -> Vec<(&'static str, RenderSettings, bool)> {
         ("birsm-occlusion", birsm(BirsmSettings { directional: false, ..Default::default() }), true),
         ("birsm-default", with(Technique::Birsm), true),
         ("birsm-default-static", with(Technique::Birsm), false),
+        ("birsm-texels", birsm(BirsmSettings { rsm_block: 1, ..Default::default() }), true),
         (
             "birsm-trilinear",
             birsm(BirsmSettings { filter: VolumeFilter::Trilinear, ..Default::default() }),
@@ -268,7 +269,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         Some(sweep) => {
             let values: Vec<(String, Option<u32>, (u32, u32))> = match sweep {
                 Sweep::Slices => [8, 16, 32, 64].iter().map(|n| (n.to_string(), Some(*n), size)).collect(),
-                Sweep::Transfers => [4, 8, 12, 16].iter().map(|n| (n.to_string(), Some(*n), size)).collect(),
+                Sweep::Transfers => [4, 8, 16, 32].iter().map(|n| (n.to_string(), Some(*n), size)).collect(),
                 Sweep::Resolution => {
                     let sizes: &[(u32, u32)] = if args.quick {
                         &[(64, 64), (128, 128)]

@@ -175,6 +175,10 @@ struct SettingsArgs {
     /// slice grid): on or off [default: on; thesis: off].
     #[arg(long, value_name = "on|off", value_parser = parse_on_off)]
     birsm_occlusion: Option<bool>,
+    /// BIRSM RSM texels merged per side before injection: 2 (2 × 2 blocks on one surface
+    /// injected as one VPL) or 1 (texel by texel) [default: 2; thesis: 1].
+    #[arg(long)]
+    birsm_rsm_block: Option<u32>,
     /// BIRSM indirect-light scale, 1 = physical (0..=100) [default: 1].
     #[arg(long)]
     birsm_intensity: Option<f32>,
@@ -432,6 +436,7 @@ impl SettingsArgs {
         set(&mut b.filter, args.birsm_filter);
         set(&mut b.directional, args.birsm_directional);
         set(&mut b.occlusion, args.birsm_occlusion);
+        set(&mut b.rsm_block, args.birsm_rsm_block);
         set(&mut b.intensity, args.birsm_intensity);
         let l = &mut s.lpv;
         set(&mut l.resolution, args.lpv_resolution);

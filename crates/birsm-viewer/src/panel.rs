@@ -365,6 +365,7 @@ impl PanelState {
         filter_combo(ui, "volume filter", &mut b.filter);
         ui.checkbox(&mut b.directional, "directional (where the light came from)");
         ui.checkbox(&mut b.occlusion, "occlusion of propagated light");
+        ui.add(Slider::new(&mut b.rsm_block, 1..=2).text("RSM block (2 = merge 2×2 texels)"));
         ui.add(Slider::new(&mut b.intensity, 0.0..=100.0).logarithmic(true).text("intensity"));
     }
 

@@ -224,6 +224,7 @@ impl RenderSettings {
                     filter: VolumeFilter::Trilinear,
                     directional: false,
                     occlusion: false,
+                    rsm_block: 1,
                 };
                 self.indirect_on = IndirectOn::Shadowed;
                 self.rsm.resolution = 512;

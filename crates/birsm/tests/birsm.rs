@@ -59,7 +59,14 @@ fn gpu_matches_the_golden_model() {
     // The propagation's coarse transfer groups are part of what is compared.
     let groups = transfer_groups(&reference::transfer_lods(&volume, b, 0), b);
     assert!(groups.iter().filter(|g| g.resolution < b.volume_resolution()).count() >= 2, "{groups:?}");
-    let mut stacks = reference::inject(&vpls, &volume, b, 64 * 64);
+    // Both halves of the 2 × 2 reduction are part of it: merged blocks and texels injected alone.
+    let (_, rest) = reference::reduce_rsm(&vpls, 64, &volume, b);
+    let lit: Vec<f32> =
+        rest.iter().zip(&vpls).filter(|(_, v)| v.flux.max_element() > 0.0).map(|(r, _)| *r).collect();
+    let merged = lit.iter().filter(|r| **r == 0.0).count();
+    let alone = lit.iter().filter(|r| **r == 1.0).count();
+    assert!(merged > 0 && alone > 0, "{merged} of {} lit texels merged, {alone} alone", lit.len());
+    let mut stacks = reference::inject_rsm(&vpls, 64, &volume, b);
     reference::build_mips(&mut stacks);
     // Relative, plus a little of the channel's largest value, plus three f16 subnormal steps.
     let close =
@@ -295,10 +302,11 @@ fn room_sun_patch_lights_the_ceiling_and_the_shadowed_walls() {
 
 /// Slices are fixed in world space, so a small light move changes the indirect light by a small
 /// amount that shrinks with the step (no slice popping: a pop would not shrink). Steps of 0.5°
-/// and 1°: below that, single RSM texels crossing silhouettes (the window's edge in `room`) set
-/// the worst pixel, with any filter — measured with the cubic filter, the worst pixel changes by
-/// 0.026 of the image maximum at 0.25° and 0.030 at 0.5°, the mean change grows like the square
-/// root of the step (0.0017, 0.0021, 0.0030, 0.0043 at 0.25°, 0.5°, 1°, 2°).
+/// and 1°, judged by the 99.5th percentile of the pixels' change (a pop moves a band of
+/// hundreds of pixels): single RSM texels crossing silhouettes (the window's edge in `room`) set
+/// the worst few pixels, with any filter — the worst pixel changes by 0.026–0.036 of the image
+/// maximum at 0.25° and 0.5°, and by 0.050 at 0.5° with the 2 × 2 RSM reduction (one spot by the
+/// window frame; the mean change 0.0020 either way).
 #[test]
 fn a_small_light_move_changes_the_indirect_light_smoothly() {
     let gpu = gpu();
@@ -313,16 +321,26 @@ fn a_small_light_move_changes_the_indirect_light_smoothly() {
         };
         let base = rotated(0.0);
         let max = base.pixels.iter().map(|p| p[0] + p[1] + p[2]).fold(0.0, f32::max);
-        let worst = |img: &HdrImage| {
-            base.pixels
+        // The 99.5th percentile and the largest change, relative to the image's maximum.
+        let change = |img: &HdrImage| {
+            let mut d: Vec<f32> = base
+                .pixels
                 .iter()
                 .zip(&img.pixels)
                 .map(|(p, q)| ((p[0] + p[1] + p[2]) - (q[0] + q[1] + q[2])).abs() / max)
-                .fold(0.0, f32::max)
+                .collect();
+            d.sort_by(f32::total_cmp);
+            (d[(d.len() as f32 * 0.995) as usize], d[d.len() - 1])
         };
-        let (half, full) = (worst(&rotated(0.5)), worst(&rotated(1.0)));
-        eprintln!("{filter}: light rotated 0.5°: worst pixel change {half:.4} of the maximum; 1°: {full:.4}");
-        assert!(full > 0.0 && full < 0.1, "{filter}: a 1° move changed a pixel by {full} of the maximum");
+        let ((half, half_worst), (full, full_worst)) = (change(&rotated(0.5)), change(&rotated(1.0)));
+        eprintln!(
+            "{filter}: light rotated 0.5°: 99.5th percentile change {half:.4} of the maximum (worst {half_worst:.4}); \
+             1°: {full:.4} (worst {full_worst:.4})"
+        );
+        assert!(
+            full > 0.0 && full_worst < 0.1,
+            "{filter}: a 1° move changed a pixel by {full_worst} of the maximum"
+        );
         assert!(half < 0.75 * full, "{filter}: the change does not shrink with the step ({half} vs {full})");
     }
 }

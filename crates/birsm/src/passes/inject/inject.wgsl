@@ -8,9 +8,13 @@
 // With DIRECTIONAL, each share's luminance L = r + g + b also adds L·o (x, y, z; signed, two's
 // complement) and L·(o_u² + o_v²), o its moment-space offset from the texel's centre in units of
 // the moment unit (techniques/birsm/mod.rs `moment_unit`): seven words a texel instead of three.
-// Golden model: techniques/birsm/reference.rs `inject`.
+// With B = 2 the scatter reads the merged VPLs of reduce.wgsl (a quarter of the texels), and then,
+// with FALLBACK, the RSM again: each texel with the share (1 − α) of its block that was not
+// merged (most return at once: α = 1 on surfaces).
+// Golden model: techniques/birsm/reference.rs `inject_rsm`.
 
 override DIRECTIONAL: bool = false;
+override FALLBACK: bool = false;
 
 struct InjectParams {
     volume_min: vec4<f32>,
@@ -31,6 +35,8 @@ struct InjectParams {
 @group(0) @binding(4) var<storage, read_write> acc_y: array<atomic<u32>>;
 @group(0) @binding(5) var<storage, read_write> acc_z: array<atomic<u32>>;
 @group(0) @binding(6) var<storage, read> params: InjectParams;
+// With FALLBACK: reduce.wgsl's merged positions, α in w.
+@group(0) @binding(7) var merged: texture_2d<f32>;
 
 struct Split {
     index: array<u32, 2>,
@@ -72,7 +78,14 @@ fn cs_inject(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let texel = vec2<i32>(id.xy);
-    let flux = textureLoad(rsm_flux, texel, 0).rgb;
+    var flux = textureLoad(rsm_flux, texel, 0).rgb;
+    if FALLBACK {
+        let alpha = textureLoad(merged, texel / 2, 0).w;
+        if alpha >= 1.0 {
+            return;
+        }
+        flux *= 1.0 - alpha;
+    }
     if max(flux.r, max(flux.g, flux.b)) <= 0.0 {
         return;
     }

@@ -3,10 +3,14 @@
 //! fixed-point sums to `rgba16float` slice images (`resolve.wgsl`): the flux and, with
 //! [`BirsmSettings::directional`], the moments of the source positions.
 //!
+//! With [`BirsmSettings::rsm_block`] = 2 the RSM is first reduced to one VPL per 2 × 2 block of
+//! texels on one surface (`reduce.wgsl`, [`MergedRsm`]), the scatter reads those and then the
+//! texels of the blocks that were not (all) merged.
+//!
 //! Input: [`RsmTargets`]. Output: level 0 of [`SliceImages`] (flux and moments).
 
 use super::rsm::RsmTargets;
-use super::{buffer_entry, dispatch, params_entry, texture_entry, view_entry};
+use super::{buffer_entry, dispatch, params_entry, texture_entry, view_entry, Target};
 use crate::shaders;
 use crate::techniques::birsm::BirsmSettings;
 
@@ -36,7 +40,8 @@ impl SliceArray {
                 format: SLICE_FORMAT,
                 usage: wgpu::TextureUsages::TEXTURE_BINDING
                     | wgpu::TextureUsages::STORAGE_BINDING
-                    | wgpu::TextureUsages::COPY_SRC,
+                    | wgpu::TextureUsages::COPY_SRC
+                    | wgpu::TextureUsages::COPY_DST,
                 view_formats: &[],
             })
         });
@@ -74,6 +79,17 @@ pub struct SliceImages {
     /// The moments (moment space: Σ L·q in RGB, Σ L·(q_u² + q_v²) in alpha), same shape; a
     /// 1 × 1 placeholder that no shader reads without [`BirsmSettings::directional`].
     pub moments: SliceArray,
+    /// Zeros of one family's level 0, copied over it before the resolve, which then writes the
+    /// lit texels only ([`Self::sparse`]); `None` where a row (8R bytes) is not a multiple of
+    /// wgpu's copy alignment (R < 32).
+    pub zeros: Option<wgpu::Buffer>,
+}
+
+impl SliceImages {
+    /// Whether level 0 is zeroed by a copy and the resolve skips empty texels.
+    pub fn sparse(&self) -> bool {
+        self.zeros.is_some()
+    }
 }
 
 impl SliceImages {
@@ -94,6 +110,15 @@ impl SliceImages {
         } else {
             SliceArray::new(device, "birsm_slice_moments_unused", 1, 1, 1)
         };
+        let row = 8 * r;
+        let zeros = (row % wgpu::COPY_BYTES_PER_ROW_ALIGNMENT == 0).then(|| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("birsm_slice_zeros"),
+                size: u64::from(row) * u64::from(r) * u64::from(n),
+                usage: wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            })
+        });
         Self {
             slices: n,
             resolution: r,
@@ -102,12 +127,67 @@ impl SliceImages {
             accumulators,
             flux,
             moments,
+            zeros,
         }
     }
 }
 
 /// Names of the families 2a + s, for labels and debug images.
 pub const FAMILY_NAMES: [&str; 6] = ["px", "nx", "py", "ny", "pz", "nz"];
+
+/// The RSM reduced to one VPL per 2 × 2 block (`reduce.wgsl`): ⌈res/2⌉² texels of world position
+/// with the merge weight α in w (`rgba32float`), normal and flux α·Σ Φ (`rgba16float`).
+#[derive(Debug)]
+pub struct MergedRsm {
+    /// Texels per side.
+    pub resolution: u32,
+    /// Position, α.
+    pub position: Target,
+    /// Normal.
+    pub normal: Target,
+    /// Flux.
+    pub flux: Target,
+}
+
+impl MergedRsm {
+    /// Allocates the reduction of a `rsm_resolution`² RSM.
+    pub fn new(device: &wgpu::Device, rsm_resolution: u32) -> Self {
+        let r = rsm_resolution.div_ceil(2);
+        let usage = wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::STORAGE_BINDING
+            | wgpu::TextureUsages::COPY_SRC;
+        let target = |label: &str, format| Target::new(device, label, (r, r), format, usage);
+        Self {
+            resolution: r,
+            position: target("birsm_merged_rsm_position", wgpu::TextureFormat::Rgba32Float),
+            normal: target("birsm_merged_rsm_normal", wgpu::TextureFormat::Rgba16Float),
+            flux: target("birsm_merged_rsm_flux", wgpu::TextureFormat::Rgba16Float),
+        }
+    }
+}
+
+/// Mirror of WGSL `ReduceParams`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct ReduceParams {
+    /// Volume minimum corner.
+    pub volume_min: [f32; 4],
+    /// 1 / volume size.
+    pub volume_inv_size: [f32; 4],
+    /// RSM resolution, max(N, R).
+    pub config: [u32; 4],
+}
+
+/// The bind groups of the 2 × 2 reduction: the reduction itself, and the scatter of its VPLs.
+#[derive(Debug)]
+pub struct MergeGroups {
+    /// `reduce.wgsl`.
+    pub reduce: wgpu::BindGroup,
+    /// `inject.wgsl` over [`MergedRsm`].
+    pub inject: wgpu::BindGroup,
+    /// Texels per side of [`MergedRsm`].
+    pub resolution: u32,
+}
 
 /// Mirror of WGSL `InjectParams`.
 #[repr(C)]
@@ -133,7 +213,7 @@ pub struct ResolveParams {
     pub config: [u32; 4],
     /// Fixed-point scale, the moments' scale, the moment unit.
     pub scale: [f32; 4],
-    /// Moment-space aspect.
+    /// Moment-space aspect; w: 1 when level 0 is zeroed by a copy and empty texels are skipped.
     pub aspect: [f32; 4],
 }
 
@@ -142,6 +222,12 @@ pub struct ResolveParams {
 pub struct InjectPass {
     /// Without and with moments (`DIRECTIONAL`).
     inject: [wgpu::ComputePipeline; 2],
+    /// The same with `FALLBACK` (the texels' unmerged shares).
+    fallback: [wgpu::ComputePipeline; 2],
+    /// The 2 × 2 reduction.
+    reduce: wgpu::ComputePipeline,
+    /// Layout of the reduction.
+    pub reduce_layout: wgpu::BindGroupLayout,
     /// Without and with moments.
     resolve: [wgpu::ComputePipeline; 2],
     /// Layout of the injection.
@@ -154,6 +240,11 @@ impl InjectPass {
     /// The WGSL of the scatter.
     pub fn inject_source() -> String {
         shaders::compose(&[include_str!("inject.wgsl")])
+    }
+
+    /// The WGSL of the reduction.
+    pub fn reduce_source() -> String {
+        shaders::compose(&[include_str!("reduce.wgsl")])
     }
 
     /// The WGSL of the resolve.
@@ -174,6 +265,29 @@ impl InjectPass {
                 super::storage_entry_rw(4, false),
                 super::storage_entry_rw(5, false),
                 params_entry(6, compute),
+                texture_entry(7, compute),
+            ],
+        });
+        let storage = |binding, format| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: compute,
+            ty: wgpu::BindingType::StorageTexture {
+                access: wgpu::StorageTextureAccess::WriteOnly,
+                format,
+                view_dimension: wgpu::TextureViewDimension::D2,
+            },
+            count: None,
+        };
+        let reduce_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("birsm_inject_reduce_layout"),
+            entries: &[
+                texture_entry(0, compute),
+                texture_entry(1, compute),
+                texture_entry(2, compute),
+                params_entry(3, compute),
+                storage(4, wgpu::TextureFormat::Rgba32Float),
+                storage(5, wgpu::TextureFormat::Rgba16Float),
+                storage(6, wgpu::TextureFormat::Rgba16Float),
             ],
         });
         let resolve_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -187,41 +301,89 @@ impl InjectPass {
         });
         let inject_module = shaders::module(device, "birsm_inject_shader", Self::inject_source());
         let resolve_module = shaders::module(device, "birsm_inject_resolve_shader", Self::resolve_source());
-        let variants =
-            |label: &str, module: &wgpu::ShaderModule, entry: &str, layout: &wgpu::BindGroupLayout| {
-                [false, true].map(|on| {
-                    let constants = [("DIRECTIONAL", on as u32 as f64)];
-                    let label = format!("{label}{}_pipeline", if on { "_directional" } else { "" });
-                    super::compute_pipeline_with(device, &label, module, entry, &[layout], &constants)
-                })
-            };
+        let reduce_module = shaders::module(device, "birsm_inject_reduce_shader", Self::reduce_source());
+        let variants = |label: &str,
+                        module: &wgpu::ShaderModule,
+                        entry: &str,
+                        layout: &wgpu::BindGroupLayout,
+                        extra: &[(&str, f64)]| {
+            [false, true].map(|on| {
+                let mut constants = vec![("DIRECTIONAL", on as u32 as f64)];
+                constants.extend_from_slice(extra);
+                let label = format!("{label}{}_pipeline", if on { "_directional" } else { "" });
+                super::compute_pipeline_with(device, &label, module, entry, &[layout], &constants)
+            })
+        };
+        let reduce = super::compute_pipeline_with(
+            device,
+            "birsm_inject_reduce_pipeline",
+            &reduce_module,
+            "cs_reduce",
+            &[&reduce_layout],
+            &[],
+        );
         Self {
-            inject: variants("birsm_inject", &inject_module, "cs_inject", &inject_layout),
-            resolve: variants("birsm_inject_resolve", &resolve_module, "cs_resolve", &resolve_layout),
+            inject: variants("birsm_inject", &inject_module, "cs_inject", &inject_layout, &[]),
+            fallback: variants(
+                "birsm_inject_fallback",
+                &inject_module,
+                "cs_inject",
+                &inject_layout,
+                &[("FALLBACK", 1.0)],
+            ),
+            reduce,
+            reduce_layout,
+            resolve: variants("birsm_inject_resolve", &resolve_module, "cs_resolve", &resolve_layout, &[]),
             inject_layout,
             resolve_layout,
         }
     }
 
-    /// Bind group of the scatter.
+    /// Bind group of the scatter of the VPLs (position, normal, flux) `vpls`; `merged` is
+    /// [`MergedRsm::position`] with the reduction (any 2D float texture without).
     pub fn bind_inject(
         &self,
         device: &wgpu::Device,
-        rsm: &RsmTargets,
+        vpls: [&wgpu::TextureView; 3],
         slices: &SliceImages,
         params: &wgpu::Buffer,
+        merged: &wgpu::TextureView,
     ) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("birsm_inject_bind_group"),
             layout: &self.inject_layout,
             entries: &[
-                view_entry(0, &rsm.position.view),
-                view_entry(1, &rsm.normal.view),
-                view_entry(2, &rsm.flux.view),
+                view_entry(0, vpls[0]),
+                view_entry(1, vpls[1]),
+                view_entry(2, vpls[2]),
                 buffer_entry(3, &slices.accumulators[0]),
                 buffer_entry(4, &slices.accumulators[1]),
                 buffer_entry(5, &slices.accumulators[2]),
                 buffer_entry(6, params),
+                view_entry(7, merged),
+            ],
+        })
+    }
+
+    /// Bind group of the reduction of `rsm` into `merged`.
+    pub fn bind_reduce(
+        &self,
+        device: &wgpu::Device,
+        rsm: &RsmTargets,
+        merged: &MergedRsm,
+        params: &wgpu::Buffer,
+    ) -> wgpu::BindGroup {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("birsm_inject_reduce_bind_group"),
+            layout: &self.reduce_layout,
+            entries: &[
+                view_entry(0, &rsm.position.view),
+                view_entry(1, &rsm.normal.view),
+                view_entry(2, &rsm.flux.view),
+                buffer_entry(3, params),
+                view_entry(4, &merged.position.view),
+                view_entry(5, &merged.normal.view),
+                view_entry(6, &merged.flux.view),
             ],
         })
     }
@@ -246,13 +408,15 @@ impl InjectPass {
         })
     }
 
-    /// Clears the sums, scatters the RSM and resolves every family's level 0.
+    /// Clears the sums, scatters the RSM (reduced first with `merge`) and resolves every
+    /// family's level 0.
     pub fn encode(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         slices: &SliceImages,
         rsm_resolution: u32,
         inject: &wgpu::BindGroup,
+        merge: Option<&MergeGroups>,
         resolve: &[wgpu::BindGroup; 6],
     ) {
         for buffer in &slices.accumulators {
@@ -260,7 +424,34 @@ impl InjectPass {
         }
         let g = rsm_resolution.div_ceil(8);
         let d = slices.directional as usize;
-        dispatch(encoder, "birsm_inject_pass", &self.inject[d], &[(inject, [g, g, 1])]);
+        match merge {
+            None => dispatch(encoder, "birsm_inject_pass", &self.inject[d], &[(inject, [g, g, 1])]),
+            Some(m) => {
+                let h = m.resolution.div_ceil(8);
+                dispatch(encoder, "birsm_inject_reduce_pass", &self.reduce, &[(&m.reduce, [h, h, 1])]);
+                dispatch(encoder, "birsm_inject_merged_pass", &self.inject[d], &[(&m.inject, [h, h, 1])]);
+                dispatch(encoder, "birsm_inject_fallback_pass", &self.fallback[d], &[(inject, [g, g, 1])]);
+            }
+        }
+        if let Some(zeros) = &slices.zeros {
+            let (r, n) = (slices.resolution, slices.slices);
+            let arrays: &[&SliceArray] =
+                if slices.directional { &[&slices.flux, &slices.moments] } else { &[&slices.flux] };
+            for texture in arrays.iter().flat_map(|a| &a.textures) {
+                encoder.copy_buffer_to_texture(
+                    wgpu::TexelCopyBufferInfo {
+                        buffer: zeros,
+                        layout: wgpu::TexelCopyBufferLayout {
+                            offset: 0,
+                            bytes_per_row: Some(8 * r),
+                            rows_per_image: Some(r),
+                        },
+                    },
+                    texture.as_image_copy(),
+                    wgpu::Extent3d { width: r, height: r, depth_or_array_layers: n },
+                );
+            }
+        }
         let r = slices.resolution.div_ceil(8);
         let work: Vec<_> = resolve.iter().map(|bg| (bg, [r, r, slices.slices])).collect();
         dispatch(encoder, "birsm_inject_resolve_pass", &self.resolve[d], &work);

@@ -3,6 +3,8 @@
 // DIRECTIONAL the absolute moment-space moments of the same light (techniques/birsm/mod.rs
 // `moment_position`): M1 = L·c + h·m1 and M2 = L·(c_u² + c_v²) + 2h·(c_u·m1_u + c_v·m1_v) + h²·m2,
 // c the texel's centre, h the moment unit, m1 and m2 the sums relative to the centre.
+// Where sums are zero the moments are too (every share adds flux), so with level 0 zeroed by a
+// copy beforehand only lit texels are written: most are empty, and stores are the cost.
 // Golden model: techniques/birsm/reference.rs `inject`.
 
 override DIRECTIONAL: bool = false;
@@ -12,7 +14,7 @@ struct ResolveParams {
     config: vec4<u32>,
     // x: fixed-point scale; y: the moments' scale; z: the moment unit h.
     scale: vec4<f32>,
-    // xyz: moment-space aspect (size / max size).
+    // xyz: moment-space aspect (size / max size); w: 1 = level 0 is zeroed, skip empty texels.
     aspect: vec4<f32>,
 };
 
@@ -31,6 +33,10 @@ fn cs_resolve(@builtin(global_invocation_id) id: vec3<u32>) {
     let words = select(3u, 7u, DIRECTIONAL);
     let index = (((params.config.z * slices + id.z) * r + id.y) * r + id.x) * words;
     let sums = vec3<f32>(f32(acc[index]), f32(acc[index + 1u]), f32(acc[index + 2u]));
+    // Level 0 was zeroed by a copy (sparse): only lit texels are written.
+    if params.aspect.w == 1.0 && sums.x + sums.y + sums.z == 0.0 {
+        return;
+    }
     let value = sums / params.scale.x;
     textureStore(slices_out, vec2<i32>(id.xy), i32(id.z), vec4<f32>(value, 0.0));
     if DIRECTIONAL {

@@ -4,7 +4,7 @@
 
 use super::opacity::Opacity;
 use super::reference::{family_irradiance_scale, fixed_point_scale, transfer_lods};
-use super::transfer_groups;
+use super::{merge_cells, transfer_groups};
 use super::{
     moment_aspect, moment_unit, BirsmSettings, Injection, Receiver, SceneVolume, VolumeFilter,
     MOMENT_SCALE_DIVISOR,
@@ -12,7 +12,9 @@ use super::{
 use crate::passes::birsm_cube::{AmbientCube, AmbientCubePass, CubeParams};
 use crate::passes::birsm_gather::{BirsmGatherParams, BirsmGatherPass};
 use crate::passes::gbuffer::GBufferTargets;
-use crate::passes::inject::{InjectParams, InjectPass, ResolveParams, SliceImages};
+use crate::passes::inject::{
+    InjectParams, InjectPass, MergeGroups, MergedRsm, ReduceParams, ResolveParams, SliceImages,
+};
 use crate::passes::mips::MipsPass;
 use crate::passes::propagate::{
     LightVolume, OpacityTextures, PropagateParams, PropagatePass, TransferPlanes,
@@ -72,6 +74,8 @@ pub struct BirsmResources {
     cube_work: Option<([wgpu::Buffer; 6], [wgpu::BindGroup; 6])>,
     gather_params: wgpu::Buffer,
     inject_group: wgpu::BindGroup,
+    /// With [`BirsmSettings::rsm_block`] = 2: the reduced RSM and its bind groups.
+    merge: Option<(MergedRsm, MergeGroups)>,
     resolve_groups: [wgpu::BindGroup; 6],
     mip_groups: [Vec<wgpu::BindGroup>; 6],
     moment_mip_groups: Option<[Vec<wgpu::BindGroup>; 6]>,
@@ -135,7 +139,7 @@ impl BirsmResources {
             let p = ResolveParams {
                 config: [settings.slices, settings.slice_resolution, (f % 2) as u32, (f / 2) as u32],
                 scale: [scale, moment_scale, unit, 0.0],
-                aspect: aspect.extend(0.0).to_array(),
+                aspect: aspect.extend(slices.sparse() as u32 as f32).to_array(),
             };
             uniform(device, "birsm_inject_resolve_params", bytemuck::bytes_of(&p))
         });
@@ -167,7 +171,43 @@ impl BirsmResources {
         });
         let gather_params =
             uniform(device, "birsm_gather_params", bytemuck::bytes_of(&BirsmGatherParams::zeroed()));
-        let inject_group = passes.inject.bind_inject(device, rsm, &slices, &inject_buffer);
+        let rsm_views = [&rsm.position.view, &rsm.normal.view, &rsm.flux.view];
+        let mut buffers = vec![];
+        let merge = (settings.rsm_block == 2).then(|| {
+            let merged = MergedRsm::new(device, rsm.resolution);
+            let p = ReduceParams {
+                volume_min: volume.min.extend(0.0).to_array(),
+                volume_inv_size: inv.extend(0.0).to_array(),
+                config: [rsm.resolution, merge_cells(&volume, settings), 0, 0],
+            };
+            let reduce_buffer = uniform(device, "birsm_inject_reduce_params", bytemuck::bytes_of(&p));
+            let merged_params = InjectParams {
+                config: [
+                    inject_params.config[0],
+                    inject_params.config[1],
+                    inject_params.config[2],
+                    merged.resolution,
+                ],
+                ..inject_params
+            };
+            let merged_buffer =
+                uniform(device, "birsm_inject_merged_params", bytemuck::bytes_of(&merged_params));
+            let groups = MergeGroups {
+                reduce: passes.inject.bind_reduce(device, rsm, &merged, &reduce_buffer),
+                inject: passes.inject.bind_inject(
+                    device,
+                    [&merged.position.view, &merged.normal.view, &merged.flux.view],
+                    &slices,
+                    &merged_buffer,
+                    &merged.position.view,
+                ),
+                resolution: merged.resolution,
+            };
+            buffers.extend([reduce_buffer, merged_buffer]);
+            (merged, groups)
+        });
+        let merged_view = merge.as_ref().map_or(&rsm.position.view, |(m, _)| &m.position.view);
+        let inject_group = passes.inject.bind_inject(device, rsm_views, &slices, &inject_buffer, merged_view);
         let resolve_groups =
             std::array::from_fn(|f| passes.inject.bind_resolve(device, &slices, f, &resolve_buffers[f]));
         let mip_groups = passes.mips.bind(device, &slices, &slices.flux);
@@ -197,7 +237,7 @@ impl BirsmResources {
         let gather_volume_group =
             passes.gather.bind_volume(device, cube.as_ref().map_or(&light.views, |c| &c.views));
         let gather_frame_group = passes.gather.bind_frame(device, gbuffer, direct, &gather_params);
-        let mut buffers = vec![inject_buffer, lods_buffer];
+        buffers.extend([inject_buffer, lods_buffer]);
         buffers.extend(resolve_buffers);
         buffers.extend(propagate_buffers);
         Self {
@@ -212,6 +252,7 @@ impl BirsmResources {
             cube_work,
             gather_params,
             inject_group,
+            merge,
             resolve_groups,
             mip_groups,
             moment_mip_groups,
@@ -267,6 +308,7 @@ impl BirsmResources {
             &self.slices,
             self.rsm_resolution,
             &self.inject_group,
+            self.merge.as_ref().map(|(_, g)| g),
             &self.resolve_groups,
         );
         encoder.pop_debug_group();

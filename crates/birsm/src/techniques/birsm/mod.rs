@@ -168,6 +168,15 @@ pub struct BirsmSettings {
     /// scene's triangles between source and receiver slice ([`opacity`]). Default on; the thesis
     /// preset has it off.
     pub occlusion: bool,
+    /// RSM texels merged per side before injection, B: with 2, each 2 × 2 block of RSM texels
+    /// that lies on one surface (within half a texel of the finest mip level a transfer reads,
+    /// [`merge_cells`]; normals within 8°) is injected as
+    /// one VPL, its flux at the luminance-weighted mean position and normal, and blocks across
+    /// an edge texel by texel, blended between so that a moving light does not make them jump
+    /// (`passes/inject/reduce.wgsl`): the scatter handles up to a quarter as many VPLs.
+    /// Default 2 (measured against 1 in
+    /// docs/birsm.md); 1 (texel by texel) or 2; the thesis preset uses 1.
+    pub rsm_block: u32,
 }
 
 impl Default for BirsmSettings {
@@ -182,6 +191,7 @@ impl Default for BirsmSettings {
             filter: VolumeFilter::Cubic,
             directional: true,
             occlusion: true,
+            rsm_block: 2,
         }
     }
 }
@@ -235,6 +245,9 @@ impl BirsmSettings {
         let r = self.slice_resolution;
         if !(16..=512).contains(&r) || !r.is_power_of_two() {
             return bad(format!("BIRSM slice resolution {r} is not a power of two in 16..=512"));
+        }
+        if !(1..=2).contains(&self.rsm_block) {
+            return bad(format!("BIRSM RSM block {} is not 1 or 2", self.rsm_block));
         }
         if !(self.intensity.is_finite() && (0.0..=100.0).contains(&self.intensity)) {
             return bad(format!("BIRSM intensity {} is not in [0, 100]", self.intensity));
@@ -373,6 +386,16 @@ pub fn transfer_groups(lods: &[f32], settings: &BirsmSettings) -> Vec<TransferGr
         }
     }
     groups
+}
+
+/// The RSM reduction's cell count per unit of the normalized box: the texels per side of the
+/// finest mip level any transfer reads, R >> min_a ⌊lod_a(1)⌋. Merging a block's texels into
+/// their luminance-weighted mean moves no light (first moments are kept); what it loses is the
+/// block's spread, second order in its extent — nothing the propagation can see while the
+/// block is within half a texel of the levels it reads.
+pub fn merge_cells(volume: &SceneVolume, settings: &BirsmSettings) -> u32 {
+    let finest = (0..3).map(|a| transfer_lod(volume, settings, a, 1).floor() as u32).min().unwrap_or(0);
+    settings.slice_resolution >> finest.min(settings.mip_levels() - 1)
 }
 
 /// Moments are kept in *moment space*: the scene box centred on the origin and scaled by its

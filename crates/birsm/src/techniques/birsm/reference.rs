@@ -9,9 +9,9 @@
 
 use super::opacity::Opacity;
 use super::{
-    directional_weight, family, moment_aspect, moment_position, moment_unit, plane_axes, transfer_groups,
-    transfer_lod, BirsmSettings, Injection, Receiver, SceneVolume, TransferGroup, VolumeFilter,
-    KERNEL_WEIGHTS, MOMENT_SCALE_DIVISOR,
+    directional_weight, family, merge_cells, moment_aspect, moment_position, moment_unit, plane_axes,
+    transfer_groups, transfer_lod, BirsmSettings, Injection, Receiver, SceneVolume, TransferGroup,
+    VolumeFilter, KERNEL_WEIGHTS, MOMENT_SCALE_DIVISOR,
 };
 use glam::Vec3;
 use half::f16;
@@ -110,74 +110,194 @@ pub struct Slices {
     pub moments: Option<[SliceStack<4>; 6]>,
 }
 
-/// Step 2: scatter the VPLs into the six families' level-0 slice images (and allocate the mip
-/// levels, filled by [`build_mips`]). Each share is splatted linearly over the two nearest
-/// slices and bilinearly over the four nearest texels (centres at (i + ½)/N and (i + ½)/R).
-/// With [`BirsmSettings::directional`], the share's luminance L = r + g + b also adds L·o and
+/// What one splat of the injection adds: light of family (`axis`, `negative`) at `position`
+/// in the normalized box, with `flux` already weighted by the injection mode's share.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Share {
+    /// Axis a.
+    pub axis: usize,
+    /// Family −a (else +a).
+    pub negative: bool,
+    /// Position in the normalized box \[0,1\]³.
+    pub position: Vec3,
+    /// Weighted flux.
+    pub flux: Vec3,
+}
+
+/// The injection mode's weight of normal `n` for `axis`: n_a² (weighted) or 1 for the
+/// dominant axis, ties to the first (as inject.wgsl).
+fn axis_weight(settings: &BirsmSettings, n: Vec3, axis: usize) -> f32 {
+    match settings.injection {
+        Injection::Weighted => n[axis] * n[axis],
+        Injection::Dominant => {
+            let dominant = if n.z.abs() > n.x.abs().max(n.y.abs()) {
+                2
+            } else if n.y.abs() > n.x.abs() {
+                1
+            } else {
+                0
+            };
+            (axis == dominant) as u32 as f32
+        }
+    }
+}
+
+/// Each lit VPL's shares alone, in order (injection texel by texel).
+pub fn vpl_shares(vpls: &[Vpl], volume: &SceneVolume, settings: &BirsmSettings) -> Vec<Share> {
+    let mut out = Vec::new();
+    for vpl in vpls.iter().filter(|v| v.flux.max_element() > 0.0) {
+        for axis in 0..3 {
+            let w = axis_weight(settings, vpl.normal, axis);
+            if w > 0.0 {
+                let (negative, position) = (vpl.normal[axis] < 0.0, volume.normalize(vpl.position));
+                out.push(Share { axis, negative, position, flux: vpl.flux * w });
+            }
+        }
+    }
+    out
+}
+
+/// The cosines between a texel's normal and its block's mean normal over which the merge weight
+/// falls from 1 to 0 (reduce.wgsl `FULL_COSINE`, `NO_COSINE`).
+pub const MERGE_COSINES: [f32; 2] = [0.99, 0.95];
+
+/// Step 2a with [`BirsmSettings::rsm_block`] = 2, as reduce.wgsl: an RSM of `side`² texels
+/// (row-major) reduced to one VPL per 2 × 2 block — flux α·Σ Φ_i at the luminance-weighted mean
+/// position and normal — and each texel's weight 1 − α for the rest of its flux. α is
+/// min(1, max(0, 2 − 2e)) for the block's extent e in texels of the finest level a transfer
+/// reads ([`merge_cells`]) times the normals' agreement between [`MERGE_COSINES`].
+pub fn reduce_rsm(
+    rsm: &[Vpl],
+    side: usize,
+    volume: &SceneVolume,
+    settings: &BirsmSettings,
+) -> (Vec<Vpl>, Vec<f32>) {
+    assert_eq!(rsm.len(), side * side, "the RSM is side² texels");
+    let half = side.div_ceil(2);
+    let cells = merge_cells(volume, settings) as f32;
+    let inv = volume.size.recip();
+    let mut merged = Vec::with_capacity(half * half);
+    let mut rest = vec![1.0f32; side * side];
+    for by in 0..half {
+        for bx in 0..half {
+            let texels: Vec<usize> = (0..4)
+                .map(|i| (2 * bx + i % 2, 2 * by + i / 2))
+                .filter(|&(x, y)| x < side && y < side)
+                .map(|(x, y)| y * side + x)
+                .filter(|&t| rsm[t].flux.max_element() > 0.0)
+                .collect();
+            let (mut flux, mut lum, mut position, mut normal) = (Vec3::ZERO, 0.0f32, Vec3::ZERO, Vec3::ZERO);
+            let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
+            for &t in &texels {
+                let v = &rsm[t];
+                let l = v.flux.x + v.flux.y + v.flux.z;
+                flux += v.flux;
+                lum += l;
+                position += l * v.position;
+                normal += l * v.normal;
+                lo = lo.min(v.position);
+                hi = hi.max(v.position);
+            }
+            let (mut alpha, mut mean, mut n_mean) = (0.0, Vec3::ZERO, Vec3::Z);
+            if lum > 0.0 && normal.length_squared() > 0.0 {
+                mean = position / lum;
+                n_mean = normal.normalize();
+                let cosine = texels.iter().map(|&t| rsm[t].normal.dot(n_mean)).fold(1.0f32, f32::min);
+                let e = ((hi - lo) * inv * cells).max_element();
+                let [full, none] = MERGE_COSINES;
+                alpha = (2.0 - 2.0 * e).clamp(0.0, 1.0) * ((cosine - none) / (full - none)).clamp(0.0, 1.0);
+            }
+            for &t in &texels {
+                rest[t] = 1.0 - alpha;
+            }
+            merged.push(Vpl {
+                position: mean,
+                normal: n_mean.to_array().map(to_f16).into(),
+                flux: (flux * alpha).to_array().map(to_f16).into(),
+            });
+        }
+    }
+    (merged, rest)
+}
+
+/// Step 2: scatter the VPLs into the six families' level-0 slice images, each alone
+/// ([`vpl_shares`]); see [`inject_shares`].
+pub fn inject(vpls: &[Vpl], volume: &SceneVolume, settings: &BirsmSettings, rsm_texels: u32) -> Slices {
+    inject_shares(&vpl_shares(vpls, volume, settings), volume, settings, rsm_texels)
+}
+
+/// Step 2 as the GPU does it for an RSM of `side`² texels (row-major): with
+/// [`BirsmSettings::rsm_block`] = 2 the merged VPLs of [`reduce_rsm`] and each texel's unmerged
+/// rest, else each texel alone; scattered by [`inject_shares`].
+pub fn inject_rsm(rsm: &[Vpl], side: usize, volume: &SceneVolume, settings: &BirsmSettings) -> Slices {
+    let shares = if settings.rsm_block == 2 {
+        let (merged, rest) = reduce_rsm(rsm, side, volume, settings);
+        let unmerged: Vec<Vpl> = rsm
+            .iter()
+            .zip(&rest)
+            .filter(|(_, r)| **r > 0.0)
+            .map(|(v, r)| Vpl { flux: v.flux * *r, ..*v })
+            .collect();
+        [vpl_shares(&merged, volume, settings), vpl_shares(&unmerged, volume, settings)].concat()
+    } else {
+        vpl_shares(rsm, volume, settings)
+    };
+    inject_shares(&shares, volume, settings, (side * side) as u32)
+}
+
+/// Step 2b: scatter the shares into the six families' level-0 slice images (and allocate the
+/// mip levels, filled by [`build_mips`]), for an RSM of `rsm_texels` texels (the fixed-point
+/// scale). Each share is splatted linearly over the two nearest slices and bilinearly over the
+/// four nearest texels (centres at (i + ½)/N and (i + ½)/R). With
+/// [`BirsmSettings::directional`], the share's luminance L = r + g + b also adds L·o and
 /// L·(o_u² + o_v²), o its moment-space offset from the texel's centre in units of
 /// [`moment_unit`] (fixed point, two's complement for the signed ones), which the resolve turns
 /// into absolute moments.
-pub fn inject(vpls: &[Vpl], volume: &SceneVolume, settings: &BirsmSettings, rsm_texels: u32) -> Slices {
+pub fn inject_shares(
+    shares: &[Share],
+    volume: &SceneVolume,
+    settings: &BirsmSettings,
+    rsm_texels: u32,
+) -> Slices {
     let (n, r) = (settings.slices as usize, settings.slice_resolution as usize);
     let scale = fixed_point_scale(rsm_texels);
     let moment_scale = scale / MOMENT_SCALE_DIVISOR;
     let aspect = moment_aspect(volume);
     let unit = moment_unit(settings);
     let mut acc = vec![vec![[0u32; 7]; n * r * r]; 6];
-    for vpl in vpls {
-        if vpl.flux.max_element() <= 0.0 {
-            continue;
-        }
-        let p = volume.normalize(vpl.position);
-        let nrm = vpl.normal;
-        // Ties go to the first axis, as in inject.wgsl.
-        let dominant = if nrm.z.abs() > nrm.x.abs().max(nrm.y.abs()) {
-            2
-        } else if nrm.y.abs() > nrm.x.abs() {
-            1
-        } else {
-            0
+    for share in shares {
+        let (axis, p) = (share.axis, share.position);
+        let (u, v) = plane_axes(axis);
+        // Linear splat along the slice axis and bilinear in the plane: a VPL's flux moves
+        // continuously between texels as the VPL moves, so the light volume does too.
+        let split = |c: f32, count: usize| {
+            let x = c * count as f32 - 0.5;
+            let x0 = x.floor();
+            let clamp = |i: f32| (i as i64).clamp(0, count as i64 - 1) as usize;
+            [(clamp(x0), 1.0 - (x - x0)), (clamp(x0 + 1.0), x - x0)]
         };
-        for axis in 0..3 {
-            let w = match settings.injection {
-                Injection::Weighted => nrm[axis] * nrm[axis],
-                Injection::Dominant => (axis == dominant) as u32 as f32,
-            };
-            if w <= 0.0 {
-                continue;
-            }
-            let (u, v) = plane_axes(axis);
-            // Linear splat along the slice axis and bilinear in the plane: a VPL's flux moves
-            // continuously between texels as the VPL moves, so the light volume does too.
-            let split = |c: f32, count: usize| {
-                let x = c * count as f32 - 0.5;
-                let x0 = x.floor();
-                let clamp = |i: f32| (i as i64).clamp(0, count as i64 - 1) as usize;
-                [(clamp(x0), 1.0 - (x - x0)), (clamp(x0 + 1.0), x - x0)]
-            };
-            let f = family(axis, nrm[axis] < 0.0);
-            for (j, wj) in split(p[axis], n) {
-                for (iv, wv) in split(p[v], r) {
-                    for (iu, wu) in split(p[u], r) {
-                        let share = w * wj * wv * wu;
-                        let texel = &mut acc[f][(j * r + iv) * r + iu];
-                        for (t, flux) in texel.iter_mut().zip(vpl.flux.to_array()) {
-                            *t = t.wrapping_add((flux * share * scale + 0.5) as u32);
+        let f = family(axis, share.negative);
+        for (j, wj) in split(p[axis], n) {
+            for (iv, wv) in split(p[v], r) {
+                for (iu, wu) in split(p[u], r) {
+                    let w = wj * wv * wu;
+                    let texel = &mut acc[f][(j * r + iv) * r + iu];
+                    for (t, flux) in texel.iter_mut().zip(share.flux.to_array()) {
+                        *t = t.wrapping_add((flux * w * scale + 0.5) as u32);
+                    }
+                    if settings.directional {
+                        let lum = (share.flux.x + share.flux.y + share.flux.z) * w;
+                        let mut centre = Vec3::ZERO;
+                        centre[axis] = (j as f32 + 0.5) / n as f32;
+                        centre[u] = (iu as f32 + 0.5) / r as f32;
+                        centre[v] = (iv as f32 + 0.5) / r as f32;
+                        let o = (p - centre) * aspect / unit;
+                        for c in 0..3 {
+                            let m = ((lum * o[c] * moment_scale + 0.5).floor() as i32) as u32;
+                            texel[3 + c] = texel[3 + c].wrapping_add(m);
                         }
-                        if settings.directional {
-                            let lum = (vpl.flux.x + vpl.flux.y + vpl.flux.z) * share;
-                            let mut centre = Vec3::ZERO;
-                            centre[axis] = (j as f32 + 0.5) / n as f32;
-                            centre[u] = (iu as f32 + 0.5) / r as f32;
-                            centre[v] = (iv as f32 + 0.5) / r as f32;
-                            let o = (p - centre) * aspect / unit;
-                            for c in 0..3 {
-                                let m = ((lum * o[c] * moment_scale + 0.5).floor() as i32) as u32;
-                                texel[3 + c] = texel[3 + c].wrapping_add(m);
-                            }
-                            let m2 = lum * (o[u] * o[u] + o[v] * o[v]) * moment_scale + 0.5;
-                            texel[6] = texel[6].wrapping_add(m2 as u32);
-                        }
+                        let m2 = lum * (o[u] * o[u] + o[v] * o[v]) * moment_scale + 0.5;
+                        texel[6] = texel[6].wrapping_add(m2 as u32);
                     }
                 }
             }

@@ -1,0 +1,89 @@
+// BIRSM injection, first half with B = 2 (techniques/birsm/mod.rs `BirsmSettings::rsm_block`):
+// each 2 × 2 block of RSM texels becomes one VPL — flux Σ Φ_i, the luminance-weighted mean
+// position and normal — where its lit texels lie on one surface: within half a texel of the
+// finest mip level any transfer reads (techniques/birsm/mod.rs `merge_cells`) of each other and with normals within ~8° (cosine 0.99) of the mean. Its weight α falls
+// linearly to 0 at one texel and at ~18° (cosine 0.95), so that a moving light fades a block
+// from one VPL to four instead of jumping; the VPL carries α·Σ Φ_i and each texel is injected
+// again with (1 − α) of its own flux (inject.wgsl with FALLBACK). Injection then scatters about
+// a quarter as many VPLs, for the same light: exact for a flat block inside one splat cell,
+// second order in the block's extent otherwise.
+// Golden model: techniques/birsm/reference.rs `reduce_rsm`.
+
+struct ReduceParams {
+    volume_min: vec4<f32>,
+    volume_inv_size: vec4<f32>,
+    // x: RSM resolution; y: cells per unit of the normalized box (`merge_cells`).
+    config: vec4<u32>,
+};
+
+@group(0) @binding(0) var rsm_position: texture_2d<f32>;
+@group(0) @binding(1) var rsm_normal: texture_2d<f32>;
+@group(0) @binding(2) var rsm_flux: texture_2d<f32>;
+@group(0) @binding(3) var<storage, read> params: ReduceParams;
+// The merged VPLs: world position and α in w, normal, flux (α·Σ Φ_i).
+@group(0) @binding(4) var out_position: texture_storage_2d<rgba32float, write>;
+@group(0) @binding(5) var out_normal: texture_storage_2d<rgba16float, write>;
+@group(0) @binding(6) var out_flux: texture_storage_2d<rgba16float, write>;
+
+// The cosines between a texel's normal and the block's mean over which α falls from 1 to 0.
+const FULL_COSINE: f32 = 0.99;
+const NO_COSINE: f32 = 0.95;
+
+@compute @workgroup_size(8, 8, 1)
+fn cs_reduce(@builtin(global_invocation_id) id: vec3<u32>) {
+    let res = i32(params.config.x);
+    let half_res = (res + 1) / 2;
+    if i32(id.x) >= half_res || i32(id.y) >= half_res {
+        return;
+    }
+    var flux = vec3<f32>(0.0);
+    var lum = 0.0;
+    var position = vec3<f32>(0.0);
+    var normal = vec3<f32>(0.0);
+    var lo = vec3<f32>(3.4e38);
+    var hi = vec3<f32>(-3.4e38);
+    var normals: array<vec3<f32>, 4>;
+    var lit: array<bool, 4>;
+    for (var i = 0; i < 4; i++) {
+        let texel = vec2<i32>(id.xy) * 2 + vec2<i32>(i % 2, i / 2);
+        if texel.x >= res || texel.y >= res {
+            continue;
+        }
+        let f = textureLoad(rsm_flux, texel, 0).rgb;
+        if max(f.r, max(f.g, f.b)) <= 0.0 {
+            continue;
+        }
+        let p = textureLoad(rsm_position, texel, 0).xyz;
+        let n = textureLoad(rsm_normal, texel, 0).xyz;
+        let l = f.r + f.g + f.b;
+        flux += f;
+        lum += l;
+        position += l * p;
+        normal += l * n;
+        lo = min(lo, p);
+        hi = max(hi, p);
+        normals[i] = n;
+        lit[i] = true;
+    }
+    var alpha = 0.0;
+    var mean = vec3<f32>(0.0);
+    var n_mean = vec3<f32>(0.0, 0.0, 1.0);
+    if lum > 0.0 && dot(normal, normal) > 0.0 {
+        mean = position / lum;
+        n_mean = normalize(normal);
+        var cosine = 1.0;
+        for (var i = 0; i < 4; i++) {
+            if lit[i] {
+                cosine = min(cosine, dot(normals[i], n_mean));
+            }
+        }
+        let extent = (hi - lo) * params.volume_inv_size.xyz * f32(params.config.y);
+        let e = max(extent.x, max(extent.y, extent.z));
+        let by_extent = clamp(2.0 - 2.0 * e, 0.0, 1.0);
+        let by_normal = clamp((cosine - NO_COSINE) / (FULL_COSINE - NO_COSINE), 0.0, 1.0);
+        alpha = by_extent * by_normal;
+    }
+    textureStore(out_position, vec2<i32>(id.xy), vec4<f32>(mean, alpha));
+    textureStore(out_normal, vec2<i32>(id.xy), vec4<f32>(n_mean, 0.0));
+    textureStore(out_flux, vec2<i32>(id.xy), vec4<f32>(flux * alpha, 0.0));
+}
