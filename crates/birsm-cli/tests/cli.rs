@@ -204,6 +204,8 @@ fn birsm_is_the_default_and_takes_its_options() {
         "on",
         "--birsm-occlusion",
         "off",
+        "--birsm-rsm-block",
+        "1",
         "--rsm-res",
         "128",
         "-o",
@@ -222,6 +224,7 @@ fn birsm_is_the_default_and_takes_its_options() {
         (vec!["--receiver", "sideways"], "--receiver"),
         (vec!["--birsm-filter", "lanczos"], "unknown volume filter 'lanczos'"),
         (vec!["--birsm-occlusion", "maybe"], "'maybe' is neither on nor off"),
+        (vec!["--birsm-rsm-block", "4"], "RSM block 4 is not 1 or 2"),
         (vec!["--technique", "lpv", "--lpv-filter", "box"], "unknown volume filter 'box'"),
     ] {
         let mut all = vec!["render", "--width", "16"];

@@ -50,7 +50,8 @@ fn injection_conserves_the_rsm_flux() {
 fn gpu_matches_the_golden_model() {
     let gpu = gpu();
     let scene = Scene::builtin("cornell").unwrap();
-    let settings = birsm_settings(small(), 64);
+    // All 16 transfers: two coarse transfer groups.
+    let settings = birsm_settings(BirsmSettings { transfers: 16, ..small() }, 64);
     assert!(settings.birsm.directional && settings.birsm.occlusion);
     let frame = render(&gpu, scene.clone(), settings.clone(), (48, 48));
     let vpls = frame.read_rsm_vpls().unwrap();

@@ -51,14 +51,15 @@ fn a_wrong_indirect_scores_worse() {
 
 /// Today's figures (supersample 2) as regression bounds: the indirect error of rsm, birsm and lpv
 /// may not grow by more than 10 %. Recorded 2026-12-13 with the committed references; birsm's
-/// on 2026-12-16 with directional transfer and occlusion (0.5682 and 1.1746 before).
+/// on 2026-12-16 with the propagation pyramid and the 2 × 2 RSM reduction (0.5682 and 1.1746
+/// before directional transfer and occlusion, 0.3554 and 0.6955 before the pyramid).
 #[test]
 fn indirect_error_does_not_regress() {
     for (scene, t, recorded) in [
         ("cornell", Technique::Rsm, 0.2028),
-        ("cornell", Technique::Birsm, 0.3554),
+        ("cornell", Technique::Birsm, 0.3283),
         ("room", Technique::Rsm, 0.3542),
-        ("room", Technique::Birsm, 0.6955),
+        ("room", Technique::Birsm, 0.6803),
         ("cornell", Technique::Lpv, 1.4104),
         ("room", Technique::Lpv, 2.1937),
     ] {

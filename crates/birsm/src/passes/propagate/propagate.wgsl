@@ -9,15 +9,17 @@
 // precision.
 // Two stages, so that the cost does not grow with T (a convolution pyramid): `cs_groups` sums
 // each group of transfers whose finest read is the same level at that level's texel centres
-// (min(V, R >> ⌊lod⌋)² per slice, techniques/birsm/mod.rs `transfer_groups`) into a buffer;
+// (min(V, 2R >> ⌊lod⌋)² per slice, techniques/birsm/mod.rs `transfer_groups`) into a buffer;
 // `cs_collect` reads every group bilinearly (zero outside) at the volume's texels, adds them and
 // writes the family's light volume.
 // With DIRECTIONAL the moment slices are spread by the same kernel, and the volume's alpha gets
 // the sources' in-plane variance times luminance, L·σ² = M2 − (M1_u² + M1_v²)/L, a second
 // volume the first moments and L. With OCCLUSION transfer k is attenuated by exp(-Σ τ) over the
 // slices j ∓ d, d = 3 … k - 2, each read at transfer d's level: the cone from the receiver to
-// the source is about that wide there (techniques/birsm/opacity.rs); evaluated at the group's
-// texel centres.
+// the source is about that wide there (techniques/birsm/opacity.rs). The part of that sum over
+// the group's own transfers is taken at the group's texel centres; the part over the groups
+// before it (Δ, their sums' w) at the volume's texels, in `cs_collect`, so that a blocker near
+// the receiver keeps its sharp edge.
 // Golden model: techniques/birsm/reference.rs `transfer`, `group_plane`, `collect`.
 
 override DIRECTIONAL: bool = false;
@@ -173,13 +175,9 @@ fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
     let max_level = params.sizes.z - 1u;
     var sum = vec3<f32>(0.0);
     var moments = vec4<f32>(0.0);
-    // The optical depth of the transfers before this group's.
+    // The optical depth of this group's transfers so far (those before the group attenuate it
+    // in `cs_collect`, at the volume's texels).
     var optical_depth = 0.0;
-    if OCCLUSION {
-        for (var k = 1; k < i32(g.y); k++) {
-            optical_depth += depth_term(j, k, uv);
-        }
-    }
     for (var k = i32(g.y); k <= i32(g.z); k++) {
         let source = source_slice(j, k);
         if source < 0 {
@@ -210,7 +208,8 @@ fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
         }
     }
     let at = params.groups.z + index * stride();
-    planes[at] = vec4<f32>(sum, 0.0);
+    // w: the group's whole optical depth Δ_g, for the groups after it.
+    planes[at] = vec4<f32>(sum, optical_depth);
     if DIRECTIONAL {
         planes[at + 1u] = moments;
     }
@@ -231,7 +230,25 @@ fn plane_texel(g: vec4<u32>, c: vec2<i32>, j: u32) -> Texels {
     return t;
 }
 
-// Stage 2: the sum of every group's bilinear read at a volume texel.
+// Δ of group g (its sum's w) at uv, bilinear with clamp to the edge.
+fn plane_depth(g: vec4<u32>, uv: vec2<f32>, j: u32) -> f32 {
+    let s = i32(g.x);
+    let x = uv * f32(s) - 0.5;
+    let x0 = floor(x);
+    let f = x - x0;
+    let i0 = vec2<i32>(x0);
+    var d: array<f32, 4>;
+    for (var i = 0; i < 4; i++) {
+        let c = clamp(i0 + vec2<i32>(i % 2, i / 2), vec2<i32>(0), vec2<i32>(s - 1));
+        d[i] = planes[params.groups.z + (g.w + (j * g.x + u32(c.y)) * g.x + u32(c.x)) * stride()].w;
+    }
+    let top = d[0] + (d[1] - d[0]) * f.x;
+    let bottom = d[2] + (d[3] - d[2]) * f.x;
+    return top + (bottom - top) * f.y;
+}
+
+// Stage 2: the sum of every group's bilinear read at a volume texel, each attenuated by the
+// optical depth of the groups before it.
 @compute @workgroup_size(4, 4, 4)
 fn cs_collect(@builtin(global_invocation_id) id: vec3<u32>) {
     let v = params.sizes.y;
@@ -240,9 +257,15 @@ fn cs_collect(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let uv = (vec2<f32>(id.xy) + 0.5) / f32(v);
     var sum: Texels;
+    // Σ Δ of the groups before: the optical depth of the slices their transfers crossed.
+    var optical_depth = 0.0;
     for (var i = 0u; i < params.groups.x; i++) {
         let g = groups[params.groups.y + i].v;
         var c: Texels;
+        let t = exp(-optical_depth);
+        if OCCLUSION {
+            optical_depth += plane_depth(g, uv, id.z);
+        }
         if g.x == v {
             c = plane_texel(g, vec2<i32>(id.xy), id.z);
         } else {
@@ -256,9 +279,9 @@ fn cs_collect(@builtin(global_invocation_id) id: vec3<u32>) {
             let d = plane_texel(g, i0 + vec2<i32>(1, 1), id.z);
             c = lerp_texels(lerp_texels(a, b, f.x), lerp_texels(cc, d, f.x), f.y);
         }
-        sum.flux += c.flux;
+        sum.flux += t * c.flux;
         if DIRECTIONAL {
-            sum.moments += c.moments;
+            sum.moments += t * c.moments;
         }
     }
     var spread = 0.0;

@@ -331,7 +331,8 @@ pub fn family(axis: usize, negative: bool) -> usize {
 /// texels, and on average it is narrower; the kernel test (`reference::tests::
 /// a_small_emitter_spreads_like_lambertian_emitters`) measured the half-maximum radius averaged
 /// over emitter positions at 0.71–0.94 of the exact one with the fitted width, and 0.86–1.07
-/// with widths scaled by 0.95/0.8, which is what the transfer uses. Consecutive components share
+/// with widths scaled by 0.95/0.8, which is what the transfer uses (read continuously; as the
+/// propagation's pyramid computes it, [`transfer_groups`], 0.84–1.14). Consecutive components share
 /// mip levels, so a transfer costs four bilinear reads. Where a component is wider than the
 /// slice plane its light is spread beyond the scene box and lost (it would have left through the
 /// side walls): it is scaled by (plane / width)².
@@ -352,13 +353,13 @@ pub fn transfer_lod(volume: &SceneVolume, settings: &BirsmSettings, axis: usize,
     (width / (su * sv).sqrt()).log2().max(0.0)
 }
 
-/// Transfers `first ..= last` (1-based k) of one axis, whose narrowest component reads mip
-/// levels no finer than `resolution`² texels: the propagation sums them at that resolution's
-/// texel centres and upsamples the sum bilinearly to the light volume (a convolution pyramid,
-/// docs/birsm.md "Propagation at the resolution it needs"), so its cost does not grow with T.
+/// Transfers `first ..= last` (1-based k) of one axis whose narrowest component reads the same
+/// mip level: the propagation sums them at twice that level's resolution and upsamples the sum
+/// bilinearly to the light volume (a convolution pyramid, docs/birsm.md "What the light costs,
+/// and how it was cut"), so its cost does not grow with T.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct TransferGroup {
-    /// In-plane resolution the group is summed at: min(V, R >> ⌊lod⌋), lod its transfers'.
+    /// In-plane resolution the group is summed at: min(V, 2R >> ⌊lod⌋), lod its transfers'.
     pub resolution: u32,
     /// First transfer k.
     pub first: u32,
@@ -369,17 +370,19 @@ pub struct TransferGroup {
 /// The transfer groups of the transfer lods `lods` (k = 1 ..= T, one axis): consecutive
 /// transfers of the same [`TransferGroup::resolution`].
 ///
-/// Summing a group at the texel centres of its finest level loses nothing for the level-⌊lod⌋
-/// part of the kernel (bilinear upsampling of a level's own texels reproduces its bilinear
-/// read, zero outside the plane as the slices are); the coarser components, themselves
-/// bilinear reads of coarser levels, are resampled once more, which widens them slightly
-/// (the kernel test bounds it).
+/// The narrowest component of a transfer is the bilinear read of level ⌊lod⌋; sampled at that
+/// level's own texel centres and upsampled, it would come back unchanged, but the coarser
+/// components, and the sum, are resampled, which widens the spot and lowers its peak where a
+/// small source sits between coarse texels (measured: 0.57 of the exact irradiance straight
+/// above a small emitter, test `directional_receivers_take_their_cosine_share`, against 0.61
+/// at twice the resolution). Twice the level's resolution halves that resampling for 4× the
+/// texels of a group, still independent of T.
 pub fn transfer_groups(lods: &[f32], settings: &BirsmSettings) -> Vec<TransferGroup> {
     let (r, v) = (settings.slice_resolution, settings.volume_resolution());
     let max_level = settings.mip_levels() - 1;
     let mut groups: Vec<TransferGroup> = Vec::new();
     for (k, lod) in (1u32..).zip(lods) {
-        let resolution = v.min(r >> (lod.floor() as u32).min(max_level));
+        let resolution = v.min((2 * r) >> (lod.floor() as u32).min(max_level));
         match groups.last_mut() {
             Some(g) if g.resolution == resolution => g.last = k,
             _ => groups.push(TransferGroup { resolution, first: k, last: k }),

@@ -102,27 +102,33 @@ impl OpacityAxis {
         (-(lo..=hi).map(|j| self.depth(level, j, u, v)).sum::<f32>()).exp()
     }
 
-    /// The transmittance of transfers k = 1 ..= `lods.len()` into slice `j` at uv: slice
-    /// j ∓ d (d = 3 … k − 2) read at level ⌊lods\[d − 1\]⌋ (clamped to the coarsest), as the
-    /// propagation's running sum does.
-    pub fn transmittances(&self, lods: &[f32], j: usize, negative: bool, u: f32, v: f32) -> Vec<f32> {
+    /// The optical depth that transfer k adds to the running sum into slice `j` at uv: slice
+    /// j ∓ d, d = k − 1 − source margin, read at level ⌊lods\[d − 1\]⌋ (clamped to the
+    /// coarsest); zero for d ≤ the receiver margin or outside the slices.
+    pub fn depth_term(&self, lods: &[f32], j: usize, negative: bool, k: usize, u: f32, v: f32) -> f32 {
         let max_level = self.levels.len() - 1 + self.level_offset;
-        let (source_margin, receiver_margin) = (SOURCE_MARGIN as i64, RECEIVER_MARGIN as i64);
-        let mut depth = 0.0f32;
-        let mut out = Vec::with_capacity(lods.len());
-        for k in 1..=lods.len() as i64 {
-            // Transfer k adds the slice at distance d = k − 1 − source margin from the receiver.
-            let d = k - 1 - source_margin;
-            if d > receiver_margin {
-                let layer = if negative { j as i64 + d } else { j as i64 - d };
-                if (0..self.slices as i64).contains(&layer) {
-                    let level = (lods[d as usize - 1].floor() as usize).min(max_level);
-                    depth += self.depth(level, layer as usize, u, v);
-                }
-            }
-            out.push((-depth).exp());
+        let d = k as i64 - 1 - SOURCE_MARGIN as i64;
+        if d <= RECEIVER_MARGIN as i64 {
+            return 0.0;
         }
-        out
+        let layer = if negative { j as i64 + d } else { j as i64 - d };
+        if !(0..self.slices as i64).contains(&layer) {
+            return 0.0;
+        }
+        let level = (lods[d as usize - 1].floor() as usize).min(max_level);
+        self.depth(level, layer as usize, u, v)
+    }
+
+    /// The transmittance of transfers k = 1 ..= `lods.len()` into slice `j` at uv: the running
+    /// sum of [`Self::depth_term`], all read at uv.
+    pub fn transmittances(&self, lods: &[f32], j: usize, negative: bool, u: f32, v: f32) -> Vec<f32> {
+        let mut depth = 0.0f32;
+        (1..=lods.len())
+            .map(|k| {
+                depth += self.depth_term(lods, j, negative, k, u, v);
+                (-depth).exp()
+            })
+            .collect()
     }
 }
 

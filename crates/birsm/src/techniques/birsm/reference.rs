@@ -520,43 +520,62 @@ pub fn transfer<const C: usize>(
     sum
 }
 
-/// Transfer group `g` summed at its s × s texel centres for receiving slice `j`, each texel's
-/// transfers attenuated by `transmittances(u, v)` (one per k, from k = 1) at its centre: the
-/// propagation's first stage.
+/// Transfer group `g` summed at its s × s texel centres for receiving slice `j`: the
+/// propagation's first stage. With `depth_term` (occlusion: the optical depth transfer k adds,
+/// [`super::opacity::OpacityAxis::depth_term`]), transfer k is attenuated by the running sum
+/// over the group's own transfers up to k at the texel's centre, and the second value is that
+/// sum over the whole group, Δ_g; the transfers before the group attenuate it in [`collect`],
+/// at the volume's texels.
 pub fn group_plane<const C: usize>(
     stack: &SliceStack<C>,
     lods: &[f32],
     g: &TransferGroup,
     j: usize,
     negative: bool,
-    transmittances: &dyn Fn(f32, f32) -> Option<Vec<f32>>,
-) -> Vec<[f32; C]> {
+    depth_term: Option<&dyn Fn(usize, f32, f32) -> f32>,
+) -> Vec<([f32; C], f32)> {
     let s = g.resolution as usize;
     (0..s * s)
         .map(|i| {
             let (u, v) = (((i % s) as f32 + 0.5) / s as f32, ((i / s) as f32 + 0.5) / s as f32);
-            let t = transmittances(u, v);
-            let t = |k: usize| t.as_ref().map_or(1.0, |t| t[k - 1]);
-            transfer(stack, lods, g.first..=g.last, j, negative, u, v, &t)
+            let mut depth = 0.0f32;
+            let mut t = vec![1.0f32; g.last as usize + 1];
+            if let Some(term) = depth_term {
+                for k in g.first..=g.last {
+                    depth += term(k as usize, u, v);
+                    t[k as usize] = (-depth).exp();
+                }
+            }
+            (transfer(stack, lods, g.first..=g.last, j, negative, u, v, &|k| t[k]), depth)
         })
         .collect()
 }
 
 /// The propagation's second stage at uv: the sum over groups of their planes ([`group_plane`])
-/// read bilinearly, zero outside.
+/// read bilinearly (zero outside), each attenuated by exp(−Σ Δ) of the groups before it, the Δ
+/// read bilinearly with clamp to the edge.
 pub fn collect<const C: usize>(
     groups: &[TransferGroup],
-    planes: &[Vec<[f32; C]>],
+    planes: &[Vec<([f32; C], f32)>],
     u: f32,
     v: f32,
 ) -> [f32; C] {
     let mut sum = [0.0f32; C];
+    let mut depth = 0.0f32;
     for (g, plane) in groups.iter().zip(planes) {
         let s = g.resolution as usize;
-        let read = bilinear_zero(s, u, v, |x, y| plane[y * s + x]);
+        let read = bilinear_zero(s, u, v, |x, y| plane[y * s + x].0);
+        let t = (-depth).exp();
         for c in 0..C {
-            sum[c] += read[c];
+            sum[c] += t * read[c];
         }
+        let clamp = |i: f32| (i.max(0.0) as usize).min(s - 1);
+        let (x, y) = (u * s as f32 - 0.5, v * s as f32 - 0.5);
+        let (fx, fy) = (x - x.floor(), y - y.floor());
+        let at = |dx: f32, dy: f32| plane[clamp(y.floor() + dy) * s + clamp(x.floor() + dx)].1;
+        let top = at(0.0, 0.0) + (at(1.0, 0.0) - at(0.0, 0.0)) * fx;
+        let bottom = at(0.0, 1.0) + (at(1.0, 1.0) - at(0.0, 1.0)) * fx;
+        depth += top + (bottom - top) * fy;
     }
     sum
 }
@@ -581,13 +600,16 @@ pub fn propagate(
         let mut texels = vec![[0.0; 4]; res * res * n];
         let mut moments = vec![[0.0; 4]; if slices.moments.is_some() { res * res * n } else { 0 }];
         for j in 0..n {
-            let t = |u: f32, v: f32| opacity.map(|o| o.axes[axis].transmittances(&lods, j, negative, u, v));
-            let flux_planes: Vec<Vec<[f32; 3]>> =
-                groups.iter().map(|g| group_plane(&slices.flux[f], &lods, g, j, negative, &t)).collect();
-            let moment_planes: Option<Vec<Vec<[f32; 4]>>> = slices
+            let term = |k: usize, u: f32, v: f32| {
+                opacity.map_or(0.0, |o| o.axes[axis].depth_term(&lods, j, negative, k, u, v))
+            };
+            let term: Option<&dyn Fn(usize, f32, f32) -> f32> = opacity.map(|_| &term as _);
+            let flux_planes: Vec<_> =
+                groups.iter().map(|g| group_plane(&slices.flux[f], &lods, g, j, negative, term)).collect();
+            let moment_planes: Option<Vec<_>> = slices
                 .moments
                 .as_ref()
-                .map(|m| groups.iter().map(|g| group_plane(&m[f], &lods, g, j, negative, &t)).collect());
+                .map(|m| groups.iter().map(|g| group_plane(&m[f], &lods, g, j, negative, term)).collect());
             for y in 0..res {
                 for x in 0..res {
                     let (u, v) = ((x as f32 + 0.5) / res as f32, (y as f32 + 0.5) / res as f32);
@@ -975,7 +997,7 @@ mod tests {
                 let d = k as f32 * delta;
                 // As the propagation computes it: each group at its resolution, upsampled.
                 let planes: Vec<_> =
-                    groups.iter().map(|g| group_plane(stack, &lods, g, k, false, &|_, _| None)).collect();
+                    groups.iter().map(|g| group_plane(stack, &lods, g, k, false, None)).collect();
                 let birsm = |u: f32, v: f32| collect(&groups, &planes, u, v)[0] * scale;
                 let exact = |u: f32, v: f32| {
                     vpls.iter()
