@@ -149,7 +149,8 @@ impl OpacityTextures {
 /// stages of the propagation.
 #[derive(Debug)]
 pub struct TransferPlanes {
-    /// The groups of all axes: (resolution s, first k, last k, first texel in the family).
+    /// The groups of all axes: (cells | node grid << 16, first k, last k, first sample in the
+    /// family).
     pub table: wgpu::Buffer,
     /// The group sums of all families (vec4 flux, and moments after each with moments).
     pub planes: wgpu::Buffer,
@@ -177,8 +178,9 @@ impl TransferPlanes {
             let first_entry = table.len() as u32;
             let mut texels = 0u32;
             for g in axis {
-                table.push([g.resolution, g.first, g.last, texels]);
-                texels += g.resolution * g.resolution * n;
+                // x: cells, and 1 << 16 for a node grid.
+                table.push([g.resolution | (g.nodes as u32) << 16, g.first, g.last, texels]);
+                texels += g.side() * g.side() * n;
             }
             families[f] = [axis.len() as u32, first_entry, element, texels];
             element += texels * stride;

@@ -8,9 +8,11 @@
 // Filtering is done here with texel loads, so the result does not depend on the sampler's
 // precision.
 // Two stages, so that the cost does not grow with T (a convolution pyramid): `cs_groups` sums
-// each group of transfers whose finest read is the same level at that level's texel centres
-// (min(V, 2R >> ⌊lod⌋)² per slice, techniques/birsm/mod.rs `transfer_groups`) into a buffer;
-// `cs_collect` reads every group bilinearly (zero outside) at the volume's texels, adds them and
+// each group of transfers whose finest read is the same level on the nodes of a grid of twice
+// that level's resolution, (2R >> ⌊lod⌋ + 1)² per slice, where that is coarser than the volume,
+// else at the volume's texels (techniques/birsm/mod.rs `transfer_groups`, which shows why that is
+// exact) into a buffer;
+// `cs_collect` interpolates every group bilinearly at the volume's texels, adds them and
 // writes the family's light volume.
 // With DIRECTIONAL the moment slices are spread by the same kernel, and the volume's alpha gets
 // the sources' in-plane variance times luminance, L·σ² = M2 − (M1_u² + M1_v²)/L, a second
@@ -40,8 +42,8 @@ struct PropagateParams {
     groups: vec4<u32>,
 };
 
-// One transfer group: x: resolution s; y: first k; z: last k; w: its first texel (within the
-// family's P).
+// One transfer group: x: cells n, plus 1 << 16 for a grid of (n + 1)² nodes at i / n (else the
+// volume's n² texel centres); y: first k; z: last k; w: its first sample (within the family's P).
 struct Group {
     v: vec4<u32>,
 };
@@ -168,9 +170,15 @@ fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
         }
         g = next;
     }
-    let s = g.x;
+    let n = g.x & 0xffffu;
+    let nodes = (g.x >> 16u) == 1u;
+    let s = n + select(0u, 1u, nodes);
     let local = index - g.w;
-    let uv = (vec2<f32>(vec2<u32>(local % s, (local / s) % s)) + 0.5) / f32(s);
+    let i = vec2<f32>(vec2<u32>(local % s, (local / s) % s));
+    var uv = (i + 0.5) / f32(n);
+    if nodes {
+        uv = i / f32(n);
+    }
     let j = i32(local / (s * s));
     let max_level = params.sizes.z - 1u;
     var sum = vec3<f32>(0.0);
@@ -215,40 +223,38 @@ fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
     }
 }
 
-// Texel (x, y) of slice j of group g, zero outside its plane.
-fn plane_texel(g: vec4<u32>, c: vec2<i32>, j: u32) -> Texels {
-    var t: Texels;
-    let s = i32(g.x);
-    if any(c < vec2<i32>(0)) || any(c >= vec2<i32>(s)) {
+// A group sample: flux, moments and the group's optical depth Δ.
+struct Sample {
+    texels: Texels,
+    depth: f32,
+};
+
+// Sample c of slice j of group g (s samples per side), zero outside.
+fn plane_sample(g: vec4<u32>, s: u32, c: vec2<i32>, j: u32) -> Sample {
+    var t: Sample;
+    if any(c < vec2<i32>(0)) || any(c >= vec2<i32>(i32(s))) {
         return t;
     }
-    let at = params.groups.z + (g.w + (j * g.x + u32(c.y)) * g.x + u32(c.x)) * stride();
-    t.flux = planes[at].rgb;
+    let at = params.groups.z + (g.w + (j * s + u32(c.y)) * s + u32(c.x)) * stride();
+    let flux = planes[at];
+    t.texels.flux = flux.rgb;
+    t.depth = flux.w;
     if DIRECTIONAL {
-        t.moments = planes[at + 1u];
+        t.texels.moments = planes[at + 1u];
     }
     return t;
 }
 
-// Δ of group g (its sum's w) at uv, bilinear with clamp to the edge.
-fn plane_depth(g: vec4<u32>, uv: vec2<f32>, j: u32) -> f32 {
-    let s = i32(g.x);
-    let x = uv * f32(s) - 0.5;
-    let x0 = floor(x);
-    let f = x - x0;
-    let i0 = vec2<i32>(x0);
-    var d: array<f32, 4>;
-    for (var i = 0; i < 4; i++) {
-        let c = clamp(i0 + vec2<i32>(i % 2, i / 2), vec2<i32>(0), vec2<i32>(s - 1));
-        d[i] = planes[params.groups.z + (g.w + (j * g.x + u32(c.y)) * g.x + u32(c.x)) * stride()].w;
-    }
-    let top = d[0] + (d[1] - d[0]) * f.x;
-    let bottom = d[2] + (d[3] - d[2]) * f.x;
-    return top + (bottom - top) * f.y;
+fn lerp_samples(a: Sample, b: Sample, f: f32) -> Sample {
+    var t: Sample;
+    t.texels = lerp_texels(a.texels, b.texels, f);
+    t.depth = a.depth + (b.depth - a.depth) * f;
+    return t;
 }
 
-// Stage 2: the sum of every group's bilinear read at a volume texel, each attenuated by the
-// optical depth of the groups before it.
+// Stage 2: the sum of every group's bilinear read between its samples at a volume texel, each
+// attenuated by the optical depth Δ of the groups before it. The volume's own texel centres
+// (fine groups) are read directly; nodes (coarse groups) cover the plane.
 @compute @workgroup_size(4, 4, 4)
 fn cs_collect(@builtin(global_invocation_id) id: vec3<u32>) {
     let v = params.sizes.y;
@@ -261,27 +267,28 @@ fn cs_collect(@builtin(global_invocation_id) id: vec3<u32>) {
     var optical_depth = 0.0;
     for (var i = 0u; i < params.groups.x; i++) {
         let g = groups[params.groups.y + i].v;
-        var c: Texels;
-        let t = exp(-optical_depth);
-        if OCCLUSION {
-            optical_depth += plane_depth(g, uv, id.z);
-        }
-        if g.x == v {
-            c = plane_texel(g, vec2<i32>(id.xy), id.z);
+        let n = g.x & 0xffffu;
+        var c: Sample;
+        if (g.x >> 16u) == 0u {
+            c = plane_sample(g, n, vec2<i32>(id.xy), id.z);
         } else {
-            let x = uv * f32(g.x) - 0.5;
+            let x = uv * f32(n);
             let x0 = floor(x);
             let f = x - x0;
             let i0 = vec2<i32>(x0);
-            let a = plane_texel(g, i0, id.z);
-            let b = plane_texel(g, i0 + vec2<i32>(1, 0), id.z);
-            let cc = plane_texel(g, i0 + vec2<i32>(0, 1), id.z);
-            let d = plane_texel(g, i0 + vec2<i32>(1, 1), id.z);
-            c = lerp_texels(lerp_texels(a, b, f.x), lerp_texels(cc, d, f.x), f.y);
+            let a = plane_sample(g, n + 1u, i0, id.z);
+            let b = plane_sample(g, n + 1u, i0 + vec2<i32>(1, 0), id.z);
+            let cc = plane_sample(g, n + 1u, i0 + vec2<i32>(0, 1), id.z);
+            let d = plane_sample(g, n + 1u, i0 + vec2<i32>(1, 1), id.z);
+            c = lerp_samples(lerp_samples(a, b, f.x), lerp_samples(cc, d, f.x), f.y);
         }
-        sum.flux += t * c.flux;
+        let t = exp(-optical_depth);
+        sum.flux += t * c.texels.flux;
         if DIRECTIONAL {
-            sum.moments += t * c.moments;
+            sum.moments += t * c.texels.moments;
+        }
+        if OCCLUSION {
+            optical_depth += c.depth;
         }
     }
     var spread = 0.0;

@@ -354,38 +354,61 @@ pub fn transfer_lod(volume: &SceneVolume, settings: &BirsmSettings, axis: usize,
 }
 
 /// Transfers `first ..= last` (1-based k) of one axis whose narrowest component reads the same
-/// mip level: the propagation sums them at twice that level's resolution and upsamples the sum
-/// bilinearly to the light volume (a convolution pyramid, docs/birsm.md "What the light costs,
-/// and how it was cut"), so its cost does not grow with T.
+/// mip level: the propagation sums them on a coarser grid and interpolates the sum bilinearly
+/// to the light volume (a convolution pyramid, docs/birsm.md "What the light costs, and how it
+/// was cut"), so its cost does not grow with T.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct TransferGroup {
-    /// In-plane resolution the group is summed at: min(V, 2R >> ⌊lod⌋), lod its transfers'.
+    /// Cells per side of the grid the group is summed on: 2R >> ⌊lod⌋ where that is below the
+    /// volume's V, else V.
     pub resolution: u32,
+    /// Whether the grid's samples are its `resolution + 1` nodes per side, at i / resolution
+    /// (coarse groups), or the volume's texel centres, at (i + ½) / V.
+    pub nodes: bool,
     /// First transfer k.
     pub first: u32,
     /// Last transfer k (inclusive).
     pub last: u32,
 }
 
+impl TransferGroup {
+    /// Samples per side of its grid.
+    pub fn side(&self) -> u32 {
+        self.resolution + self.nodes as u32
+    }
+
+    /// The position in \[0,1\] of sample `i` along a side.
+    pub fn sample(&self, i: usize) -> f32 {
+        if self.nodes {
+            i as f32 / self.resolution as f32
+        } else {
+            (i as f32 + 0.5) / self.resolution as f32
+        }
+    }
+}
+
 /// The transfer groups of the transfer lods `lods` (k = 1 ..= T, one axis): consecutive
 /// transfers of the same [`TransferGroup::resolution`].
 ///
-/// The narrowest component of a transfer is the bilinear read of level ⌊lod⌋; sampled at that
-/// level's own texel centres and upsampled, it would come back unchanged, but the coarser
-/// components, and the sum, are resampled, which widens the spot and lowers its peak where a
-/// small source sits between coarse texels (measured: 0.57 of the exact irradiance straight
-/// above a small emitter, test `directional_receivers_take_their_cosine_share`, against 0.61
-/// at twice the resolution). Twice the level's resolution halves that resampling for 4× the
-/// texels of a group, still independent of T.
+/// Why nodes at twice the level's resolution: a transfer is a sum of bilinear reads of levels
+/// ⌊lod⌋ … ⌊lod⌋ + 3, each piecewise bilinear between its texel centres, zero outside the plane.
+/// Every level's texel centres and the plane's edges lie on the nodes of a grid of 2·(R >> ⌊lod⌋)
+/// cells, so bilinear interpolation of the group's sum between those nodes reproduces it exactly
+/// — the pyramid equals the direct sum (up to occlusion, whose transmittance is not
+/// piecewise bilinear). Sampling at the level's own texel centres instead (a first version)
+/// resampled the coarser components: it widened a small source's spot, lowered its peak to 0.57
+/// of the exact irradiance straight above it (test `directional_receivers_take_their_cosine_share`)
+/// and darkened the light near the box's sides.
 pub fn transfer_groups(lods: &[f32], settings: &BirsmSettings) -> Vec<TransferGroup> {
     let (r, v) = (settings.slice_resolution, settings.volume_resolution());
     let max_level = settings.mip_levels() - 1;
     let mut groups: Vec<TransferGroup> = Vec::new();
     for (k, lod) in (1u32..).zip(lods) {
-        let resolution = v.min((2 * r) >> (lod.floor() as u32).min(max_level));
+        let cells = (2 * r) >> (lod.floor() as u32).min(max_level);
+        let (resolution, nodes) = if cells < v { (cells, true) } else { (v, false) };
         match groups.last_mut() {
-            Some(g) if g.resolution == resolution => g.last = k,
-            _ => groups.push(TransferGroup { resolution, first: k, last: k }),
+            Some(g) if g.resolution == resolution && g.nodes == nodes => g.last = k,
+            _ => groups.push(TransferGroup { resolution, nodes, first: k, last: k }),
         }
     }
     groups

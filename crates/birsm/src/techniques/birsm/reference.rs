@@ -520,8 +520,8 @@ pub fn transfer<const C: usize>(
     sum
 }
 
-/// Transfer group `g` summed at its s × s texel centres for receiving slice `j`: the
-/// propagation's first stage. With `depth_term` (occlusion: the optical depth transfer k adds,
+/// Transfer group `g` summed at its samples ([`TransferGroup::sample`]) for receiving slice `j`:
+/// the propagation's first stage. With `depth_term` (occlusion: the optical depth transfer k adds,
 /// [`super::opacity::OpacityAxis::depth_term`]), transfer k is attenuated by the running sum
 /// over the group's own transfers up to k at the texel's centre, and the second value is that
 /// sum over the whole group, Δ_g; the transfers before the group attenuate it in [`collect`],
@@ -534,10 +534,10 @@ pub fn group_plane<const C: usize>(
     negative: bool,
     depth_term: Option<&dyn Fn(usize, f32, f32) -> f32>,
 ) -> Vec<([f32; C], f32)> {
-    let s = g.resolution as usize;
+    let s = g.side() as usize;
     (0..s * s)
         .map(|i| {
-            let (u, v) = (((i % s) as f32 + 0.5) / s as f32, ((i / s) as f32 + 0.5) / s as f32);
+            let (u, v) = (g.sample(i % s), g.sample(i / s));
             let mut depth = 0.0f32;
             let mut t = vec![1.0f32; g.last as usize + 1];
             if let Some(term) = depth_term {
@@ -552,8 +552,8 @@ pub fn group_plane<const C: usize>(
 }
 
 /// The propagation's second stage at uv: the sum over groups of their planes ([`group_plane`])
-/// read bilinearly (zero outside), each attenuated by exp(−Σ Δ) of the groups before it, the Δ
-/// read bilinearly with clamp to the edge.
+/// read bilinearly between their samples (nodes, or the volume's texel centres, zero outside),
+/// each attenuated by exp(−Σ Δ) of the groups before it.
 pub fn collect<const C: usize>(
     groups: &[TransferGroup],
     planes: &[Vec<([f32; C], f32)>],
@@ -563,19 +563,33 @@ pub fn collect<const C: usize>(
     let mut sum = [0.0f32; C];
     let mut depth = 0.0f32;
     for (g, plane) in groups.iter().zip(planes) {
-        let s = g.resolution as usize;
-        let read = bilinear_zero(s, u, v, |x, y| plane[y * s + x].0);
+        let s = g.side() as usize;
+        // Sample coordinates: nodes at i / n, texel centres at (i + ½) / n.
+        let offset = if g.nodes { 0.0 } else { 0.5 };
+        let n = g.resolution as f32;
+        let (x, y) = (u * n - offset, v * n - offset);
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        // Texel centres: zero outside (as the slices are read); nodes cover the plane.
+        let at = |dx: f32, dy: f32| {
+            let (xi, yi) = (x0 + dx, y0 + dy);
+            if xi < 0.0 || yi < 0.0 || xi >= s as f32 || yi >= s as f32 {
+                ([0.0f32; C], 0.0)
+            } else {
+                plane[yi as usize * s + xi as usize]
+            }
+        };
+        let (a, b, c, d) = (at(0.0, 0.0), at(1.0, 0.0), at(0.0, 1.0), at(1.0, 1.0));
+        let lerp = |p: f32, q: f32, r: f32, w: f32| {
+            let top = p + (q - p) * fx;
+            let bottom = r + (w - r) * fx;
+            top + (bottom - top) * fy
+        };
         let t = (-depth).exp();
-        for c in 0..C {
-            sum[c] += t * read[c];
+        for i in 0..C {
+            sum[i] += t * lerp(a.0[i], b.0[i], c.0[i], d.0[i]);
         }
-        let clamp = |i: f32| (i.max(0.0) as usize).min(s - 1);
-        let (x, y) = (u * s as f32 - 0.5, v * s as f32 - 0.5);
-        let (fx, fy) = (x - x.floor(), y - y.floor());
-        let at = |dx: f32, dy: f32| plane[clamp(y.floor() + dy) * s + clamp(x.floor() + dx)].1;
-        let top = at(0.0, 0.0) + (at(1.0, 0.0) - at(0.0, 0.0)) * fx;
-        let bottom = at(0.0, 1.0) + (at(1.0, 1.0) - at(0.0, 1.0)) * fx;
-        depth += top + (bottom - top) * fy;
+        depth += lerp(a.1, b.1, c.1, d.1);
     }
     sum
 }
