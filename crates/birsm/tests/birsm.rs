@@ -306,8 +306,8 @@ fn room_sun_patch_lights_the_ceiling_and_the_shadowed_walls() {
 /// and 1°, judged by the 99.5th percentile of the pixels' change (a pop moves a band of
 /// hundreds of pixels): single RSM texels crossing silhouettes (the window's edge in `room`) set
 /// the worst few pixels, with any filter — the worst pixel changes by 0.026–0.036 of the image
-/// maximum at 0.25° and 0.5°, and by 0.050 at 0.5° with the 2 × 2 RSM reduction (one spot by the
-/// window frame; the mean change 0.0020 either way).
+/// maximum at 0.25° and 0.5°, and by 0.046 at 0.5° with the 2 × 2 RSM reduction and the trilinear
+/// filter (one spot by the window frame; the mean change 0.0020 either way).
 #[test]
 fn a_small_light_move_changes_the_indirect_light_smoothly() {
     let gpu = gpu();

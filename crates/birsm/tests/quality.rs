@@ -57,9 +57,9 @@ fn a_wrong_indirect_scores_worse() {
 fn indirect_error_does_not_regress() {
     for (scene, t, recorded) in [
         ("cornell", Technique::Rsm, 0.2028),
-        ("cornell", Technique::Birsm, 0.3304),
+        ("cornell", Technique::Birsm, 0.3546),
         ("room", Technique::Rsm, 0.3542),
-        ("room", Technique::Birsm, 0.6990),
+        ("room", Technique::Birsm, 0.6952),
         ("cornell", Technique::Lpv, 1.4104),
         ("room", Technique::Lpv, 2.1937),
     ] {

@@ -332,7 +332,7 @@ pub fn family(axis: usize, negative: bool) -> usize {
 /// a_small_emitter_spreads_like_lambertian_emitters`) measured the half-maximum radius averaged
 /// over emitter positions at 0.71–0.94 of the exact one with the fitted width, and 0.86–1.07
 /// with widths scaled by 0.95/0.8, which is what the transfer uses (read continuously; as the
-/// propagation's pyramid computes it, [`transfer_groups`], 0.99–1.18). Consecutive components share
+/// propagation's pyramid computes it, [`transfer_groups`], 0.86–1.15). Consecutive components share
 /// mip levels, so a transfer costs four bilinear reads. Where a component is wider than the
 /// slice plane its light is spread beyond the scene box and lost (it would have left through the
 /// side walls): it is scaled by (plane / width)².

@@ -586,8 +586,8 @@ pub fn collect<const C: usize>(
             top + (bottom - top) * fy
         };
         let t = (-depth).exp();
-        for i in 0..C {
-            sum[i] += t * lerp(a.0[i], b.0[i], c.0[i], d.0[i]);
+        for (i, out) in sum.iter_mut().enumerate() {
+            *out += t * lerp(a.0[i], b.0[i], c.0[i], d.0[i]);
         }
         depth += lerp(a.1, b.1, c.1, d.1);
     }
