@@ -1,8 +1,9 @@
 //! BIRSM propagation transfer (thesis eqs. 3.1–3.2): for each family, every slice sums the light
 //! of the T slices behind it, each read at the mip level whose spread matches a Lambertian
 //! emitter at that distance (`propagate.wgsl`), into the family's 3D light volume. Transfers
-//! are summed in groups at the resolution of the level they read ([`TransferGroup`]) and the
-//! groups upsampled and added, so the cost grows with log T, not T.
+//! that read the same finest level are summed once per node of a grid of twice that level's
+//! resolution ([`TransferGroup`]) and interpolated at the volume's texels, which reproduces the
+//! direct sum exactly; the cost grows with log T, not T.
 //!
 //! With moments (`DIRECTIONAL`) the same kernel spreads them; with occlusion (`OCCLUSION`) each
 //! transfer is attenuated by the scene's opacity between its slices ([`OpacityTextures`]).
@@ -152,9 +153,10 @@ pub struct TransferPlanes {
     /// The groups of all axes: (cells | node grid << 16, first k, last k, first sample in the
     /// family).
     pub table: wgpu::Buffer,
-    /// The group sums of all families (vec4 flux, and moments after each with moments).
-    pub planes: wgpu::Buffer,
-    /// Per family: [groups, first table entry, first element in `planes`, group texels P].
+    /// The group sums, one buffer per family (vec4 flux and Δ, and moments after each with
+    /// moments), each within [`BirsmSettings::propagation_buffer_bytes`].
+    pub planes: [wgpu::Buffer; 6],
+    /// Per family: [groups, first table entry, first element in its buffer (0), group samples P].
     pub families: [[u32; 4]; 6],
 }
 
@@ -162,39 +164,37 @@ impl TransferPlanes {
     /// Lays out and allocates the sums of `groups` (one list per axis) for `settings`.
     pub fn new(device: &wgpu::Device, settings: &BirsmSettings, groups: &[Vec<TransferGroup>; 3]) -> Self {
         let n = settings.slices;
-        let stride = if settings.directional { 2 } else { 1 };
+        let stride: u64 = if settings.directional { 2 } else { 1 };
         let mut table: Vec<[u32; 4]> = Vec::new();
         let mut families = [[0u32; 4]; 6];
-        let mut element = 0u32;
         for f in 0..6 {
             let axis = &groups[f / 2];
             // Both families of an axis share its table entries.
             if f % 2 == 1 {
-                let texels = families[f - 1][3];
-                families[f] = [axis.len() as u32, families[f - 1][1], element, texels];
-                element += texels * stride;
+                families[f] = [axis.len() as u32, families[f - 1][1], 0, families[f - 1][3]];
                 continue;
             }
             let first_entry = table.len() as u32;
-            let mut texels = 0u32;
+            let mut samples = 0u32;
             for g in axis {
                 // x: cells, and 1 << 16 for a node grid.
-                table.push([g.resolution | (g.nodes as u32) << 16, g.first, g.last, texels]);
-                texels += g.side() * g.side() * n;
+                table.push([g.resolution | (g.nodes as u32) << 16, g.first, g.last, samples]);
+                samples += g.side() * g.side() * n;
             }
-            families[f] = [axis.len() as u32, first_entry, element, texels];
-            element += texels * stride;
+            families[f] = [axis.len() as u32, first_entry, 0, samples];
         }
         let table = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("birsm_propagate_groups"),
             contents: bytemuck::cast_slice(&table),
             usage: wgpu::BufferUsages::STORAGE,
         });
-        let planes = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("birsm_propagate_planes"),
-            size: 16 * u64::from(element.max(1)),
-            usage: wgpu::BufferUsages::STORAGE,
-            mapped_at_creation: false,
+        let planes = std::array::from_fn(|f| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(&format!("birsm_propagate_planes_{}", FAMILY_NAMES[f])),
+                size: 16 * u64::from(families[f][3].max(1)) * stride,
+                usage: wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
+            })
         });
         Self { table, planes, families }
     }
@@ -288,7 +288,7 @@ impl PropagatePass {
                 view_entry(5, &out.moment_views[f]),
                 view_entry(6, &opacity.views[f / 2]),
                 buffer_entry(7, &planes.table),
-                buffer_entry(8, &planes.planes),
+                buffer_entry(8, &planes.planes[f]),
             ],
         })
     }

@@ -230,6 +230,17 @@ impl BirsmSettings {
         2 * self.slices as u64 * (self.slice_resolution as u64).pow(2) * self.injection_words() as u64 * 4
     }
 
+    /// An upper bound on the bytes of one family's buffer of transfer-group sums
+    /// (`passes/propagate` `TransferPlanes`): the volume's V² samples per slice and one node
+    /// grid of c + 1 per side for every power of two c below V, 16 bytes a sample (32 with
+    /// moments).
+    pub fn propagation_buffer_bytes(&self) -> u64 {
+        let v = u64::from(self.volume_resolution());
+        let per_slice = v * v
+            + (0..v.ilog2() + 1).map(|i| 1u64 << i).filter(|c| *c < v).map(|c| (c + 1).pow(2)).sum::<u64>();
+        per_slice * u64::from(self.slices) * if self.directional { 32 } else { 16 }
+    }
+
     /// Checks the ranges and the device's limits.
     pub fn validate(&self, limits: &wgpu::Limits) -> Result<()> {
         let bad = |m: String| Err(Error::InvalidSettings(m));
@@ -256,6 +267,14 @@ impl BirsmSettings {
         if bytes > limits.max_storage_buffer_binding_size || bytes > limits.max_buffer_size {
             return bad(format!(
                 "BIRSM {} slices of {r}² need {bytes}-byte injection buffers, more than this device's \
+                 max_storage_buffer_binding_size ({})",
+                self.slices, limits.max_storage_buffer_binding_size
+            ));
+        }
+        let planes = self.propagation_buffer_bytes();
+        if planes > limits.max_storage_buffer_binding_size || planes > limits.max_buffer_size {
+            return bad(format!(
+                "BIRSM {} slices of {r}² need {planes}-byte propagation buffers, more than this device's \
                  max_storage_buffer_binding_size ({})",
                 self.slices, limits.max_storage_buffer_binding_size
             ));
@@ -588,6 +607,28 @@ mod tests {
         assert!((l2 - l1 - 1.0).abs() < 1e-5 && (l4 - l2 - 1.0).abs() < 1e-5);
         // 128² slices, 32 slices: a slice is 4 texels thick, k = 1 reads log2(3.2).
         assert!((l1 - (4.0f32 * KERNEL_WIDTH_PER_DISTANCE).log2()).abs() < 1e-4);
+    }
+
+    #[test]
+    fn the_propagation_buffer_bound_holds_for_any_box() {
+        // Every family's group sums fit the bound, for boxes of any aspect (the lods differ per
+        // axis) and sizes whose V is not a power of two.
+        for (slices, r) in [(32u32, 128u32), (24, 64), (128, 128), (17, 512), (8, 16)] {
+            let s = BirsmSettings { slices, transfers: slices, slice_resolution: r, ..Default::default() };
+            for size in [Vec3::ONE, Vec3::new(4.0, 1.0, 0.25), Vec3::new(0.1, 3.0, 1.0)] {
+                let volume = SceneVolume { min: Vec3::ZERO, size };
+                for axis in 0..3 {
+                    let lods = reference::transfer_lods(&volume, &s, axis);
+                    let samples: u64 =
+                        transfer_groups(&lods, &s).iter().map(|g| u64::from(g.side()).pow(2)).sum();
+                    let bytes = samples * u64::from(slices) * 32;
+                    assert!(
+                        bytes <= s.propagation_buffer_bytes(),
+                        "{slices} slices of {r}², {size}, axis {axis}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]
