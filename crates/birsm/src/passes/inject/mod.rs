@@ -178,15 +178,16 @@ pub struct ReduceParams {
     pub config: [u32; 4],
 }
 
-/// The bind groups of the 2 × 2 reduction: the reduction itself, and the scatter of its VPLs.
+/// The 2 × 2 reduction: its output and bind groups — the reduction itself, and the scatter of
+/// its VPLs.
 #[derive(Debug)]
 pub struct MergeGroups {
+    /// What `reduce.wgsl` writes.
+    pub rsm: MergedRsm,
     /// `reduce.wgsl`.
     pub reduce: wgpu::BindGroup,
-    /// `inject.wgsl` over [`MergedRsm`].
+    /// `inject.wgsl` over [`Self::rsm`].
     pub inject: wgpu::BindGroup,
-    /// Texels per side of [`MergedRsm`].
-    pub resolution: u32,
 }
 
 /// Mirror of WGSL `InjectParams`.
@@ -427,7 +428,7 @@ impl InjectPass {
         match merge {
             None => dispatch(encoder, "birsm_inject_pass", &self.inject[d], &[(inject, [g, g, 1])]),
             Some(m) => {
-                let h = m.resolution.div_ceil(8);
+                let h = m.rsm.resolution.div_ceil(8);
                 dispatch(encoder, "birsm_inject_reduce_pass", &self.reduce, &[(&m.reduce, [h, h, 1])]);
                 dispatch(encoder, "birsm_inject_merged_pass", &self.inject[d], &[(&m.inject, [h, h, 1])]);
                 dispatch(encoder, "birsm_inject_fallback_pass", &self.fallback[d], &[(inject, [g, g, 1])]);

@@ -156,7 +156,7 @@ pub struct TransferPlanes {
     /// The group sums, one buffer per family (vec4 flux and Δ, and moments after each with
     /// moments), each within [`BirsmSettings::propagation_buffer_bytes`].
     pub planes: [wgpu::Buffer; 6],
-    /// Per family: [groups, first table entry, first element in its buffer (0), group samples P].
+    /// Per family: [groups, first table entry, 0 (unused), group samples P].
     pub families: [[u32; 4]; 6],
 }
 
@@ -167,13 +167,7 @@ impl TransferPlanes {
         let stride: u64 = if settings.directional { 2 } else { 1 };
         let mut table: Vec<[u32; 4]> = Vec::new();
         let mut families = [[0u32; 4]; 6];
-        for f in 0..6 {
-            let axis = &groups[f / 2];
-            // Both families of an axis share its table entries.
-            if f % 2 == 1 {
-                families[f] = [axis.len() as u32, families[f - 1][1], 0, families[f - 1][3]];
-                continue;
-            }
+        for (a, axis) in groups.iter().enumerate() {
             let first_entry = table.len() as u32;
             let mut samples = 0u32;
             for g in axis {
@@ -181,7 +175,9 @@ impl TransferPlanes {
                 table.push([g.resolution | (g.nodes as u32) << 16, g.first, g.last, samples]);
                 samples += g.side() * g.side() * n;
             }
-            families[f] = [axis.len() as u32, first_entry, 0, samples];
+            // Both families of an axis share its table entries.
+            families[2 * a] = [axis.len() as u32, first_entry, 0, samples];
+            families[2 * a + 1] = families[2 * a];
         }
         let table = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("birsm_propagate_groups"),
@@ -210,7 +206,7 @@ pub struct PropagateParams {
     pub sizes: [u32; 4],
     /// Opacity: resolution R_o, level offset log2(R / R_o), its levels.
     pub opacity: [u32; 4],
-    /// Transfer groups, first table entry, first element in the planes, group texels
+    /// Transfer groups, first table entry, 0 (unused), group samples
     /// ([`TransferPlanes::families`]).
     pub groups: [u32; 4],
 }

@@ -37,8 +37,8 @@ struct PropagateParams {
     // x: opacity resolution R_o; y: level offset (slice level l reads opacity level l - y); z: its
     // levels.
     opacity: vec4<u32>,
-    // x: transfer groups; y: this axis' first entry in `groups`; z: this family's first element
-    // in `planes`; w: the family's group texels P = Σ s² · N.
+    // x: transfer groups; y: this axis' first entry in `groups`; z: unused (each family has its
+    // own `planes`); w: the family's group samples P = Σ side² · N.
     groups: vec4<u32>,
 };
 
@@ -215,7 +215,7 @@ fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
             }
         }
     }
-    let at = params.groups.z + index * stride();
+    let at = index * stride();
     // w: the group's whole optical depth Δ_g, for the groups after it.
     planes[at] = vec4<f32>(sum, optical_depth);
     if DIRECTIONAL {
@@ -235,7 +235,7 @@ fn plane_sample(g: vec4<u32>, s: u32, c: vec2<i32>, j: u32) -> Sample {
     if any(c < vec2<i32>(0)) || any(c >= vec2<i32>(i32(s))) {
         return t;
     }
-    let at = params.groups.z + (g.w + (j * s + u32(c.y)) * s + u32(c.x)) * stride();
+    let at = (g.w + (j * s + u32(c.y)) * s + u32(c.x)) * stride();
     let flux = planes[at];
     t.texels.flux = flux.rgb;
     t.depth = flux.w;

@@ -75,7 +75,7 @@ pub struct BirsmResources {
     gather_params: wgpu::Buffer,
     inject_group: wgpu::BindGroup,
     /// With [`BirsmSettings::rsm_block`] = 2: the reduced RSM and its bind groups.
-    merge: Option<(MergedRsm, MergeGroups)>,
+    merge: Option<MergeGroups>,
     resolve_groups: [wgpu::BindGroup; 6],
     mip_groups: [Vec<wgpu::BindGroup>; 6],
     moment_mip_groups: Option<[Vec<wgpu::BindGroup>; 6]>,
@@ -181,32 +181,23 @@ impl BirsmResources {
                 config: [rsm.resolution, merge_cells(&volume, settings), 0, 0],
             };
             let reduce_buffer = uniform(device, "birsm_inject_reduce_params", bytemuck::bytes_of(&p));
-            let merged_params = InjectParams {
-                config: [
-                    inject_params.config[0],
-                    inject_params.config[1],
-                    inject_params.config[2],
-                    merged.resolution,
-                ],
-                ..inject_params
-            };
+            let mut config = inject_params.config;
+            config[3] = merged.resolution;
+            let merged_params = InjectParams { config, ..inject_params };
             let merged_buffer =
                 uniform(device, "birsm_inject_merged_params", bytemuck::bytes_of(&merged_params));
-            let groups = MergeGroups {
-                reduce: passes.inject.bind_reduce(device, rsm, &merged, &reduce_buffer),
-                inject: passes.inject.bind_inject(
-                    device,
-                    [&merged.position.view, &merged.normal.view, &merged.flux.view],
-                    &slices,
-                    &merged_buffer,
-                    &merged.position.view,
-                ),
-                resolution: merged.resolution,
-            };
+            let reduce = passes.inject.bind_reduce(device, rsm, &merged, &reduce_buffer);
+            let inject = passes.inject.bind_inject(
+                device,
+                [&merged.position.view, &merged.normal.view, &merged.flux.view],
+                &slices,
+                &merged_buffer,
+                &merged.position.view,
+            );
             buffers.extend([reduce_buffer, merged_buffer]);
-            (merged, groups)
+            MergeGroups { rsm: merged, reduce, inject }
         });
-        let merged_view = merge.as_ref().map_or(&rsm.position.view, |(m, _)| &m.position.view);
+        let merged_view = merge.as_ref().map_or(&rsm.position.view, |m| &m.rsm.position.view);
         let inject_group = passes.inject.bind_inject(device, rsm_views, &slices, &inject_buffer, merged_view);
         let resolve_groups =
             std::array::from_fn(|f| passes.inject.bind_resolve(device, &slices, f, &resolve_buffers[f]));
@@ -308,7 +299,7 @@ impl BirsmResources {
             &self.slices,
             self.rsm_resolution,
             &self.inject_group,
-            self.merge.as_ref().map(|(_, g)| g),
+            self.merge.as_ref(),
             &self.resolve_groups,
         );
         encoder.pop_debug_group();

@@ -80,8 +80,18 @@ pub fn bilinear_zero<const C: usize>(
     v: f32,
     at: impl Fn(usize, usize) -> [f32; C],
 ) -> [f32; C] {
+    bilinear_grid(s, u * s as f32 - 0.5, v * s as f32 - 0.5, at)
+}
+
+/// Bilinear interpolation at grid coordinates (x, y) — sample (i, j) at (i, j) — of an s × s
+/// grid of samples `at(i, j)`, zero outside.
+pub fn bilinear_grid<const C: usize>(
+    s: usize,
+    x: f32,
+    y: f32,
+    at: impl Fn(usize, usize) -> [f32; C],
+) -> [f32; C] {
     let s = s as i32;
-    let (x, y) = (u * s as f32 - 0.5, v * s as f32 - 0.5);
     let (x0, y0) = (x.floor(), y.floor());
     let (fx, fy) = (x - x0, y - y0);
     let at = |xi: i32, yi: i32| {
@@ -110,20 +120,6 @@ pub struct Slices {
     pub moments: Option<[SliceStack<4>; 6]>,
 }
 
-/// What one splat of the injection adds: light of family (`axis`, `negative`) at `position`
-/// in the normalized box, with `flux` already weighted by the injection mode's share.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Share {
-    /// Axis a.
-    pub axis: usize,
-    /// Family −a (else +a).
-    pub negative: bool,
-    /// Position in the normalized box \[0,1\]³.
-    pub position: Vec3,
-    /// Weighted flux.
-    pub flux: Vec3,
-}
-
 /// The injection mode's weight of normal `n` for `axis`: n_a² (weighted) or 1 for the
 /// dominant axis, ties to the first (as inject.wgsl).
 fn axis_weight(settings: &BirsmSettings, n: Vec3, axis: usize) -> f32 {
@@ -140,21 +136,6 @@ fn axis_weight(settings: &BirsmSettings, n: Vec3, axis: usize) -> f32 {
             (axis == dominant) as u32 as f32
         }
     }
-}
-
-/// Each lit VPL's shares alone, in order (injection texel by texel).
-pub fn vpl_shares(vpls: &[Vpl], volume: &SceneVolume, settings: &BirsmSettings) -> Vec<Share> {
-    let mut out = Vec::new();
-    for vpl in vpls.iter().filter(|v| v.flux.max_element() > 0.0) {
-        for axis in 0..3 {
-            let w = axis_weight(settings, vpl.normal, axis);
-            if w > 0.0 {
-                let (negative, position) = (vpl.normal[axis] < 0.0, volume.normalize(vpl.position));
-                out.push(Share { axis, negative, position, flux: vpl.flux * w });
-            }
-        }
-    }
-    out
 }
 
 /// The cosines between a texel's normal and its block's mean normal over which the merge weight
@@ -220,84 +201,75 @@ pub fn reduce_rsm(
     (merged, rest)
 }
 
-/// Step 2: scatter the VPLs into the six families' level-0 slice images, each alone
-/// ([`vpl_shares`]); see [`inject_shares`].
-pub fn inject(vpls: &[Vpl], volume: &SceneVolume, settings: &BirsmSettings, rsm_texels: u32) -> Slices {
-    inject_shares(&vpl_shares(vpls, volume, settings), volume, settings, rsm_texels)
-}
-
 /// Step 2 as the GPU does it for an RSM of `side`² texels (row-major): with
 /// [`BirsmSettings::rsm_block`] = 2 the merged VPLs of [`reduce_rsm`] and each texel's unmerged
-/// rest, else each texel alone; scattered by [`inject_shares`].
+/// rest, else each texel alone; scattered by [`inject`].
 pub fn inject_rsm(rsm: &[Vpl], side: usize, volume: &SceneVolume, settings: &BirsmSettings) -> Slices {
-    let shares = if settings.rsm_block == 2 {
-        let (merged, rest) = reduce_rsm(rsm, side, volume, settings);
-        let unmerged: Vec<Vpl> = rsm
-            .iter()
-            .zip(&rest)
-            .filter(|(_, r)| **r > 0.0)
-            .map(|(v, r)| Vpl { flux: v.flux * *r, ..*v })
-            .collect();
-        [vpl_shares(&merged, volume, settings), vpl_shares(&unmerged, volume, settings)].concat()
-    } else {
-        vpl_shares(rsm, volume, settings)
-    };
-    inject_shares(&shares, volume, settings, (side * side) as u32)
+    let texels = (side * side) as u32;
+    if settings.rsm_block != 2 {
+        return inject(rsm, volume, settings, texels);
+    }
+    let (mut vpls, rest) = reduce_rsm(rsm, side, volume, settings);
+    let unmerged = rsm.iter().zip(&rest).filter(|(_, r)| **r > 0.0);
+    vpls.extend(unmerged.map(|(v, r)| Vpl { flux: v.flux * *r, ..*v }));
+    inject(&vpls, volume, settings, texels)
 }
 
-/// Step 2b: scatter the shares into the six families' level-0 slice images (and allocate the
-/// mip levels, filled by [`build_mips`]), for an RSM of `rsm_texels` texels (the fixed-point
-/// scale). Each share is splatted linearly over the two nearest slices and bilinearly over the
-/// four nearest texels (centres at (i + ½)/N and (i + ½)/R). With
-/// [`BirsmSettings::directional`], the share's luminance L = r + g + b also adds L·o and
-/// L·(o_u² + o_v²), o its moment-space offset from the texel's centre in units of
+/// Step 2: scatter the VPLs into the six families' level-0 slice images (and allocate the mip
+/// levels, filled by [`build_mips`]), for an RSM of `rsm_texels` texels (the fixed-point
+/// scale). Each VPL's share of each axis ([`axis_weight`]) is splatted linearly over the two
+/// nearest slices and bilinearly over the four nearest texels (centres at (i + ½)/N and
+/// (i + ½)/R). With [`BirsmSettings::directional`], the share's luminance L = r + g + b also
+/// adds L·o and L·(o_u² + o_v²), o its moment-space offset from the texel's centre in units of
 /// [`moment_unit`] (fixed point, two's complement for the signed ones), which the resolve turns
 /// into absolute moments.
-pub fn inject_shares(
-    shares: &[Share],
-    volume: &SceneVolume,
-    settings: &BirsmSettings,
-    rsm_texels: u32,
-) -> Slices {
+pub fn inject(vpls: &[Vpl], volume: &SceneVolume, settings: &BirsmSettings, rsm_texels: u32) -> Slices {
     let (n, r) = (settings.slices as usize, settings.slice_resolution as usize);
     let scale = fixed_point_scale(rsm_texels);
     let moment_scale = scale / MOMENT_SCALE_DIVISOR;
     let aspect = moment_aspect(volume);
     let unit = moment_unit(settings);
     let mut acc = vec![vec![[0u32; 7]; n * r * r]; 6];
-    for share in shares {
-        let (axis, p) = (share.axis, share.position);
-        let (u, v) = plane_axes(axis);
-        // Linear splat along the slice axis and bilinear in the plane: a VPL's flux moves
-        // continuously between texels as the VPL moves, so the light volume does too.
-        let split = |c: f32, count: usize| {
-            let x = c * count as f32 - 0.5;
-            let x0 = x.floor();
-            let clamp = |i: f32| (i as i64).clamp(0, count as i64 - 1) as usize;
-            [(clamp(x0), 1.0 - (x - x0)), (clamp(x0 + 1.0), x - x0)]
-        };
-        let f = family(axis, share.negative);
-        for (j, wj) in split(p[axis], n) {
-            for (iv, wv) in split(p[v], r) {
-                for (iu, wu) in split(p[u], r) {
-                    let w = wj * wv * wu;
-                    let texel = &mut acc[f][(j * r + iv) * r + iu];
-                    for (t, flux) in texel.iter_mut().zip(share.flux.to_array()) {
-                        *t = t.wrapping_add((flux * w * scale + 0.5) as u32);
-                    }
-                    if settings.directional {
-                        let lum = (share.flux.x + share.flux.y + share.flux.z) * w;
-                        let mut centre = Vec3::ZERO;
-                        centre[axis] = (j as f32 + 0.5) / n as f32;
-                        centre[u] = (iu as f32 + 0.5) / r as f32;
-                        centre[v] = (iv as f32 + 0.5) / r as f32;
-                        let o = (p - centre) * aspect / unit;
-                        for c in 0..3 {
-                            let m = ((lum * o[c] * moment_scale + 0.5).floor() as i32) as u32;
-                            texel[3 + c] = texel[3 + c].wrapping_add(m);
+    for vpl in vpls.iter().filter(|v| v.flux.max_element() > 0.0) {
+        let p = volume.normalize(vpl.position);
+        for axis in 0..3 {
+            let w = axis_weight(settings, vpl.normal, axis);
+            if w <= 0.0 {
+                continue;
+            }
+            let share = vpl.flux * w;
+            let (u, v) = plane_axes(axis);
+            // Linear splat along the slice axis and bilinear in the plane: a VPL's flux moves
+            // continuously between texels as the VPL moves, so the light volume does too.
+            let split = |c: f32, count: usize| {
+                let x = c * count as f32 - 0.5;
+                let x0 = x.floor();
+                let clamp = |i: f32| (i as i64).clamp(0, count as i64 - 1) as usize;
+                [(clamp(x0), 1.0 - (x - x0)), (clamp(x0 + 1.0), x - x0)]
+            };
+            let f = family(axis, vpl.normal[axis] < 0.0);
+            for (j, wj) in split(p[axis], n) {
+                for (iv, wv) in split(p[v], r) {
+                    for (iu, wu) in split(p[u], r) {
+                        let w = wj * wv * wu;
+                        let texel = &mut acc[f][(j * r + iv) * r + iu];
+                        for (t, flux) in texel.iter_mut().zip(share.to_array()) {
+                            *t = t.wrapping_add((flux * w * scale + 0.5) as u32);
                         }
-                        let m2 = lum * (o[u] * o[u] + o[v] * o[v]) * moment_scale + 0.5;
-                        texel[6] = texel[6].wrapping_add(m2 as u32);
+                        if settings.directional {
+                            let lum = (share.x + share.y + share.z) * w;
+                            let mut centre = Vec3::ZERO;
+                            centre[axis] = (j as f32 + 0.5) / n as f32;
+                            centre[u] = (iu as f32 + 0.5) / r as f32;
+                            centre[v] = (iv as f32 + 0.5) / r as f32;
+                            let o = (p - centre) * aspect / unit;
+                            for c in 0..3 {
+                                let m = ((lum * o[c] * moment_scale + 0.5).floor() as i32) as u32;
+                                texel[3 + c] = texel[3 + c].wrapping_add(m);
+                            }
+                            let m2 = lum * (o[u] * o[u] + o[v] * o[v]) * moment_scale + 0.5;
+                            texel[6] = texel[6].wrapping_add(m2 as u32);
+                        }
                     }
                 }
             }
@@ -564,32 +536,17 @@ pub fn collect<const C: usize>(
     let mut depth = 0.0f32;
     for (g, plane) in groups.iter().zip(planes) {
         let s = g.side() as usize;
-        // Sample coordinates: nodes at i / n, texel centres at (i + ½) / n.
+        // Sample coordinates: nodes at i / n, texel centres at (i + ½) / n (zero outside, as the
+        // slices are read); nodes cover the plane.
         let offset = if g.nodes { 0.0 } else { 0.5 };
         let n = g.resolution as f32;
         let (x, y) = (u * n - offset, v * n - offset);
-        let (x0, y0) = (x.floor(), y.floor());
-        let (fx, fy) = (x - x0, y - y0);
-        // Texel centres: zero outside (as the slices are read); nodes cover the plane.
-        let at = |dx: f32, dy: f32| {
-            let (xi, yi) = (x0 + dx, y0 + dy);
-            if xi < 0.0 || yi < 0.0 || xi >= s as f32 || yi >= s as f32 {
-                ([0.0f32; C], 0.0)
-            } else {
-                plane[yi as usize * s + xi as usize]
-            }
-        };
-        let (a, b, c, d) = (at(0.0, 0.0), at(1.0, 0.0), at(0.0, 1.0), at(1.0, 1.0));
-        let lerp = |p: f32, q: f32, r: f32, w: f32| {
-            let top = p + (q - p) * fx;
-            let bottom = r + (w - r) * fx;
-            top + (bottom - top) * fy
-        };
+        let read = bilinear_grid(s, x, y, |i, j| plane[j * s + i].0);
         let t = (-depth).exp();
-        for (i, out) in sum.iter_mut().enumerate() {
-            *out += t * lerp(a.0[i], b.0[i], c.0[i], d.0[i]);
+        for (out, r) in sum.iter_mut().zip(read) {
+            *out += t * r;
         }
-        depth += lerp(a.1, b.1, c.1, d.1);
+        depth += bilinear_grid(s, x, y, |i, j| [plane[j * s + i].1])[0];
     }
     sum
 }
