@@ -17,7 +17,8 @@ struct CubeParams {
     // xyz: moment-space aspect (size / max size).
     aspect: vec4<f32>,
     // x: cells per axis N; y: the normal, 2b + s (+X, -X, +Y, -Y, +Z, -Z); z: receiver weight,
-    // 0 = cosine max(0, -n·d), 1 = hemisphere (1 - n·d)/2.
+    // 0 = cosine max(0, -n·d), 1 = hemisphere (1 - n·d)/2; w: P, edge cells repeated on each
+    // side of a face's block in the atlas (passes/birsm_cube `CUBE_PAD`).
     config: vec4<u32>,
 };
 
@@ -36,6 +37,7 @@ struct CubeParams {
 @group(0) @binding(11) var moments_pz: texture_3d<f32>;
 @group(0) @binding(12) var moments_nz: texture_3d<f32>;
 @group(0) @binding(13) var<storage, read> params: CubeParams;
+// The atlas (passes/birsm_cube `AmbientCube`): face b's block of N + 2P cells along z.
 @group(0) @binding(14) var cube: texture_storage_3d<rgba16float, write>;
 
 // techniques/birsm/mod.rs `MIN_AXIS_COSINE`, `SPREAD_SQRT`, `SPREAD_LINEAR`.
@@ -74,10 +76,13 @@ fn family(volume: texture_3d<f32>, moments: texture_3d<f32>, c: vec3<f32>, q: ve
 @compute @workgroup_size(4, 4, 4)
 fn cs_cube(@builtin(global_invocation_id) id: vec3<u32>) {
     let size = params.config.x;
-    if any(id >= vec3<u32>(size)) {
+    let pad = params.config.w;
+    if any(id >= vec3<u32>(size, size, size + 2u * pad)) {
         return;
     }
-    let p = (vec3<f32>(id) + 0.5) / f32(size);
+    // Atlas depth id.z of this face's block is cell z = id.z - P, edge cells repeated.
+    let cell = vec3<u32>(id.xy, u32(clamp(i32(id.z) - i32(pad), 0, i32(size) - 1)));
+    let p = (vec3<f32>(cell) + 0.5) / f32(size);
     let q = (p - vec3<f32>(0.5)) * params.aspect.xyz;
     let b = params.config.y;
     var n = vec3<f32>(0.0);
@@ -90,5 +95,6 @@ fn cs_cube(@builtin(global_invocation_id) id: vec3<u32>) {
     let ly = family(volume_py, moments_py, p.zxy, q, n, y) + family(volume_ny, moments_ny, p.zxy, q, n, -y);
     let lz = family(volume_pz, moments_pz, p.xyz, q, n, z) + family(volume_nz, moments_nz, p.xyz, q, n, -z);
     let e = params.family_scale.x * lx + params.family_scale.y * ly + params.family_scale.z * lz;
-    textureStore(cube, vec3<i32>(id), vec4<f32>(e, 0.0));
+    let depth = b * (size + 2u * pad) + id.z;
+    textureStore(cube, vec3<i32>(vec3<u32>(id.xy, depth)), vec4<f32>(e, 0.0));
 }

@@ -13,23 +13,52 @@ use crate::shaders;
 /// Names of the six normals 2b + s, for labels.
 pub const NORMAL_NAMES: [&str; 6] = ["px", "nx", "py", "ny", "pz", "nz"];
 
-/// The ambient cube: one N³ 3D texture per normal +X, −X, +Y, −Y, +Z, −Z, world order (x, y, z),
-/// RGB irradiance.
+/// Replicated edge cells on each side of a face's block along z in the [`AmbientCube`] atlas:
+/// the tricubic read reaches two cells beyond the cell it falls in, and the gather clamps its
+/// coordinate to one cell outside the grid, so three reproduce clamp-to-edge exactly
+/// (birsm_gather.wgsl `cube_coord`).
+pub const CUBE_PAD: u32 = 3;
+
+/// The ambient cube: the RGB irradiance of the normals +X, −X, +Y, −Y, +Z, −Z (face 2b + s) on an
+/// N³ world grid (x, y, z), stored as one atlas texture of N × N × 6 (N + 2·[`CUBE_PAD`]): face
+/// f's cells z = 0..N at depth f·(N + 2P) + P + z, its edge cells repeated P times on each side.
+/// One texture lets the gather pick a face by arithmetic instead of a branch between six
+/// bindings (a CPU rasteriser runs both sides of a branch that lanes disagree on).
 #[derive(Debug)]
 pub struct AmbientCube {
     /// Cells per axis N.
     pub size: u32,
-    /// The textures, normals 2b + s.
-    pub textures: [wgpu::Texture; 6],
-    /// Their views.
-    pub views: [wgpu::TextureView; 6],
+    /// The atlas.
+    pub texture: wgpu::Texture,
+    /// Its view.
+    pub view: wgpu::TextureView,
 }
 
 impl AmbientCube {
-    /// Allocates an N³ cube.
+    /// Allocates the atlas of an N³ cube.
     pub fn new(device: &wgpu::Device, size: u32) -> Self {
-        let (textures, views) = LightVolume::family_textures(device, "birsm_ambient_cube", size, size);
-        Self { size, textures, views }
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("birsm_ambient_cube"),
+            size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: 6 * Self::block(size) },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D3,
+            format: super::propagate::VOLUME_FORMAT,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::STORAGE_BINDING
+                | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor {
+            label: Some("birsm_ambient_cube_view"),
+            ..Default::default()
+        });
+        Self { size, texture, view }
+    }
+
+    /// Depth of one face's block in the atlas, N + 2·[`CUBE_PAD`].
+    pub fn block(size: u32) -> u32 {
+        size + 2 * CUBE_PAD
     }
 }
 
@@ -41,7 +70,7 @@ pub struct CubeParams {
     pub family_scale: [f32; 4],
     /// Moment-space aspect.
     pub aspect: [f32; 4],
-    /// N, normal 2b + s, hemisphere receiver (0/1), unused.
+    /// N, normal 2b + s, hemisphere receiver (0/1), atlas padding [`CUBE_PAD`].
     pub config: [u32; 4],
 }
 
@@ -95,7 +124,7 @@ impl AmbientCubePass {
         });
         entries.extend((0..6).map(|f| view_entry(7 + f as u32, &light.moment_views[f])));
         entries.push(buffer_entry(13, params));
-        entries.push(view_entry(14, &out.views[b]));
+        entries.push(view_entry(14, &out.view));
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some(&format!("birsm_cube_bind_group_{}", NORMAL_NAMES[b])),
             layout: &self.layout,
@@ -111,7 +140,8 @@ impl AmbientCubePass {
         groups: &[wgpu::BindGroup; 6],
     ) {
         let g = out.size.div_ceil(4);
-        let work: Vec<_> = groups.iter().map(|bg| (bg, [g, g, g])).collect();
+        let depth = AmbientCube::block(out.size).div_ceil(4);
+        let work: Vec<_> = groups.iter().map(|bg| (bg, [g, g, depth])).collect();
         dispatch(encoder, "birsm_cube_pass", &self.pipeline, &work);
     }
 }

@@ -1,6 +1,6 @@
 //! BIRSM gather (thesis §3.6, eq. 3.6): per camera pixel, reads of the six family volumes at
 //! the pixel's normalized position (tricubic or trilinear) weighted by the receiver weight or,
-//! with directional transfer, up to three reads of the ambient cube weighted n_a², times
+//! with directional transfer, up to three reads of the ambient cube's atlas weighted n_a², times
 //! albedo/π (`birsm_gather.wgsl`). A post-process over the G-buffer, like the RSM gather.
 //!
 //! Input: [`GBufferTargets`], the direct image (shadow mask), the family volumes
@@ -21,7 +21,8 @@ pub struct BirsmGatherParams {
     pub volume_inv_size: [f32; 4],
     /// Irradiance per volume unit for slices along x, y, z.
     pub family_scale: [f32; 4],
-    /// Shadowed-only (0/1), hemisphere receiver (0/1).
+    /// Shadowed-only (0/1), hemisphere receiver (0/1), the ambient cube's atlas padding
+    /// ([`super::birsm_cube::CUBE_PAD`]), unused.
     pub config: [u32; 4],
 }
 
@@ -35,9 +36,10 @@ pub struct BirsmGatherPass {
     pipelines: [[wgpu::RenderPipeline; 2]; 2],
     /// Group 0: the frame.
     pub frame_layout: wgpu::BindGroupLayout,
-    /// Group 1: the six family volumes, or the six ambient-cube volumes, and their trilinear
-    /// sampler.
+    /// Group 1 of the family pipelines: the six family volumes and their trilinear sampler.
     pub volume_layout: wgpu::BindGroupLayout,
+    /// Group 1 of the ambient-cube pipelines: the cube's atlas and the sampler.
+    pub cube_layout: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
 }
 
@@ -58,14 +60,26 @@ impl BirsmGatherPass {
             label: Some("birsm_gather_volume_layout"),
             entries: &volume_entries,
         });
+        let cube_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("birsm_gather_cube_layout"),
+            entries: &[
+                super::sampler_entry(6, fragment),
+                texture_entry_dim(7, fragment, wgpu::TextureViewDimension::D3, true),
+            ],
+        });
         let module = shaders::module(device, "birsm_gather_shader", Self::source());
-        let layouts = [&frame_layout, &volume_layout];
         let pipelines = [
-            super::filter_pipelines(device, "birsm_gather", &module, "fs", &layouts),
-            super::filter_pipelines(device, "birsm_gather_cube", &module, "fs_cube", &layouts),
+            super::filter_pipelines(device, "birsm_gather", &module, "fs", &[&frame_layout, &volume_layout]),
+            super::filter_pipelines(
+                device,
+                "birsm_gather_cube",
+                &module,
+                "fs_cube",
+                &[&frame_layout, &cube_layout],
+            ),
         ];
         let sampler = super::linear_sampler(device, "birsm_gather_volume_sampler");
-        Self { pipelines, frame_layout, volume_layout, sampler }
+        Self { pipelines, frame_layout, volume_layout, cube_layout, sampler }
     }
 
     /// Group 0 over the frame.
@@ -86,7 +100,19 @@ impl BirsmGatherPass {
         )
     }
 
-    /// Group 1 over the family volumes of `volume`, or over six ambient-cube `views`.
+    /// Group 1 of the ambient-cube pipelines over the cube's atlas.
+    pub fn bind_cube(&self, device: &wgpu::Device, atlas: &wgpu::TextureView) -> wgpu::BindGroup {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("birsm_gather_cube_bind_group"),
+            layout: &self.cube_layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::Sampler(&self.sampler) },
+                view_entry(7, atlas),
+            ],
+        })
+    }
+
+    /// Group 1 of the family pipelines over the six family volumes.
     pub fn bind_volume(&self, device: &wgpu::Device, views: &[wgpu::TextureView; 6]) -> wgpu::BindGroup {
         let mut entries: Vec<_> = (0..6).map(|f| view_entry(f as u32, &views[f])).collect();
         entries.push(wgpu::BindGroupEntry {
@@ -101,7 +127,7 @@ impl BirsmGatherPass {
     }
 
     /// Records the gather into `out`, with the tricubic reconstruction when `cubic`, from the
-    /// ambient cube (bound as `volume`) when `cube`.
+    /// ambient cube (`volume` from [`Self::bind_cube`]) when `cube`.
     pub fn encode(
         &self,
         encoder: &mut wgpu::CommandEncoder,

@@ -9,7 +9,7 @@ use super::{
     moment_aspect, moment_unit, BirsmSettings, Injection, Receiver, SceneVolume, VolumeFilter,
     MOMENT_SCALE_DIVISOR,
 };
-use crate::passes::birsm_cube::{AmbientCube, AmbientCubePass, CubeParams};
+use crate::passes::birsm_cube::{AmbientCube, AmbientCubePass, CubeParams, CUBE_PAD};
 use crate::passes::birsm_gather::{BirsmGatherParams, BirsmGatherPass};
 use crate::passes::gbuffer::GBufferTargets;
 use crate::passes::inject::{
@@ -225,8 +225,10 @@ impl BirsmResources {
             (buffers, groups)
         });
         // With directional transfer the gather reads the ambient cube, else the families.
-        let gather_volume_group =
-            passes.gather.bind_volume(device, cube.as_ref().map_or(&light.views, |c| &c.views));
+        let gather_volume_group = match &cube {
+            Some(c) => passes.gather.bind_cube(device, &c.view),
+            None => passes.gather.bind_volume(device, &light.views),
+        };
         let gather_frame_group = passes.gather.bind_frame(device, gbuffer, direct, &gather_params);
         buffers.extend([inject_buffer, lods_buffer]);
         buffers.extend(resolve_buffers);
@@ -275,7 +277,7 @@ impl BirsmResources {
             volume_min: self.volume.min.extend(0.0).to_array(),
             volume_inv_size: self.volume.size.recip().extend(0.0).to_array(),
             family_scale,
-            config: [shadowed as u32, hemisphere, 0, 0],
+            config: [shadowed as u32, hemisphere, CUBE_PAD, 0],
         };
         queue.write_buffer(&self.gather_params, 0, bytemuck::bytes_of(&p));
         if let Some((buffers, _)) = &self.cube_work {
@@ -283,7 +285,7 @@ impl BirsmResources {
                 let c = CubeParams {
                     family_scale,
                     aspect: moment_aspect(&self.volume).extend(0.0).to_array(),
-                    config: [self.settings.slices, b as u32, hemisphere, 0],
+                    config: [self.settings.slices, b as u32, hemisphere, CUBE_PAD],
                 };
                 queue.write_buffer(buffer, 0, bytemuck::bytes_of(&c));
             }
