@@ -21,6 +21,7 @@ pub mod compare;
 pub mod debug;
 pub mod error;
 pub mod export;
+pub mod gi;
 pub mod gpu;
 pub mod gpu_scene;
 pub mod image_io;

@@ -3,25 +3,23 @@
 //! swap-chain image for the viewer.
 
 use crate::error::Result;
+use crate::gi::{Gi, GiCamera, GiFrame, LightGeometry};
 use crate::gpu::GpuContext;
 use crate::gpu_scene::GpuScene;
 use crate::passes::composite::{CompositeParams, CompositePass, LINEAR_FORMAT};
 use crate::passes::gbuffer::{GBufferPass, GBufferTargets};
 use crate::passes::lighting::{LightingParams, LightingPass, DIRECT_FORMAT};
-use crate::passes::rsm::{RsmPass, RsmTargets};
-use crate::passes::rsm_gather::{LowresTargets, RsmGatherParams, RsmGatherPass, INDIRECT_FORMAT};
+use crate::passes::rsm::RsmTargets;
+use crate::passes::rsm_gather::INDIRECT_FORMAT;
 use crate::passes::shadow::{ShadowPass, ShadowTargets};
 use crate::passes::{Target, READABLE_TARGET};
 use crate::scene::{Camera, Light, Scene};
-use crate::settings::{validate_size, IndirectOn, RenderSettings, Technique};
-use crate::techniques::birsm::gpu::{BirsmPasses, BirsmResources};
-use crate::techniques::birsm::opacity::{opacity_resolution, Opacity};
-use crate::techniques::birsm::{BirsmSettings, SceneVolume};
-use crate::techniques::lpv::gpu::{LpvPasses, LpvResources};
-use crate::techniques::lpv::{LpvGrid, LpvSettings};
-use crate::techniques::rsm::{sample_pattern, RsmSettings};
-use crate::uniforms::{CameraUniform, LightUniform};
-use wgpu::util::DeviceExt;
+use crate::settings::{validate_size, RenderSettings, Technique};
+use crate::techniques::birsm::gpu::BirsmResources;
+use crate::techniques::lpv::gpu::LpvResources;
+use crate::timing::Recorder;
+use crate::uniforms::CameraUniform;
+use std::sync::Arc;
 
 /// Every pass the frame recipe can run, in frame order, by the name
 /// [`Renderer::last_frame_passes`] and the per-pass timings use.
@@ -69,13 +67,12 @@ impl FrameTargets {
     }
 }
 
-/// The uniform buffers, written once per frame.
+/// The parameter blocks the host side of the frame writes once per frame (the light's is the
+/// GI's, [`Gi::light_buffer`]).
 #[derive(Debug)]
 struct Uniforms {
     camera: wgpu::Buffer,
-    light: wgpu::Buffer,
     lighting: wgpu::Buffer,
-    rsm_gather: wgpu::Buffer,
     composite: wgpu::Buffer,
 }
 
@@ -83,70 +80,35 @@ struct Uniforms {
 #[derive(Debug)]
 struct BindGroups {
     shadow: wgpu::BindGroup,
-    rsm: wgpu::BindGroup,
     gbuffer: wgpu::BindGroup,
     lighting: wgpu::BindGroup,
-    rsm_gather_frame: wgpu::BindGroup,
-    rsm_gather_rsm: wgpu::BindGroup,
-    rsm_gather_lowres: Option<wgpu::BindGroup>,
     composite: wgpu::BindGroup,
 }
 
-/// The passes, built once.
+/// The host side's passes, built once (the GI builds its own).
 #[derive(Debug)]
 struct Passes {
     shadow: ShadowPass,
-    rsm: RsmPass,
     gbuffer: GBufferPass,
     lighting: LightingPass,
-    rsm_gather: RsmGatherPass,
-    birsm: BirsmPasses,
-    lpv: LpvPasses,
     composite: CompositePass,
 }
 
-/// What the light-dependent work (RSM, and BIRSM's injection, mips and propagation) depends on:
-/// when it is unchanged, that work is skipped (SPEC §2.7). The camera is not part of it.
-#[derive(Debug, Clone, PartialEq)]
-struct LightCacheKey {
-    technique: Technique,
-    light: LightUniform,
-    rsm: RsmSettings,
-    birsm: BirsmSettings,
-    lpv: LpvSettings,
-    /// The camera, where the light-dependent work reads the G-buffer (LPV's occlusion).
-    camera: Option<CameraUniform>,
-}
-
-/// Renders frames of one scene with one set of settings (both changeable).
+/// Renders frames of one scene with one set of settings (both changeable): birsm's own host of
+/// the GI interface ([`Gi`]) — its G-buffer, direct light and composite around the technique.
 #[derive(Debug)]
 pub struct Renderer {
     device: wgpu::Device,
     queue: wgpu::Queue,
     settings: RenderSettings,
-    scene: GpuScene,
+    scene: Arc<GpuScene>,
     passes: Passes,
     shadow: ShadowTargets,
-    rsm: RsmTargets,
-    rsm_pattern: wgpu::Buffer,
-    lowres: Option<LowresTargets>,
     targets: FrameTargets,
     uniforms: Uniforms,
     bind_groups: BindGroups,
-    /// The light uniform of the last frame.
-    last_light: LightUniform,
-    /// BIRSM's slices and volume, allocated while the technique is `birsm`.
-    birsm: Option<BirsmResources>,
-    /// The scene's opacity for BIRSM's occlusion, for the grid it was built on (N slices of
-    /// R_o² cells, `opacity::opacity_resolution`): kept while the light moves and settings
-    /// change, rebuilt only for another grid.
-    opacity_cache: Option<((u32, u32), std::sync::Arc<Opacity>)>,
-    /// How many times the opacity was built (see [`Renderer::opacity_builds`]).
-    opacity_builds: u32,
-    /// LPV's grids, allocated while the technique is `lpv`.
-    lpv: Option<LpvResources>,
-    /// What the light-dependent targets currently hold.
-    light_cache: Option<LightCacheKey>,
+    /// The technique: RSM, light volumes, gathers.
+    gi: Gi,
     /// The passes the last frame ran, in order.
     last_passes: Vec<&'static str>,
     /// GPU timestamps between passes, when enabled.
@@ -167,7 +129,7 @@ impl Renderer {
         let limits = device.limits();
         settings.validate(&limits)?;
         validate_size(size.0, size.1, &limits)?;
-        let scene = GpuScene::upload(gpu, scene)?;
+        let scene = Arc::new(GpuScene::upload(gpu, scene)?);
         let uniform = |label: &str, size: usize| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -179,40 +141,28 @@ impl Renderer {
         use std::mem::size_of;
         let uniforms = Uniforms {
             camera: uniform("birsm_camera_uniform", size_of::<CameraUniform>()),
-            light: uniform("birsm_light_uniform", size_of::<LightUniform>()),
             lighting: uniform("birsm_lighting_params", size_of::<LightingParams>()),
-            rsm_gather: uniform("birsm_rsm_gather_params", size_of::<RsmGatherParams>()),
             composite: uniform("birsm_composite_params", size_of::<CompositeParams>()),
         };
         let passes = Passes {
             shadow: ShadowPass::new(&device, scene.features),
-            rsm: RsmPass::new(&device, scene.features),
             gbuffer: GBufferPass::new(&device, scene.features),
             lighting: LightingPass::new(&device),
-            rsm_gather: RsmGatherPass::new(&device),
-            birsm: BirsmPasses::new(&device),
-            lpv: LpvPasses::new(&device),
             composite: CompositePass::new(&device, display_format),
         };
         let shadow = ShadowTargets::new(&device, settings.shadow.resolution);
-        let rsm = RsmTargets::new(&device, settings.rsm.resolution);
-        let rsm_pattern = pattern_buffer(&device, &settings);
-        let lowres = lowres_targets(&device, size, &settings);
         let targets = FrameTargets::new(&device, size);
+        let gi = Gi::new(
+            &device,
+            &gpu.queue,
+            &settings,
+            LightGeometry::Scene(scene.clone()),
+            GiFrame { gbuffer: targets.gbuffer.views(), shadow_mask: Some(&targets.direct.view) },
+        )?;
         let bind_groups = BindGroups {
-            shadow: passes.shadow.bind(&device, &uniforms.light, &scene),
-            rsm: passes.rsm.bind(&device, &uniforms.light, &scene),
+            shadow: passes.shadow.bind(&device, gi.light_buffer(), &scene),
             gbuffer: passes.gbuffer.bind(&device, &uniforms.camera, &scene),
-            lighting: bind_lighting(&device, &passes, &settings, &targets, &shadow, &rsm, &uniforms),
-            rsm_gather_frame: passes.rsm_gather.bind_frame(
-                &device,
-                &targets.gbuffer,
-                &targets.direct.view,
-                &uniforms.light,
-                &uniforms.rsm_gather,
-            ),
-            rsm_gather_rsm: passes.rsm_gather.bind_rsm(&device, &rsm, &rsm_pattern),
-            rsm_gather_lowres: lowres.as_ref().map(|l| passes.rsm_gather.bind_lowres(&device, l)),
+            lighting: bind_lighting(&device, &passes, &settings, &targets, &shadow, &gi, &uniforms),
             composite: passes.composite.bind(
                 &device,
                 &targets.direct.view,
@@ -220,104 +170,30 @@ impl Renderer {
                 &uniforms.composite,
             ),
         };
-        let mut renderer = Self {
+        Ok(Self {
             device,
             queue: gpu.queue.clone(),
             settings,
             scene,
             passes,
             shadow,
-            rsm,
-            rsm_pattern,
-            lowres,
             targets,
             uniforms,
             bind_groups,
-            last_light: bytemuck::Zeroable::zeroed(),
-            birsm: None,
-            opacity_cache: None,
-            opacity_builds: 0,
-            lpv: None,
-            light_cache: None,
+            gi,
             last_passes: Vec::new(),
             timer: None,
-        };
-        renderer.ensure_birsm();
-        renderer.ensure_lpv();
-        Ok(renderer)
+        })
     }
 
-    /// Allocates BIRSM's resources when the technique needs them and they do not match the
-    /// settings; frees them otherwise.
-    fn ensure_birsm(&mut self) {
-        let s = &self.settings;
-        if s.technique != Technique::Birsm {
-            self.birsm = None;
-            return;
-        }
-        let current = self.birsm.as_ref().is_some_and(|b| {
-            b.settings.light_part() == s.birsm.light_part() && b.rsm_resolution == s.rsm.resolution
-        });
-        if !current {
-            self.birsm = None;
-            let volume = SceneVolume::new(&self.scene.bounds);
-            let opacity = s.birsm.occlusion.then(|| {
-                let key = (s.birsm.slices, opacity_resolution(&s.birsm));
-                match &self.opacity_cache {
-                    Some((k, o)) if *k == key => o.clone(),
-                    _ => {
-                        let o = std::sync::Arc::new(Opacity::build(&self.scene.triangles, &volume, &s.birsm));
-                        self.opacity_cache = Some((key, o.clone()));
-                        self.opacity_builds += 1;
-                        o
-                    }
-                }
-            });
-            let s = &self.settings;
-            self.birsm = Some(BirsmResources::new(
-                &self.device,
-                &self.queue,
-                &self.passes.birsm,
-                opacity.as_deref(),
-                &s.birsm,
-                volume,
-                &self.rsm,
-                &self.targets.gbuffer,
-                &self.targets.direct.view,
-            ));
-            self.light_cache = None;
-        }
-    }
-
-    /// Allocates LPV's resources when the technique needs them and they do not match the
-    /// settings; frees them otherwise.
-    fn ensure_lpv(&mut self) {
-        let s = &self.settings;
-        if s.technique != Technique::Lpv {
-            self.lpv = None;
-            return;
-        }
-        let current = self.lpv.as_ref().is_some_and(|l| {
-            l.settings.light_part() == s.lpv.light_part() && l.rsm_resolution == s.rsm.resolution
-        });
-        if !current {
-            self.lpv = None;
-            self.lpv = Some(LpvResources::new(
-                &self.device,
-                &self.passes.lpv,
-                &s.lpv,
-                LpvGrid::new(&self.scene.bounds, s.lpv.resolution),
-                &self.rsm,
-                &self.targets.gbuffer,
-                &self.targets.direct.view,
-            ));
-            self.light_cache = None;
-        }
+    /// The GI interface this renderer hosts (the technique's resources, its RSM).
+    pub fn gi(&self) -> &Gi {
+        &self.gi
     }
 
     /// LPV's grids, while the technique is `lpv`.
     pub fn lpv_resources(&self) -> Option<&LpvResources> {
-        self.lpv.as_ref()
+        self.gi.lpv_resources()
     }
 
     /// The passes the last frame ran, in order (`"rsm"`, `"inject"`, `"gbuffer"`, …): how a
@@ -340,12 +216,12 @@ impl Renderer {
     /// How many times BIRSM's opacity volume has been voxelised from the scene: once per grid
     /// (N, R_o) in a row, never for a light move or another setting.
     pub fn opacity_builds(&self) -> u32 {
-        self.opacity_builds
+        self.gi.opacity_builds()
     }
 
     /// BIRSM's slice images and light volume, while the technique is `birsm`.
     pub fn birsm_resources(&self) -> Option<&BirsmResources> {
-        self.birsm.as_ref()
+        self.gi.birsm_resources()
     }
 
     /// The current settings.
@@ -360,12 +236,12 @@ impl Renderer {
 
     /// The reflective shadow map of the last frame of an RSM-based technique.
     pub fn rsm_targets(&self) -> &RsmTargets {
-        &self.rsm
+        self.gi.rsm()
     }
 
     /// The factor the last frame's RSM stored flux with (stored = physical × factor).
     pub fn rsm_flux_scale(&self) -> f32 {
-        self.last_light.flux_scale()
+        self.gi.rsm_flux_scale()
     }
 
     /// The frame size.
@@ -381,26 +257,10 @@ impl Renderer {
     /// Changes settings; reallocates only what depends on what changed.
     pub fn set_settings(&mut self, settings: RenderSettings) -> Result<()> {
         settings.validate(&self.device.limits())?;
+        self.gi.set_settings(&settings)?;
         let old = std::mem::replace(&mut self.settings, settings);
-        let s = &self.settings;
-        if s.shadow.resolution != old.shadow.resolution {
-            self.shadow = ShadowTargets::new(&self.device, s.shadow.resolution);
-        }
-        if s.rsm.resolution != old.rsm.resolution {
-            self.rsm = RsmTargets::new(&self.device, s.rsm.resolution);
-            // BIRSM's and LPV's injections read the old RSM.
-            self.birsm = None;
-            self.lpv = None;
-        }
-        // The static-light cache stays valid when only gather-side settings changed (the volume
-        // filter, exposure, …): its key holds everything the light-dependent passes read.
-        if (s.rsm.samples, s.rsm.radius, s.rsm.resolution)
-            != (old.rsm.samples, old.rsm.radius, old.rsm.resolution)
-        {
-            self.rsm_pattern = pattern_buffer(&self.device, s);
-        }
-        if s.rsm.interpolate != old.rsm.interpolate {
-            self.lowres = lowres_targets(&self.device, self.targets.size, s);
+        if self.settings.shadow.resolution != old.shadow.resolution {
+            self.shadow = ShadowTargets::new(&self.device, self.settings.shadow.resolution);
         }
         self.rebind();
         Ok(())
@@ -413,26 +273,9 @@ impl Renderer {
         }
         validate_size(size.0, size.1, &self.device.limits())?;
         self.targets = FrameTargets::new(&self.device, size);
-        self.lowres = lowres_targets(&self.device, size, &self.settings);
+        let t = &self.targets;
+        self.gi.set_frame(GiFrame { gbuffer: t.gbuffer.views(), shadow_mask: Some(&t.direct.view) })?;
         self.rebind();
-        if let Some(b) = &mut self.birsm {
-            b.rebind_frame(
-                &self.device,
-                &self.passes.birsm,
-                &self.targets.gbuffer,
-                &self.targets.direct.view,
-            );
-        }
-        if let Some(l) = &mut self.lpv {
-            l.rebind_frame(
-                &self.device,
-                &self.passes.lpv,
-                &self.rsm,
-                &self.targets.gbuffer,
-                &self.targets.direct.view,
-            );
-        }
-        self.light_cache = None;
         Ok(())
     }
 
@@ -440,45 +283,19 @@ impl Renderer {
     fn rebind(&mut self) {
         let (d, p, u, t) = (&self.device, &self.passes, &self.uniforms, &self.targets);
         let bg = &mut self.bind_groups;
-        bg.lighting = bind_lighting(d, p, &self.settings, t, &self.shadow, &self.rsm, u);
-        bg.rsm_gather_frame = p.rsm_gather.bind_frame(d, &t.gbuffer, &t.direct.view, &u.light, &u.rsm_gather);
-        bg.rsm_gather_rsm = p.rsm_gather.bind_rsm(d, &self.rsm, &self.rsm_pattern);
-        bg.rsm_gather_lowres = self.lowres.as_ref().map(|l| p.rsm_gather.bind_lowres(d, l));
+        bg.lighting = bind_lighting(d, p, &self.settings, t, &self.shadow, &self.gi, u);
         bg.composite = p.composite.bind(d, &t.direct.view, &t.indirect.view, &u.composite);
-        self.ensure_birsm();
-        self.ensure_lpv();
     }
 
-    fn write_uniforms(&mut self, camera: &Camera, light: &Light) {
+    fn write_uniforms(&mut self, camera: &Camera) {
         let s = &self.settings;
-        let bounds = self.scene.bounds;
-        let size = self.targets.size;
         let q = &self.queue;
         let write = |buffer: &wgpu::Buffer, bytes: &[u8]| q.write_buffer(buffer, 0, bytes);
-        write(&self.uniforms.camera, bytemuck::bytes_of(&CameraUniform::new(camera, size, &bounds)));
-        let light_uniform = LightUniform::new(light, &bounds, s.shadow_map_resolution(), &s.shadow);
-        write(&self.uniforms.light, bytemuck::bytes_of(&light_uniform));
-        self.last_light = light_uniform;
+        let uniform = CameraUniform::new(camera, self.targets.size, &self.scene.bounds);
+        write(&self.uniforms.camera, bytemuck::bytes_of(&uniform));
         let ambient = if s.technique == Technique::Direct { s.direct.ambient } else { [0.0; 3] };
         let lighting = LightingParams { ambient: [ambient[0], ambient[1], ambient[2], 0.0] };
         write(&self.uniforms.lighting, bytemuck::bytes_of(&lighting));
-        let aspect = size.0 as f32 / size.1 as f32;
-        let gather = RsmGatherParams {
-            config: [
-                s.rsm.samples,
-                s.rsm.brute_force as u32,
-                s.rsm.resolution,
-                (s.indirect_on == IndirectOn::Shadowed) as u32,
-            ],
-            lowres: [
-                s.rsm.interpolate.max(1) as f32,
-                2.0 * (camera.fov_y(aspect) * 0.5).tan() / size.1 as f32,
-                size.0 as f32,
-                size.1 as f32,
-            ],
-            camera: camera.position.extend(1.0).to_array(),
-        };
-        write(&self.uniforms.rsm_gather, bytemuck::bytes_of(&gather));
         let composite = CompositeParams::new(s, self.passes.composite.format);
         write(&self.uniforms.composite, bytemuck::bytes_of(&composite));
     }
@@ -486,146 +303,33 @@ impl Renderer {
     /// Renders one frame seen by `camera` and lit by `light` into `display`, a view of a
     /// texture of the frame's size in the format given to [`Renderer::new`]. Submits the work.
     pub fn render(&mut self, display: &wgpu::TextureView, camera: &Camera, light: &Light) {
-        self.write_uniforms(camera, light);
-        let technique = self.settings.technique;
-        let lpv_occlusion = technique == Technique::Lpv && self.settings.lpv.occlusion;
-        let key = LightCacheKey {
-            technique,
-            light: self.last_light,
-            rsm: self.settings.rsm.clone(),
-            birsm: self.settings.birsm.light_part(),
-            lpv: self.settings.lpv.light_part(),
-            camera: lpv_occlusion.then(|| CameraUniform::new(camera, self.targets.size, &self.scene.bounds)),
-        };
-        let light_cached = technique.uses_rsm() && self.light_cache.as_ref() == Some(&key);
-        if let Some(b) = &self.birsm {
-            b.write_gather_params(
-                &self.queue,
-                self.last_light.flux_scale(),
-                self.settings.indirect_on == IndirectOn::Shadowed,
-            );
-        }
-        if let Some(l) = &self.lpv {
-            l.write_params(
-                &self.queue,
-                camera,
-                self.targets.size,
-                self.last_light.flux_scale(),
-                self.settings.indirect_on == IndirectOn::Shadowed,
-            );
-        }
+        self.write_uniforms(camera);
+        self.gi.prepare(&GiCamera::new(camera, self.targets.size, &self.scene.bounds), light);
         let (p, t, bg) = (&self.passes, &self.targets, &self.bind_groups);
-        let mut ran: Vec<&'static str> = Vec::new();
         let mut encoder = self
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("birsm_frame_encoder") });
-        let mut timer = self.timer.as_mut();
-        if let Some(timer) = timer.as_mut() {
-            timer.begin(&mut encoder);
-        }
-        let (device, queue) = (&self.device, &self.queue);
-        // Records that `pass` ran, and its end time when timing.
-        let mut done = |encoder: &mut wgpu::CommandEncoder, pass: &'static str| {
-            ran.push(pass);
-            if let Some(timer) = timer.as_mut() {
-                timer.mark(device, queue, encoder, pass);
-            }
-        };
+        let mut rec = Recorder::new(&self.device, &self.queue, &mut encoder, self.timer.as_mut());
 
-        // 1. Light view: the shadow map, or the reflective shadow map (whose depth then
+        // 1. Light view: the shadow map, or the GI's reflective shadow map (whose depth then
         //    shadows the direct light) unless the static-light cache still holds it.
-        if !technique.uses_rsm() {
-            encoder.push_debug_group("birsm_shadow");
-            p.shadow.encode(&mut encoder, &self.scene, &self.shadow, &bg.shadow);
-            encoder.pop_debug_group();
-            done(&mut encoder, "shadow");
-        } else if !light_cached {
-            encoder.push_debug_group("birsm_rsm");
-            p.rsm.encode(&mut encoder, &self.scene, &self.rsm, &bg.rsm);
-            encoder.pop_debug_group();
-            done(&mut encoder, "rsm");
+        if self.settings.technique.uses_rsm() {
+            self.gi.encode_rsm(&mut rec);
+        } else {
+            rec.pass("shadow", |e| p.shadow.encode(e, &self.scene, &self.shadow, &bg.shadow));
         }
-
         // 2. G-buffer: position, normal, albedo per camera pixel.
-        encoder.push_debug_group("birsm_gbuffer");
-        p.gbuffer.encode(&mut encoder, &self.scene, &t.gbuffer, &bg.gbuffer);
-        encoder.pop_debug_group();
-        done(&mut encoder, "gbuffer");
-
+        rec.pass("gbuffer", |e| p.gbuffer.encode(e, &self.scene, &t.gbuffer, &bg.gbuffer));
         // 3. Direct light: Lambert × shadow (PCF) × spot profile, plus `direct`'s ambient term.
-        encoder.push_debug_group("birsm_lighting");
-        p.lighting.encode(&mut encoder, &t.direct.view, &bg.lighting);
-        encoder.pop_debug_group();
-        done(&mut encoder, "lighting");
-
-        // 4. Indirect light of the technique.
-        match technique {
-            Technique::Direct => {}
-            Technique::Rsm => {
-                encoder.push_debug_group("birsm_rsm_gather");
-                let lowres = self.lowres.as_ref().zip(bg.rsm_gather_lowres.as_ref());
-                p.rsm_gather.encode(
-                    &mut encoder,
-                    &t.indirect.view,
-                    &bg.rsm_gather_frame,
-                    &bg.rsm_gather_rsm,
-                    lowres,
-                );
-                encoder.pop_debug_group();
-                done(&mut encoder, "rsm_gather");
-            }
-            Technique::Birsm => {
-                let b = self.birsm.as_ref().expect("BIRSM resources exist while the technique is birsm");
-                // 4a–d. Injection → mips → propagation (→ ambient cube, with directional
-                //       transfer), unless the light is unchanged.
-                if !light_cached {
-                    b.encode_inject(&mut encoder, &p.birsm);
-                    done(&mut encoder, "inject");
-                    b.encode_mips(&mut encoder, &p.birsm);
-                    done(&mut encoder, "mips");
-                    b.encode_propagate(&mut encoder, &p.birsm);
-                    done(&mut encoder, "propagate");
-                    if b.cube.is_some() {
-                        b.encode_cube(&mut encoder, &p.birsm);
-                        done(&mut encoder, "birsm_cube");
-                    }
-                }
-                // 4e. Gather from the light volume (or the ambient cube).
-                encoder.push_debug_group("birsm_gather");
-                b.encode_gather(&mut encoder, &p.birsm, &t.indirect.view, self.settings.birsm.filter);
-                encoder.pop_debug_group();
-                done(&mut encoder, "birsm_gather");
-            }
-            Technique::Lpv => {
-                let l = self.lpv.as_ref().expect("LPV resources exist while the technique is lpv");
-                // 4a–b. Injection (and the geometry volume) → propagation, unless the light (and,
-                //       with occlusion, the camera) is unchanged.
-                if !light_cached {
-                    l.encode_inject(&mut encoder, &p.lpv);
-                    done(&mut encoder, "lpv_inject");
-                    l.encode_propagate(&mut encoder, &p.lpv);
-                    done(&mut encoder, "lpv_propagate");
-                }
-                // 4c. Gather from the accumulated grid.
-                encoder.push_debug_group("lpv_gather");
-                l.encode_gather(&mut encoder, &p.lpv, &t.indirect.view, self.settings.lpv.filter);
-                encoder.pop_debug_group();
-                done(&mut encoder, "lpv_gather");
-            }
-        }
-
+        rec.pass("lighting", |e| p.lighting.encode(e, &t.direct.view, &bg.lighting));
+        // 4. Indirect light of the technique (birsm::gi): its light-dependent passes unless the
+        //    light is unchanged, then its gather.
+        self.gi.encode_indirect(&mut rec, &t.indirect.view);
         // 5. Composite: direct + indirect into the linear image, tone mapped into `display`.
-        encoder.push_debug_group("birsm_composite");
-        p.composite.encode(&mut encoder, display, &t.linear.view, &bg.composite);
-        encoder.pop_debug_group();
-        done(&mut encoder, "composite");
-        if let Some(timer) = &self.timer {
-            timer.resolve(&mut encoder);
-        }
+        rec.pass("composite", |e| p.composite.encode(e, display, &t.linear.view, &bg.composite));
 
+        self.last_passes = rec.finish();
         self.queue.submit([encoder.finish()]);
-        self.light_cache = technique.uses_rsm().then_some(key);
-        self.last_passes = ran;
     }
 }
 
@@ -636,31 +340,20 @@ fn bind_lighting(
     settings: &RenderSettings,
     targets: &FrameTargets,
     shadow: &ShadowTargets,
-    rsm: &RsmTargets,
+    gi: &Gi,
     uniforms: &Uniforms,
 ) -> wgpu::BindGroup {
     let (view, sampler) = if settings.technique.uses_rsm() {
-        (&rsm.depth.view, &rsm.shadow_sampler)
+        (&gi.rsm().depth.view, &gi.rsm().shadow_sampler)
     } else {
         (&shadow.depth.view, &shadow.sampler)
     };
-    passes.lighting.bind(device, &targets.gbuffer, view, sampler, &uniforms.light, &uniforms.lighting)
-}
-
-fn pattern_buffer(device: &wgpu::Device, settings: &RenderSettings) -> wgpu::Buffer {
-    let r = &settings.rsm;
-    let pattern = sample_pattern(r.samples, r.radius, r.resolution);
-    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("birsm_rsm_gather_pattern"),
-        contents: bytemuck::cast_slice(&pattern),
-        usage: wgpu::BufferUsages::STORAGE,
-    })
-}
-
-fn lowres_targets(
-    device: &wgpu::Device,
-    size: (u32, u32),
-    settings: &RenderSettings,
-) -> Option<LowresTargets> {
-    (settings.rsm.interpolate >= 2).then(|| LowresTargets::new(device, size, settings.rsm.interpolate))
+    passes.lighting.bind(
+        device,
+        targets.gbuffer.views(),
+        view,
+        sampler,
+        gi.light_buffer(),
+        &uniforms.lighting,
+    )
 }

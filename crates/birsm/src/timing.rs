@@ -173,3 +173,59 @@ impl PassTimer {
             .collect())
     }
 }
+
+/// Records a frame's passes into one command encoder: each under a debug group of its name,
+/// listed in order, and timed when a [`PassTimer`] is given — the bookkeeping of the frame
+/// recipe ([`crate::Renderer::render`]) and of [`crate::gi::Gi`] in one place.
+pub struct Recorder<'a> {
+    device: &'a wgpu::Device,
+    queue: &'a wgpu::Queue,
+    encoder: &'a mut wgpu::CommandEncoder,
+    timer: Option<&'a mut PassTimer>,
+    ran: Vec<&'static str>,
+}
+
+impl<'a> Recorder<'a> {
+    /// Starts a frame in `encoder` (and the timer's frame).
+    pub fn new(
+        device: &'a wgpu::Device,
+        queue: &'a wgpu::Queue,
+        encoder: &'a mut wgpu::CommandEncoder,
+        mut timer: Option<&'a mut PassTimer>,
+    ) -> Self {
+        if let Some(t) = timer.as_deref_mut() {
+            t.begin(encoder);
+        }
+        Self { device, queue, encoder, timer, ran: Vec::new() }
+    }
+
+    /// Records pass `name` (one of [`crate::renderer::PASS_NAMES`]) with `record`.
+    pub fn pass(&mut self, name: &'static str, record: impl FnOnce(&mut wgpu::CommandEncoder)) {
+        self.encoder.push_debug_group(name);
+        record(self.encoder);
+        self.encoder.pop_debug_group();
+        self.ran.push(name);
+        if let Some(t) = self.timer.as_deref_mut() {
+            t.mark(self.device, self.queue, self.encoder, name);
+        }
+    }
+
+    /// Records work that is not a pass of its own (a clear): neither listed nor timed.
+    pub fn untimed(&mut self, record: impl FnOnce(&mut wgpu::CommandEncoder)) {
+        record(self.encoder);
+    }
+
+    /// Ends the frame (resolves the timestamps); returns the passes recorded, in order.
+    pub fn finish(self) -> Vec<&'static str> {
+        if let Some(t) = self.timer {
+            t.resolve(self.encoder);
+        }
+        self.ran
+    }
+}
+
+impl std::fmt::Debug for Recorder<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Recorder").field("ran", &self.ran).field("timed", &self.timer.is_some()).finish()
+    }
+}

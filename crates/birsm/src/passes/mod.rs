@@ -118,6 +118,23 @@ pub(crate) fn scene_pipeline(
     targets: &[wgpu::TextureFormat],
     scene: SceneFeatures,
 ) -> wgpu::RenderPipeline {
+    let vertex = ("vs_main", crate::gpu_scene::Vertex::LAYOUT);
+    vertex_pipeline(device, label, module, layout, depth, targets, scene, vertex)
+}
+
+/// [`scene_pipeline`] with another vertex entry point and buffer layout (a host renderer's
+/// geometry, `crate::gi::HostGeometry`).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn vertex_pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    module: &wgpu::ShaderModule,
+    layout: &wgpu::BindGroupLayout,
+    depth: wgpu::DepthStencilState,
+    targets: &[wgpu::TextureFormat],
+    scene: SceneFeatures,
+    (entry, buffer): (&str, wgpu::VertexBufferLayout<'_>),
+) -> wgpu::RenderPipeline {
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some(&format!("{label}_layout")),
         bind_group_layouts: &[Some(layout)],
@@ -133,9 +150,9 @@ pub(crate) fn scene_pipeline(
         layout: Some(&pipeline_layout),
         vertex: wgpu::VertexState {
             module,
-            entry_point: Some("vs_main"),
+            entry_point: Some(entry),
             compilation_options: options.clone(),
-            buffers: &[Some(crate::gpu_scene::Vertex::LAYOUT)],
+            buffers: &[Some(buffer)],
         },
         primitive: wgpu::PrimitiveState { front_face: wgpu::FrontFace::Ccw, ..Default::default() },
         depth_stencil: Some(depth),
@@ -201,7 +218,7 @@ pub(crate) fn bind_gather_frame(
     device: &wgpu::Device,
     label: &str,
     layout: &wgpu::BindGroupLayout,
-    gbuffer: &gbuffer::GBufferTargets,
+    gbuffer: gbuffer::GBufferViews<'_>,
     direct: &wgpu::TextureView,
     params: &wgpu::Buffer,
 ) -> wgpu::BindGroup {
@@ -209,9 +226,9 @@ pub(crate) fn bind_gather_frame(
         label: Some(label),
         layout,
         entries: &[
-            view_entry(0, &gbuffer.position.view),
-            view_entry(1, &gbuffer.normal.view),
-            view_entry(2, &gbuffer.albedo.view),
+            view_entry(0, gbuffer.position),
+            view_entry(1, gbuffer.normal),
+            view_entry(2, gbuffer.albedo),
             view_entry(3, direct),
             buffer_entry(4, params),
         ],
@@ -251,13 +268,14 @@ pub(crate) fn with_materials<'a>(
     ]
 }
 
-/// Draws the scene into cleared colour targets and a cleared depth target.
+/// Draws the scene (`draw` issues its draws) into cleared colour targets and a cleared depth
+/// target.
 pub(crate) fn draw_scene(
     encoder: &mut wgpu::CommandEncoder,
     label: &str,
     pipeline: &wgpu::RenderPipeline,
     bind_group: &wgpu::BindGroup,
-    scene: &crate::gpu_scene::GpuScene,
+    draw: impl FnOnce(&mut wgpu::RenderPass<'_>),
     colors: &[&wgpu::TextureView],
     depth: &wgpu::TextureView,
 ) {
@@ -276,7 +294,7 @@ pub(crate) fn draw_scene(
     });
     pass.set_pipeline(pipeline);
     pass.set_bind_group(0, bind_group, &[]);
-    scene.draw(&mut pass);
+    draw(&mut pass);
 }
 
 /// Bind-group-layout entry of a write-only `rgba16float` storage texture.
@@ -478,4 +496,16 @@ pub(crate) fn cleared(view: &wgpu::TextureView) -> Option<wgpu::RenderPassColorA
             store: wgpu::StoreOp::Store,
         },
     })
+}
+
+/// Clears `view` to zero (a render pass that draws nothing).
+pub(crate) fn clear(encoder: &mut wgpu::CommandEncoder, label: &str, view: &wgpu::TextureView) {
+    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[cleared(view)],
+        depth_stencil_attachment: None,
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
 }

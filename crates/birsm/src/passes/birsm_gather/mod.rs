@@ -7,7 +7,7 @@
 //! ([`super::propagate::LightVolume`]) or the ambient cube ([`super::birsm_cube::AmbientCube`]).
 //! Output: indirect radiance.
 
-use super::gbuffer::GBufferTargets;
+use super::gbuffer::GBufferViews;
 use super::{texture_entry_dim, view_entry};
 use crate::shaders;
 
@@ -86,7 +86,7 @@ impl BirsmGatherPass {
     pub fn bind_frame(
         &self,
         device: &wgpu::Device,
-        gbuffer: &GBufferTargets,
+        gbuffer: GBufferViews<'_>,
         direct: &wgpu::TextureView,
         params: &wgpu::Buffer,
     ) -> wgpu::BindGroup {

@@ -48,6 +48,35 @@ impl GBufferTargets {
     }
 }
 
+/// The camera's G-buffer as the passes after it read it: views of birsm's own
+/// [`GBufferTargets`] ([`GBufferTargets::views`]) or of a host renderer's textures (`birsm::gi`).
+/// Each is read with `textureLoad` at the pixel, so any format whose sample type is float will do
+/// (unfilterable included); birsm's own are [`POSITION_FORMAT`], [`NORMAL_FORMAT`],
+/// [`ALBEDO_FORMAT`].
+#[derive(Debug, Clone, Copy)]
+pub struct GBufferViews<'a> {
+    /// World position (xyz); w = 1 where geometry is, 0 on background (not lit).
+    pub position: &'a wgpu::TextureView,
+    /// Unit world normal (xyz).
+    pub normal: &'a wgpu::TextureView,
+    /// Linear diffuse albedo (rgb); 0 where a surface reflects nothing (back faces).
+    pub albedo: &'a wgpu::TextureView,
+    /// Width and height in pixels, the same for all three.
+    pub size: (u32, u32),
+}
+
+impl GBufferTargets {
+    /// Views of the targets, for the passes that read them.
+    pub fn views(&self) -> GBufferViews<'_> {
+        GBufferViews {
+            position: &self.position.view,
+            normal: &self.normal.view,
+            albedo: &self.albedo.view,
+            size: (self.position.texture.width(), self.position.texture.height()),
+        }
+    }
+}
+
 /// Renders the G-buffer.
 #[derive(Debug)]
 pub struct GBufferPass {
@@ -114,7 +143,7 @@ impl GBufferPass {
             "birsm_gbuffer_pass",
             &self.pipeline,
             bind_group,
-            scene,
+            |pass| scene.draw(pass),
             &colors,
             &out.depth.view,
         );

@@ -6,7 +6,7 @@
 //! light uniform, [`LightingParams`].
 //! Output: a `Rgba32Float` target of linear radiance with the shadow mask `V` in alpha.
 
-use super::gbuffer::GBufferTargets;
+use super::gbuffer::GBufferViews;
 use crate::shaders;
 
 /// Format of the direct-light image.
@@ -81,7 +81,7 @@ impl LightingPass {
     pub fn bind(
         &self,
         device: &wgpu::Device,
-        gbuffer: &GBufferTargets,
+        gbuffer: GBufferViews<'_>,
         shadow_map: &wgpu::TextureView,
         shadow_sampler: &wgpu::Sampler,
         light: &wgpu::Buffer,
@@ -91,9 +91,9 @@ impl LightingPass {
             label: Some("birsm_lighting_bind_group"),
             layout: &self.layout,
             entries: &[
-                super::view_entry(0, &gbuffer.position.view),
-                super::view_entry(1, &gbuffer.normal.view),
-                super::view_entry(2, &gbuffer.albedo.view),
+                super::view_entry(0, gbuffer.position),
+                super::view_entry(1, gbuffer.normal),
+                super::view_entry(2, gbuffer.albedo),
                 super::view_entry(3, shadow_map),
                 wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::Sampler(shadow_sampler) },
                 super::buffer_entry(5, light),

@@ -5,7 +5,7 @@
 //! Input: [`GBufferTargets`], the direct image (shadow mask), the accumulated grid. Output: the
 //! indirect radiance target.
 
-use super::gbuffer::GBufferTargets;
+use super::gbuffer::GBufferViews;
 use super::{texture_entry_dim, view_entry};
 use crate::shaders;
 
@@ -66,7 +66,7 @@ impl LpvGatherPass {
     pub fn bind_frame(
         &self,
         device: &wgpu::Device,
-        gbuffer: &GBufferTargets,
+        gbuffer: GBufferViews<'_>,
         direct: &wgpu::TextureView,
         params: &wgpu::Buffer,
     ) -> wgpu::BindGroup {

@@ -5,7 +5,7 @@
 //! Input: [`RsmTargets`], [`GBufferTargets`]. Output: level 0 of the light grid (as the first
 //! propagation input and the start of the accumulated grid) and the geometry volume.
 
-use super::gbuffer::GBufferTargets;
+use super::gbuffer::GBufferViews;
 use super::rsm::RsmTargets;
 use super::{buffer_entry, params_entry, storage_entry_rw, storage_texture_entry, texture_entry, view_entry};
 use crate::shaders;
@@ -102,7 +102,7 @@ impl LpvInjectPass {
         &self,
         device: &wgpu::Device,
         rsm: &RsmTargets,
-        gbuffer: &GBufferTargets,
+        gbuffer: GBufferViews<'_>,
         light_sums: &wgpu::Buffer,
         geometry_sums: &wgpu::Buffer,
         params: &wgpu::Buffer,
@@ -114,8 +114,8 @@ impl LpvInjectPass {
                 view_entry(0, &rsm.position.view),
                 view_entry(1, &rsm.normal.view),
                 view_entry(2, &rsm.flux.view),
-                view_entry(3, &gbuffer.position.view),
-                view_entry(4, &gbuffer.normal.view),
+                view_entry(3, gbuffer.position),
+                view_entry(4, gbuffer.normal),
                 buffer_entry(5, light_sums),
                 buffer_entry(6, geometry_sums),
                 buffer_entry(7, params),

@@ -87,6 +87,45 @@ impl RsmPass {
         Self { pipeline, layout }
     }
 
+    /// The same pass over a host renderer's geometry (`crate::gi::HostGeometry`): position and
+    /// normal at the offsets of `layout`, the albedo of draw i in material i (`vs_host`).
+    pub fn new_host(device: &wgpu::Device, layout: crate::gi::VertexLayout) -> Self {
+        let module = shaders::module(device, "birsm_rsm_host_shader", Self::source());
+        let bind_layout = super::scene_layout(
+            device,
+            "birsm_rsm_host_bind_group_layout",
+            wgpu::ShaderStages::VERTEX_FRAGMENT,
+        );
+        let attributes = [
+            wgpu::VertexAttribute {
+                format: wgpu::VertexFormat::Float32x3,
+                offset: layout.position_offset,
+                shader_location: 0,
+            },
+            wgpu::VertexAttribute {
+                format: wgpu::VertexFormat::Float32x3,
+                offset: layout.normal_offset,
+                shader_location: 1,
+            },
+        ];
+        let buffer = wgpu::VertexBufferLayout {
+            array_stride: layout.stride,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &attributes,
+        };
+        let pipeline = super::vertex_pipeline(
+            device,
+            "birsm_rsm_host_pipeline",
+            &module,
+            &bind_layout,
+            super::shadow::depth_state(),
+            &[POSITION_FORMAT, NORMAL_FORMAT, FLUX_FORMAT],
+            super::SceneFeatures { textured: false, cutouts: false },
+            ("vs_host", buffer),
+        );
+        Self { pipeline, layout: bind_layout }
+    }
+
     /// Bind group for the light uniform and the scene's materials.
     pub fn bind(&self, device: &wgpu::Device, light: &wgpu::Buffer, scene: &GpuScene) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -96,11 +135,11 @@ impl RsmPass {
         })
     }
 
-    /// Records the RSM render.
+    /// Records the RSM render; `draw` issues the geometry's draws.
     pub fn encode(
         &self,
         encoder: &mut wgpu::CommandEncoder,
-        scene: &GpuScene,
+        draw: impl FnOnce(&mut wgpu::RenderPass<'_>),
         out: &RsmTargets,
         bind_group: &wgpu::BindGroup,
     ) {
@@ -110,7 +149,7 @@ impl RsmPass {
             "birsm_rsm_pass",
             &self.pipeline,
             bind_group,
-            scene,
+            draw,
             &colors,
             &out.depth.view,
         );

@@ -27,6 +27,18 @@ fn vs_main(v: VertexIn) -> VertexOut {
     return scene_vertex(v, light.view_proj);
 }
 
+// A host renderer's vertex (birsm::gi `HostGeometry`): position and normal only; the draw's
+// index (its instance) is its material, UVs are unused (host materials are untextured).
+struct HostVertexIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+};
+
+@vertex
+fn vs_host(v: HostVertexIn, @builtin(instance_index) draw: u32) -> VertexOut {
+    return scene_vertex(VertexIn(v.position, v.normal, draw, vec2<f32>(0.0)), light.view_proj);
+}
+
 @fragment
 fn fs_main(v: VertexOut, @builtin(front_facing) front: bool) -> RsmOut {
     let colour = material_colour(v.material, v.uv);

@@ -8,7 +8,7 @@
 //! sample pattern. Output: indirect radiance `albedo/π · E` (rgb), alpha 1 where the full gather
 //! ran (0 where it was interpolated).
 
-use super::gbuffer::GBufferTargets;
+use super::gbuffer::GBufferViews;
 use super::rsm::RsmTargets;
 use super::{params_entry, texture_entry, Target, READABLE_TARGET};
 use crate::shaders;
@@ -121,7 +121,7 @@ impl RsmGatherPass {
     pub fn bind_frame(
         &self,
         device: &wgpu::Device,
-        gbuffer: &GBufferTargets,
+        gbuffer: GBufferViews<'_>,
         direct: &wgpu::TextureView,
         light: &wgpu::Buffer,
         params: &wgpu::Buffer,
@@ -130,9 +130,9 @@ impl RsmGatherPass {
             label: Some("birsm_rsm_gather_frame_bind_group"),
             layout: &self.frame_layout,
             entries: &[
-                super::view_entry(0, &gbuffer.position.view),
-                super::view_entry(1, &gbuffer.normal.view),
-                super::view_entry(2, &gbuffer.albedo.view),
+                super::view_entry(0, gbuffer.position),
+                super::view_entry(1, gbuffer.normal),
+                super::view_entry(2, gbuffer.albedo),
                 super::view_entry(3, direct),
                 super::buffer_entry(4, light),
                 super::buffer_entry(5, params),

@@ -115,7 +115,7 @@ impl ShadowPass {
             "birsm_shadow_pass",
             &self.pipeline,
             bind_group,
-            scene,
+            |pass| scene.draw(pass),
             &[],
             &out.depth.view,
         );

@@ -11,7 +11,7 @@ use super::{
 };
 use crate::passes::birsm_cube::{AmbientCube, AmbientCubePass, CubeParams, CUBE_PAD};
 use crate::passes::birsm_gather::{BirsmGatherParams, BirsmGatherPass};
-use crate::passes::gbuffer::GBufferTargets;
+use crate::passes::gbuffer::GBufferViews;
 use crate::passes::inject::{
     InjectParams, InjectPass, MergeGroups, MergedRsm, ReduceParams, ResolveParams, SliceImages,
 };
@@ -106,7 +106,7 @@ impl BirsmResources {
         settings: &BirsmSettings,
         volume: SceneVolume,
         rsm: &RsmTargets,
-        gbuffer: &GBufferTargets,
+        gbuffer: GBufferViews<'_>,
         direct: &wgpu::TextureView,
     ) -> Self {
         let slices = SliceImages::new(device, settings);
@@ -261,7 +261,7 @@ impl BirsmResources {
         &mut self,
         device: &wgpu::Device,
         passes: &BirsmPasses,
-        gbuffer: &GBufferTargets,
+        gbuffer: GBufferViews<'_>,
         direct: &wgpu::TextureView,
     ) {
         self.gather_frame_group = passes.gather.bind_frame(device, gbuffer, direct, &self.gather_params);

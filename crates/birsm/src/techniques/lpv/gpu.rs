@@ -4,12 +4,11 @@
 
 use super::reference::{fixed_point_scale, geometry_fixed_point_scale};
 use super::{LpvGrid, LpvSettings, VolumeFilter};
-use crate::passes::gbuffer::GBufferTargets;
+use crate::passes::gbuffer::GBufferViews;
 use crate::passes::lpv_gather::{LpvGatherParams, LpvGatherPass};
 use crate::passes::lpv_inject::{LpvInjectPass, LpvParams, GRID_FORMAT};
 use crate::passes::lpv_propagate::LpvPropagatePass;
 use crate::passes::rsm::RsmTargets;
-use crate::scene::Camera;
 
 /// LPV's pipelines, built once.
 #[derive(Debug)]
@@ -111,7 +110,7 @@ impl LpvResources {
         settings: &LpvSettings,
         grid: LpvGrid,
         rsm: &RsmTargets,
-        gbuffer: &GBufferTargets,
+        gbuffer: GBufferViews<'_>,
         direct: &wgpu::TextureView,
     ) -> Self {
         let n = grid.n;
@@ -156,7 +155,7 @@ impl LpvResources {
         let gather_grid_group =
             passes.gather.bind_grid(device, &accum[(settings.iterations % 2) as usize].view);
         let gather_frame_group = passes.gather.bind_frame(device, gbuffer, direct, &gather_params);
-        let (w, h) = (gbuffer.position.texture.width(), gbuffer.position.texture.height());
+        let (w, h) = gbuffer.size;
         Self {
             settings: settings.clone(),
             rsm_resolution: rsm.resolution,
@@ -183,14 +182,13 @@ impl LpvResources {
         device: &wgpu::Device,
         passes: &LpvPasses,
         rsm: &RsmTargets,
-        gbuffer: &GBufferTargets,
+        gbuffer: GBufferViews<'_>,
         direct: &wgpu::TextureView,
     ) {
         self.inject_group =
             passes.inject.bind(device, rsm, gbuffer, &self.sums[0], &self.sums[1], &self.params);
         self.gather_frame_group = passes.gather.bind_frame(device, gbuffer, direct, &self.gather_params);
-        self.camera_samples =
-            camera_samples(gbuffer.position.texture.width(), gbuffer.position.texture.height());
+        self.camera_samples = camera_samples(gbuffer.size.0, gbuffer.size.1);
     }
 
     /// Writes this frame's parameters: the camera (for the geometry volume's camera surfels), the
@@ -198,14 +196,14 @@ impl LpvResources {
     pub fn write_params(
         &self,
         queue: &wgpu::Queue,
-        camera: &Camera,
+        camera_position: glam::Vec3,
+        fov_y: f32,
         size: (u32, u32),
         flux_scale: f32,
         shadowed: bool,
     ) {
         let g = &self.grid;
         let stride = stride(size.0, size.1);
-        let aspect = size.0 as f32 / size.1 as f32;
         let surfels =
             (self.rsm_resolution * self.rsm_resolution).max(self.camera_samples.0 * self.camera_samples.1);
         let mut p = LpvParams {
@@ -214,10 +212,10 @@ impl LpvResources {
             scales: [
                 fixed_point_scale(self.rsm_resolution * self.rsm_resolution),
                 geometry_fixed_point_scale(surfels),
-                2.0 * (0.5 * camera.fov_y(aspect)).tan() / size.1 as f32,
+                2.0 * (0.5 * fov_y).tan() / size.1 as f32,
                 0.0,
             ],
-            camera: camera.position.extend(1.0).to_array(),
+            camera: camera_position.extend(1.0).to_array(),
         };
         queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
         p.config[3] = 0;

@@ -33,6 +33,8 @@
 //! - The paper used the RSM's depth as the shadow map; so do we for `rsm` (and the techniques
 //!   built on the RSM): the direct light's shadows then have the RSM's resolution.
 
+pub mod gpu;
+
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 

@@ -1,0 +1,686 @@
+//! birsm as a pass in someone else's wgpu renderer: [`Gi`] takes the host's camera, light,
+//! G-buffer and geometry, records the chosen technique's indirect light into the host's command
+//! encoder and writes an indirect-radiance texture for the host to add to its direct light.
+//! birsm's own [`crate::Renderer`] is such a host. docs/library.md shows an integration and the
+//! format of every input.
+//!
+//! A frame is [`Gi::prepare`] (parameters, and whether the static-light cache holds), then
+//! [`Gi::encode_rsm`] (the reflective shadow map: the light's view, whose depth can shadow the
+//! host's direct light) and [`Gi::encode_indirect`] (injection, propagation and the gather, after
+//! the host's G-buffer is recorded); [`Gi::encode`] does all three.
+
+use crate::error::{Error, Result};
+use crate::gpu_scene::{GpuMaterial, GpuScene};
+use crate::passes::gbuffer::GBufferViews;
+use crate::passes::lighting::DIRECT_FORMAT;
+use crate::passes::rsm::{RsmPass, RsmTargets};
+use crate::passes::rsm_gather::{RsmGatherPass, INDIRECT_FORMAT};
+use crate::passes::{Target, READABLE_TARGET};
+use crate::scene::{Aabb, Camera, Light};
+use crate::settings::{validate_size, IndirectOn, RenderSettings, Technique};
+use crate::techniques::birsm::gpu::{BirsmPasses, BirsmResources};
+use crate::techniques::birsm::opacity::{opacity_resolution, Opacity};
+use crate::techniques::birsm::{BirsmSettings, SceneVolume};
+use crate::techniques::lpv::gpu::{LpvPasses, LpvResources};
+use crate::techniques::lpv::{LpvGrid, LpvSettings};
+use crate::techniques::rsm::gpu::RsmResources;
+use crate::techniques::rsm::RsmSettings;
+use crate::timing::{PassTimer, Recorder, TimingMode};
+use crate::uniforms::{CameraUniform, LightUniform};
+use glam::{Mat4, Vec3};
+use std::sync::Arc;
+use wgpu::util::DeviceExt;
+
+/// Format of the texture [`Gi::encode_indirect`] writes: indirect radiance `albedo/π · E` (rgb),
+/// alpha 1 where the gather ran. Render-attachment usage.
+pub const OUTPUT_FORMAT: wgpu::TextureFormat = INDIRECT_FORMAT;
+
+/// The camera as the GI reads it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GiCamera {
+    /// World to clip space (wgpu's clip space: depth 0..1), the matrix the G-buffer was drawn with.
+    pub view_proj: Mat4,
+    /// Eye position, world space.
+    pub position: Vec3,
+    /// Vertical field of view in radians (the RSM gather's screen-space interpolation and LPV's
+    /// camera surfels size their pixels with it).
+    pub fov_y: f32,
+}
+
+impl GiCamera {
+    /// birsm's [`Camera`] for a `size` frame of a scene with `bounds` (which set its depth range).
+    pub fn new(camera: &Camera, size: (u32, u32), bounds: &Aabb) -> Self {
+        Self {
+            view_proj: camera.view_projection(size.0, size.1, bounds),
+            position: camera.position,
+            fov_y: camera.fov_y(size.0 as f32 / size.1 as f32),
+        }
+    }
+
+    fn uniform(&self) -> CameraUniform {
+        CameraUniform {
+            view_proj: self.view_proj.to_cols_array_2d(),
+            position: self.position.extend(1.0).to_array(),
+        }
+    }
+}
+
+/// Where a host's vertex buffer holds each vertex's world position and unit world normal, both
+/// `Float32x3`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct VertexLayout {
+    /// Bytes from one vertex to the next.
+    pub stride: u64,
+    /// Byte offset of the position in a vertex.
+    pub position_offset: u64,
+    /// Byte offset of the normal in a vertex.
+    pub normal_offset: u64,
+}
+
+/// One draw of a host's geometry: an index range of one diffuse albedo.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Draw {
+    /// Indices to draw (a triangle list).
+    pub indices: std::ops::Range<u32>,
+    /// Added to every index.
+    pub base_vertex: i32,
+    /// Linear diffuse albedo, each in 0..=1.
+    pub albedo: [f32; 3],
+}
+
+/// A host renderer's geometry for the light's view (the RSM): its own buffers, drawn as they
+/// are. Surfaces are one-sided, as in birsm's scenes: back faces reflect nothing.
+#[derive(Debug, Clone)]
+pub struct HostGeometry {
+    /// Vertex buffer (`VERTEX` usage) in [`HostGeometry::layout`].
+    pub vertices: wgpu::Buffer,
+    /// Index buffer (`INDEX` usage), triangle lists.
+    pub indices: wgpu::Buffer,
+    /// `Uint16` or `Uint32`.
+    pub index_format: wgpu::IndexFormat,
+    /// Where position and normal are in a vertex.
+    pub layout: VertexLayout,
+    /// The draws, at most [`MAX_HOST_DRAWS`].
+    pub draws: Vec<Draw>,
+    /// World bounds of everything drawn: they fit the light's projection and the light volumes.
+    pub bounds: Aabb,
+    /// Every triangle's corners in world space, for BIRSM's occlusion (its opacity volume is
+    /// voxelised from them on the CPU once per slicing); may be empty when occlusion is off.
+    pub triangles: Vec<[Vec3; 3]>,
+}
+
+/// Most draws a [`HostGeometry`] may have (one material each).
+pub const MAX_HOST_DRAWS: usize = 4096;
+
+/// What the light's view is drawn from.
+#[derive(Debug, Clone)]
+pub enum LightGeometry {
+    /// birsm's own scene upload (materials and textures as the scene has them).
+    Scene(Arc<GpuScene>),
+    /// A host's buffers.
+    Host(HostGeometry),
+}
+
+/// The host's frame as the GI reads it.
+#[derive(Debug, Clone, Copy)]
+pub struct GiFrame<'a> {
+    /// The camera's G-buffer.
+    pub gbuffer: GBufferViews<'a>,
+    /// Direct light with its shadow visibility in alpha (1 lit, 0 shadowed), of the G-buffer's
+    /// size, any float format: needed only for [`IndirectOn::Shadowed`] (the thesis' "indirect
+    /// light only in shadow").
+    pub shadow_mask: Option<&'a wgpu::TextureView>,
+}
+
+/// The light's view as the GI draws it: the RSM pass for the geometry and its bind group.
+#[derive(Debug)]
+struct LightView {
+    geometry: LightGeometry,
+    pass: RsmPass,
+    group: wgpu::BindGroup,
+}
+
+impl LightView {
+    fn new(device: &wgpu::Device, geometry: LightGeometry, light: &wgpu::Buffer) -> Result<Self> {
+        match &geometry {
+            LightGeometry::Scene(scene) => {
+                let pass = RsmPass::new(device, scene.features);
+                let group = pass.bind(device, light, scene);
+                Ok(Self { pass, group, geometry })
+            }
+            LightGeometry::Host(host) => {
+                validate_host(host)?;
+                let pass = RsmPass::new_host(device, host.layout);
+                let materials: Vec<GpuMaterial> = host
+                    .draws
+                    .iter()
+                    .map(|d| GpuMaterial {
+                        albedo: [d.albedo[0], d.albedo[1], d.albedo[2], 1.0],
+                        texture: [-1.0, 0.0, 0.0, 0.0],
+                    })
+                    .collect();
+                let materials = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("birsm_gi_host_materials"),
+                    contents: bytemuck::cast_slice(&materials),
+                    usage: wgpu::BufferUsages::STORAGE,
+                });
+                // Host materials are untextured; the layout still wants a texture array.
+                let white = device.create_texture(&wgpu::TextureDescriptor {
+                    label: Some("birsm_gi_host_no_texture"),
+                    size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: wgpu::TextureFormat::Rgba8Unorm,
+                    usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                    view_formats: &[],
+                });
+                let white_view = white.create_view(&wgpu::TextureViewDescriptor {
+                    label: Some("birsm_gi_host_no_texture_view"),
+                    dimension: Some(wgpu::TextureViewDimension::D2Array),
+                    ..Default::default()
+                });
+                let sampler = crate::passes::linear_sampler(device, "birsm_gi_host_sampler");
+                let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("birsm_gi_host_rsm_bind_group"),
+                    layout: &pass.layout,
+                    entries: &[
+                        wgpu::BindGroupEntry { binding: 0, resource: light.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 1, resource: materials.as_entire_binding() },
+                        wgpu::BindGroupEntry {
+                            binding: 2,
+                            resource: wgpu::BindingResource::TextureView(&white_view),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 3,
+                            resource: wgpu::BindingResource::Sampler(&sampler),
+                        },
+                    ],
+                });
+                Ok(Self { pass, group, geometry })
+            }
+        }
+    }
+
+    fn bounds(&self) -> Aabb {
+        match &self.geometry {
+            LightGeometry::Scene(s) => s.bounds,
+            LightGeometry::Host(h) => h.bounds,
+        }
+    }
+
+    fn triangles(&self) -> &[[Vec3; 3]] {
+        match &self.geometry {
+            LightGeometry::Scene(s) => &s.triangles,
+            LightGeometry::Host(h) => &h.triangles,
+        }
+    }
+
+    fn encode(&self, encoder: &mut wgpu::CommandEncoder, rsm: &RsmTargets) {
+        match &self.geometry {
+            LightGeometry::Scene(scene) => {
+                self.pass.encode(encoder, |pass| scene.draw(pass), rsm, &self.group)
+            }
+            LightGeometry::Host(host) => {
+                let draw = |pass: &mut wgpu::RenderPass<'_>| {
+                    pass.set_vertex_buffer(0, host.vertices.slice(..));
+                    pass.set_index_buffer(host.indices.slice(..), host.index_format);
+                    for (i, d) in host.draws.iter().enumerate() {
+                        let i = i as u32;
+                        pass.draw_indexed(d.indices.clone(), d.base_vertex, i..i + 1);
+                    }
+                };
+                self.pass.encode(encoder, draw, rsm, &self.group)
+            }
+        }
+    }
+}
+
+fn validate_host(host: &HostGeometry) -> Result<()> {
+    let bad = |what: String| Err(Error::InvalidSettings(format!("host geometry: {what}")));
+    let l = host.layout;
+    if host.draws.is_empty() {
+        return bad("no draws".into());
+    }
+    if host.draws.len() > MAX_HOST_DRAWS {
+        return bad(format!("{} draws, at most {MAX_HOST_DRAWS}", host.draws.len()));
+    }
+    if l.stride == 0 || l.stride % 4 != 0 || l.position_offset % 4 != 0 || l.normal_offset % 4 != 0 {
+        return bad(format!("vertex stride and offsets must be non-zero multiples of 4 ({l:?})"));
+    }
+    if l.position_offset + 12 > l.stride || l.normal_offset + 12 > l.stride {
+        return bad(format!("position and normal (12 bytes each) must lie within the stride ({l:?})"));
+    }
+    if let Some(d) = host.draws.iter().find(|d| d.albedo.iter().any(|a| !(0.0..=1.0).contains(a))) {
+        return bad(format!("albedo {:?} outside 0..=1", d.albedo));
+    }
+    let b = host.bounds;
+    if !(b.min.is_finite() && b.max.is_finite() && b.max.cmpgt(b.min).all()) {
+        return bad(format!("bounds {:?}..{:?} must be finite with max > min on every axis", b.min, b.max));
+    }
+    Ok(())
+}
+
+/// What each technique owns; one variant at a time.
+#[derive(Debug)]
+enum Resources {
+    /// No indirect light.
+    Direct,
+    Rsm(RsmResources),
+    Birsm(Box<BirsmResources>),
+    Lpv(LpvResources),
+}
+
+/// What the light-dependent work (RSM, and BIRSM's injection, mips and propagation) depends on:
+/// when it is unchanged, that work is skipped (the static-light cache; docs/birsm.md). The
+/// camera is not part of it.
+#[derive(Debug, Clone, PartialEq)]
+struct LightCacheKey {
+    technique: Technique,
+    light: LightUniform,
+    rsm: RsmSettings,
+    birsm: BirsmSettings,
+    lpv: LpvSettings,
+    /// The camera, where the light-dependent work reads the G-buffer (LPV's occlusion).
+    camera: Option<CameraUniform>,
+}
+
+/// The host's frame, kept to rebind the techniques when the settings change.
+#[derive(Debug)]
+struct FrameViews {
+    position: wgpu::TextureView,
+    normal: wgpu::TextureView,
+    albedo: wgpu::TextureView,
+    size: (u32, u32),
+    /// The host's shadow mask, or a 1×1 placeholder that is never read.
+    mask: wgpu::TextureView,
+    has_mask: bool,
+}
+
+impl FrameViews {
+    fn new(device: &wgpu::Device, frame: &GiFrame<'_>) -> Self {
+        let g = frame.gbuffer;
+        let mask = match frame.shadow_mask {
+            Some(v) => v.clone(),
+            None => {
+                Target::new(device, "birsm_gi_no_shadow_mask", (1, 1), DIRECT_FORMAT, READABLE_TARGET).view
+            }
+        };
+        Self {
+            position: g.position.clone(),
+            normal: g.normal.clone(),
+            albedo: g.albedo.clone(),
+            size: g.size,
+            mask,
+            has_mask: frame.shadow_mask.is_some(),
+        }
+    }
+
+    fn gbuffer(&self) -> GBufferViews<'_> {
+        GBufferViews { position: &self.position, normal: &self.normal, albedo: &self.albedo, size: self.size }
+    }
+}
+
+/// One-bounce diffuse indirect light for a host renderer (see the module docs).
+#[derive(Debug)]
+pub struct Gi {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    settings: RenderSettings,
+    light_view: LightView,
+    rsm_gather: RsmGatherPass,
+    birsm: BirsmPasses,
+    lpv: LpvPasses,
+    /// The light's parameter block ([`LightUniform`]).
+    light: wgpu::Buffer,
+    last_light: LightUniform,
+    rsm: RsmTargets,
+    resources: Resources,
+    frame: FrameViews,
+    /// The scene's opacity for BIRSM's occlusion, for the grid it was built on (N slices of
+    /// R_o² cells, `opacity::opacity_resolution`): kept while the light moves and settings
+    /// change, rebuilt only for another grid.
+    opacity_cache: Option<((u32, u32), Arc<Opacity>)>,
+    opacity_builds: u32,
+    /// What the light-dependent targets hold, and this frame's key (set by `prepare`).
+    light_cache: Option<LightCacheKey>,
+    key: Option<LightCacheKey>,
+    /// The timer of [`Gi::encode`] (hosts that time passes themselves pass a [`Recorder`]).
+    timer: Option<PassTimer>,
+    last_passes: Vec<&'static str>,
+}
+
+impl Gi {
+    /// Builds the passes and the technique's resources for `settings` (validated against the
+    /// device's limits), drawing the light's view from `geometry`, for the host's `frame`.
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        settings: &RenderSettings,
+        geometry: LightGeometry,
+        frame: GiFrame<'_>,
+    ) -> Result<Self> {
+        let limits = device.limits();
+        settings.validate(&limits)?;
+        validate_frame(settings, &frame, &limits)?;
+        let light = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("birsm_light_uniform"),
+            size: std::mem::size_of::<LightUniform>() as u64,
+            usage: crate::passes::PARAMS_USAGE,
+            mapped_at_creation: false,
+        });
+        let light_view = LightView::new(device, geometry, &light)?;
+        let mut gi = Self {
+            device: device.clone(),
+            queue: queue.clone(),
+            settings: settings.clone(),
+            light_view,
+            rsm_gather: RsmGatherPass::new(device),
+            birsm: BirsmPasses::new(device),
+            lpv: LpvPasses::new(device),
+            light,
+            last_light: bytemuck::Zeroable::zeroed(),
+            rsm: RsmTargets::new(device, settings.rsm.resolution),
+            resources: Resources::Direct,
+            frame: FrameViews::new(device, &frame),
+            opacity_cache: None,
+            opacity_builds: 0,
+            light_cache: None,
+            key: None,
+            timer: None,
+            last_passes: Vec::new(),
+        };
+        gi.ensure_resources(false);
+        Ok(gi)
+    }
+
+    /// Changes settings; reallocates only what depends on what changed. The static-light cache
+    /// stays valid when only gather-side settings changed (the volume filter, …).
+    pub fn set_settings(&mut self, settings: &RenderSettings) -> Result<()> {
+        settings.validate(&self.device.limits())?;
+        if !self.frame.has_mask && settings.indirect_on == IndirectOn::Shadowed {
+            return Err(no_mask());
+        }
+        let rsm_changed = settings.rsm.resolution != self.settings.rsm.resolution;
+        self.settings = settings.clone();
+        if rsm_changed {
+            self.rsm = RsmTargets::new(&self.device, settings.rsm.resolution);
+        }
+        self.ensure_resources(rsm_changed);
+        Ok(())
+    }
+
+    /// Rebinds to the host's new frame (after a resize, or new G-buffer textures).
+    pub fn set_frame(&mut self, frame: GiFrame<'_>) -> Result<()> {
+        validate_frame(&self.settings, &frame, &self.device.limits())?;
+        self.frame = FrameViews::new(&self.device, &frame);
+        let (d, g, mask) = (&self.device, self.frame.gbuffer(), &self.frame.mask);
+        match &mut self.resources {
+            Resources::Direct => {}
+            Resources::Rsm(r) => {
+                *r = RsmResources::new(
+                    d,
+                    &self.rsm_gather,
+                    &self.settings.rsm,
+                    &self.rsm,
+                    &self.light,
+                    g,
+                    mask,
+                )
+            }
+            Resources::Birsm(b) => b.rebind_frame(d, &self.birsm, g, mask),
+            Resources::Lpv(l) => l.rebind_frame(d, &self.lpv, &self.rsm, g, mask),
+        }
+        self.light_cache = None;
+        Ok(())
+    }
+
+    /// Forgets the static-light cache: call when the geometry moved (the GI cannot see that).
+    pub fn invalidate_light(&mut self) {
+        self.light_cache = None;
+    }
+
+    /// Allocates the technique's resources when they do not match the settings (or the RSM was
+    /// reallocated), frees the other techniques'.
+    fn ensure_resources(&mut self, rsm_changed: bool) {
+        let s = &self.settings;
+        let current = !rsm_changed
+            && match (&self.resources, s.technique) {
+                (Resources::Direct, Technique::Direct) => true,
+                (Resources::Rsm(r), Technique::Rsm) => r.settings == s.rsm,
+                (Resources::Birsm(b), Technique::Birsm) => b.settings.light_part() == s.birsm.light_part(),
+                (Resources::Lpv(l), Technique::Lpv) => l.settings.light_part() == s.lpv.light_part(),
+                _ => false,
+            };
+        if current {
+            return;
+        }
+        // Free the old resources before allocating the new ones.
+        self.resources = Resources::Direct;
+        self.light_cache = None;
+        let (d, g, mask) = (&self.device, self.frame.gbuffer(), &self.frame.mask);
+        self.resources = match s.technique {
+            Technique::Direct => Resources::Direct,
+            Technique::Rsm => Resources::Rsm(RsmResources::new(
+                d,
+                &self.rsm_gather,
+                &s.rsm,
+                &self.rsm,
+                &self.light,
+                g,
+                mask,
+            )),
+            Technique::Birsm => {
+                let volume = SceneVolume::new(&self.light_view.bounds());
+                let opacity = s.birsm.occlusion.then(|| {
+                    let key = (s.birsm.slices, opacity_resolution(&s.birsm));
+                    match &self.opacity_cache {
+                        Some((k, o)) if *k == key => o.clone(),
+                        _ => {
+                            let o = Arc::new(Opacity::build(self.light_view.triangles(), &volume, &s.birsm));
+                            self.opacity_cache = Some((key, o.clone()));
+                            self.opacity_builds += 1;
+                            o
+                        }
+                    }
+                });
+                Resources::Birsm(Box::new(BirsmResources::new(
+                    d,
+                    &self.queue,
+                    &self.birsm,
+                    opacity.as_deref(),
+                    &s.birsm,
+                    volume,
+                    &self.rsm,
+                    g,
+                    mask,
+                )))
+            }
+            Technique::Lpv => Resources::Lpv(LpvResources::new(
+                d,
+                &self.lpv,
+                &s.lpv,
+                LpvGrid::new(&self.light_view.bounds(), s.lpv.resolution),
+                &self.rsm,
+                g,
+                mask,
+            )),
+        };
+    }
+
+    /// Writes this frame's parameters (the light's, the technique's) and decides whether the
+    /// static-light cache holds. Call once a frame before the `encode_*` calls.
+    pub fn prepare(&mut self, camera: &GiCamera, light: &Light) {
+        let s = &self.settings;
+        let bounds = self.light_view.bounds();
+        let light_uniform = LightUniform::new(light, &bounds, s.shadow_map_resolution(), &s.shadow);
+        self.queue.write_buffer(&self.light, 0, bytemuck::bytes_of(&light_uniform));
+        self.last_light = light_uniform;
+        let shadowed = s.indirect_on == IndirectOn::Shadowed;
+        let (flux_scale, size) = (light_uniform.flux_scale(), self.frame.size);
+        match &self.resources {
+            Resources::Direct => {}
+            Resources::Rsm(r) => r.write_params(&self.queue, camera.position, camera.fov_y, size, shadowed),
+            Resources::Birsm(b) => b.write_gather_params(&self.queue, flux_scale, shadowed),
+            Resources::Lpv(l) => {
+                l.write_params(&self.queue, camera.position, camera.fov_y, size, flux_scale, shadowed)
+            }
+        }
+        let lpv_occlusion = s.technique == Technique::Lpv && s.lpv.occlusion;
+        self.key = Some(LightCacheKey {
+            technique: s.technique,
+            light: light_uniform,
+            rsm: s.rsm.clone(),
+            birsm: s.birsm.light_part(),
+            lpv: s.lpv.light_part(),
+            camera: lpv_occlusion.then(|| camera.uniform()),
+        });
+    }
+
+    /// Whether this frame (after [`Gi::prepare`]) reuses the light-dependent work of the last.
+    pub fn light_cached(&self) -> bool {
+        self.settings.technique.uses_rsm() && self.key.is_some() && self.light_cache == self.key
+    }
+
+    /// Records the light's view: the reflective shadow map, unless the technique needs none or
+    /// the static-light cache holds it. Its depth ([`Gi::rsm`]) can then shadow the host's direct
+    /// light.
+    pub fn encode_rsm(&self, rec: &mut Recorder<'_>) {
+        if self.settings.technique.uses_rsm() && !self.light_cached() {
+            rec.pass("rsm", |e| self.light_view.encode(e, &self.rsm));
+        }
+    }
+
+    /// Records the technique's light-dependent passes (unless cached) and its gather into `out`
+    /// ([`OUTPUT_FORMAT`], the G-buffer's size). The G-buffer (and shadow mask) must be recorded
+    /// before. With `direct`, `out` is cleared to zero.
+    pub fn encode_indirect(&mut self, rec: &mut Recorder<'_>, out: &wgpu::TextureView) {
+        let cached = self.light_cached();
+        let filter = (self.settings.birsm.filter, self.settings.lpv.filter);
+        match &self.resources {
+            Resources::Direct => rec.untimed(|e| crate::passes::clear(e, "birsm_gi_clear", out)),
+            Resources::Rsm(r) => rec.pass("rsm_gather", |e| r.encode_gather(e, &self.rsm_gather, out)),
+            Resources::Birsm(b) => {
+                // Injection → mips → propagation (→ ambient cube, with directional transfer).
+                if !cached {
+                    rec.pass("inject", |e| b.encode_inject(e, &self.birsm));
+                    rec.pass("mips", |e| b.encode_mips(e, &self.birsm));
+                    rec.pass("propagate", |e| b.encode_propagate(e, &self.birsm));
+                    if b.cube.is_some() {
+                        rec.pass("birsm_cube", |e| b.encode_cube(e, &self.birsm));
+                    }
+                }
+                // Gather from the light volume (or the ambient cube).
+                rec.pass("birsm_gather", |e| b.encode_gather(e, &self.birsm, out, filter.0));
+            }
+            Resources::Lpv(l) => {
+                // Injection (and the geometry volume) → propagation.
+                if !cached {
+                    rec.pass("lpv_inject", |e| l.encode_inject(e, &self.lpv));
+                    rec.pass("lpv_propagate", |e| l.encode_propagate(e, &self.lpv));
+                }
+                rec.pass("lpv_gather", |e| l.encode_gather(e, &self.lpv, out, filter.1));
+            }
+        }
+        if self.settings.technique.uses_rsm() {
+            self.light_cache = self.key.clone();
+        }
+    }
+
+    /// The whole frame for a host: [`Gi::prepare`], [`Gi::encode_rsm`] and
+    /// [`Gi::encode_indirect`] into `encoder`, timed when [`Gi::set_timing`] is on. Record the
+    /// G-buffer (and shadow mask) into `encoder` first, or submit them before.
+    pub fn encode(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        camera: &GiCamera,
+        light: &Light,
+        out: &wgpu::TextureView,
+    ) {
+        self.prepare(camera, light);
+        let (device, queue) = (self.device.clone(), self.queue.clone());
+        let mut timer = self.timer.take();
+        let mut rec = Recorder::new(&device, &queue, encoder, timer.as_mut());
+        self.encode_rsm(&mut rec);
+        self.encode_indirect(&mut rec, out);
+        self.last_passes = rec.finish();
+        self.timer = timer;
+    }
+
+    /// Turns per-pass timing of [`Gi::encode`] on (in `mode`) or off; returns whether it is on.
+    pub fn set_timing(&mut self, mode: Option<TimingMode>) -> bool {
+        self.timer = mode.and_then(|m| PassTimer::new(&self.device, &self.queue, m));
+        self.timer.is_some()
+    }
+
+    /// Milliseconds per pass of the last [`Gi::encode`] (waits for it), when timing is on.
+    pub fn last_pass_times(&self) -> Result<Option<Vec<(&'static str, f64)>>> {
+        self.timer.as_ref().map(|t| t.read(&self.device)).transpose()
+    }
+
+    /// The passes the last [`Gi::encode`] ran, in order.
+    pub fn last_passes(&self) -> &[&'static str] {
+        &self.last_passes
+    }
+
+    /// The current settings.
+    pub fn settings(&self) -> &RenderSettings {
+        &self.settings
+    }
+
+    /// The reflective shadow map (its depth is the light's shadow map).
+    pub fn rsm(&self) -> &RsmTargets {
+        &self.rsm
+    }
+
+    /// The light's parameter block (`shaders/light.wgsl` `Light`), written by [`Gi::prepare`].
+    pub fn light_buffer(&self) -> &wgpu::Buffer {
+        &self.light
+    }
+
+    /// The factor the last frame's RSM stored flux with (stored = physical × factor).
+    pub fn rsm_flux_scale(&self) -> f32 {
+        self.last_light.flux_scale()
+    }
+
+    /// The world bounds the light and the volumes are fitted to.
+    pub fn bounds(&self) -> Aabb {
+        self.light_view.bounds()
+    }
+
+    /// BIRSM's slice images and light volume, while the technique is `birsm`.
+    pub fn birsm_resources(&self) -> Option<&BirsmResources> {
+        match &self.resources {
+            Resources::Birsm(b) => Some(b),
+            _ => None,
+        }
+    }
+
+    /// LPV's grids, while the technique is `lpv`.
+    pub fn lpv_resources(&self) -> Option<&LpvResources> {
+        match &self.resources {
+            Resources::Lpv(l) => Some(l),
+            _ => None,
+        }
+    }
+
+    /// How many times BIRSM's opacity volume has been voxelised: once per grid (N, R_o) in a
+    /// row, never for a light move or another setting.
+    pub fn opacity_builds(&self) -> u32 {
+        self.opacity_builds
+    }
+}
+
+fn no_mask() -> Error {
+    Error::InvalidSettings(
+        "indirect light on shadowed pixels only needs a shadow mask (GiFrame::shadow_mask)".into(),
+    )
+}
+
+fn validate_frame(settings: &RenderSettings, frame: &GiFrame<'_>, limits: &wgpu::Limits) -> Result<()> {
+    validate_size(frame.gbuffer.size.0, frame.gbuffer.size.1, limits)?;
+    if frame.shadow_mask.is_none() && settings.indirect_on == IndirectOn::Shadowed {
+        return Err(no_mask());
+    }
+    Ok(())
+}
