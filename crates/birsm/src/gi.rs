@@ -638,6 +638,13 @@ impl Gi {
         &self.light
     }
 
+    /// World to the light's clip space of the last [`Gi::prepare`]: the projection of the RSM's
+    /// depth, for a host that shadows its direct light with it (compare the fragment's
+    /// `z`; no depth bias is applied).
+    pub fn light_view_proj(&self) -> Mat4 {
+        Mat4::from_cols_array_2d(&self.last_light.view_proj)
+    }
+
     /// The factor the last frame's RSM stored flux with (stored = physical × factor).
     pub fn rsm_flux_scale(&self) -> f32 {
         self.last_light.flux_scale()

@@ -1,0 +1,133 @@
+//! The GI interface (`birsm::gi`) as a host renderer uses it: examples/host.rs — a renderer with
+//! its own vertex format, G-buffer and composite — must get the indirect light `birsm render`
+//! gets, for every technique; bad host input is refused with an error, not a panic.
+
+mod common;
+
+#[path = "../examples/host.rs"]
+#[allow(dead_code)]
+mod host;
+
+use birsm::gi::{Draw, Gi, GiCamera, GiFrame, HostGeometry, LightGeometry, VertexLayout};
+use birsm::settings::IndirectOn;
+use birsm::{Error, RenderSettings, Scene, Technique};
+use common::*;
+
+#[test]
+fn a_host_renderer_gets_the_indirect_light_of_birsm_render() {
+    let gpu = gpu();
+    let size = (128, 128);
+    for technique in [Technique::Rsm, Technique::Birsm, Technique::Lpv] {
+        let scene = Scene::builtin("cornell").unwrap();
+        let settings = RenderSettings { technique, ..Default::default() };
+        let ours = host::render_host(&gpu, &scene, &settings, size).unwrap();
+        let frame = render(&gpu, scene, settings, size);
+        let (indirect, linear) = (frame.read_indirect().unwrap(), frame.read_linear().unwrap());
+        let mean = indirect.pixels.iter().map(|p| (p[0] + p[1] + p[2]) as f64).sum::<f64>()
+            / indirect.pixels.len() as f64;
+        assert!(mean > 1e-3, "{technique}: `birsm render` has no indirect light to compare ({mean})");
+        // The same G-buffer, RSM and passes: equal but for rounding (measured: bit-exact).
+        let e = ours.indirect.relative_rmse(&indirect);
+        assert!(e <= 1e-3, "{technique}: the host's indirect light is {e} rel. RMSE from birsm's");
+        // The host's own direct light (one hard shadow comparison, no PCF): measured 0.055–0.061
+        // at 256².
+        let e = ours.linear.relative_rmse(&linear);
+        assert!(e <= 0.12, "{technique}: the host's final image is {e} rel. RMSE from birsm's");
+    }
+}
+
+fn host_geometry(gpu: &birsm::GpuContext, draws: Vec<Draw>, layout: VertexLayout) -> HostGeometry {
+    let buffer = |usage| {
+        gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("test_buffer"),
+            size: 1024,
+            usage,
+            mapped_at_creation: false,
+        })
+    };
+    let scene = Scene::builtin("cornell").unwrap();
+    HostGeometry {
+        vertices: buffer(wgpu::BufferUsages::VERTEX),
+        indices: buffer(wgpu::BufferUsages::INDEX),
+        index_format: wgpu::IndexFormat::Uint32,
+        layout,
+        draws,
+        bounds: scene.bounds(),
+        triangles: Vec::new(),
+    }
+}
+
+#[test]
+fn bad_host_input_is_an_error() {
+    let gpu = gpu();
+    let targets = |format| {
+        let t = gpu.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("test_target"),
+            size: wgpu::Extent3d { width: 16, height: 16, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        t.create_view(&Default::default())
+    };
+    let (p, n, a) = (
+        targets(wgpu::TextureFormat::Rgba32Float),
+        targets(wgpu::TextureFormat::Rgba16Float),
+        targets(wgpu::TextureFormat::Rgba16Float),
+    );
+    let gbuffer =
+        birsm::passes::gbuffer::GBufferViews { position: &p, normal: &n, albedo: &a, size: (16, 16) };
+    let frame = GiFrame { gbuffer, shadow_mask: None };
+    let layout = VertexLayout { stride: 24, position_offset: 0, normal_offset: 12 };
+    let draw = Draw { indices: 0..3, base_vertex: 0, albedo: [0.5; 3] };
+    let settings = RenderSettings { technique: Technique::Birsm, ..Default::default() };
+    let expect_err = |geometry: HostGeometry, settings: &RenderSettings, what: &str| match Gi::new(
+        &gpu.device,
+        &gpu.queue,
+        settings,
+        LightGeometry::Host(geometry),
+        frame,
+    ) {
+        Err(Error::InvalidSettings(m)) => assert!(m.contains(what), "message {m:?} should name {what:?}"),
+        other => panic!("expected an error naming {what:?}, got {other:?}"),
+    };
+    expect_err(host_geometry(&gpu, vec![], layout), &settings, "no draws");
+    let bad_layout = VertexLayout { stride: 20, position_offset: 0, normal_offset: 12 };
+    expect_err(host_geometry(&gpu, vec![draw.clone()], bad_layout), &settings, "stride");
+    let bright = Draw { albedo: [1.5, 0.5, 0.5], ..draw.clone() };
+    expect_err(host_geometry(&gpu, vec![bright], layout), &settings, "albedo");
+    let shadowed = RenderSettings { indirect_on: IndirectOn::Shadowed, ..settings.clone() };
+    expect_err(host_geometry(&gpu, vec![draw.clone()], layout), &shadowed, "shadow mask");
+    // Good input builds, and a second frame with the same light reuses the light's work.
+    let mut gi = Gi::new(
+        &gpu.device,
+        &gpu.queue,
+        &settings,
+        LightGeometry::Host(host_geometry(&gpu, vec![draw], layout)),
+        frame,
+    )
+    .unwrap();
+    let scene = Scene::builtin("cornell").unwrap();
+    let camera = GiCamera::new(&scene.camera, (16, 16), &scene.bounds());
+    let out = targets(birsm::gi::OUTPUT_FORMAT);
+    for frame in 0..2 {
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        gi.encode(&mut encoder, &camera, &scene.light, &out);
+        gpu.queue.submit([encoder.finish()]);
+        let expected: &[&str] = if frame == 0 {
+            &["rsm", "inject", "mips", "propagate", "birsm_cube", "birsm_gather"]
+        } else {
+            &["birsm_gather"]
+        };
+        assert_eq!(gi.last_passes(), expected, "frame {frame}");
+    }
+    gi.invalidate_light();
+    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+    gi.encode(&mut encoder, &camera, &scene.light, &out);
+    gpu.queue.submit([encoder.finish()]);
+    assert_eq!(gi.last_passes()[0], "rsm", "invalidate_light forgets the cache");
+    assert!(gi.set_settings(&RenderSettings { indirect_on: IndirectOn::Shadowed, ..settings }).is_err());
+}
