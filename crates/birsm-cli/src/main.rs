@@ -157,11 +157,11 @@ struct SettingsArgs {
     #[arg(long)]
     slice_res: Option<u32>,
     /// BIRSM injection: weighted (n_a² to six families) or dominant (the thesis) [default: weighted].
-    #[arg(long, value_parser = parse_injection)]
+    #[arg(long, value_parser = parse_setting::<Injection>)]
     injection: Option<Injection>,
     /// BIRSM receiver weight: hemisphere ((1 − n·d)/2) or cosine (max(0, −n·d), the thesis)
     /// [default: hemisphere].
-    #[arg(long, value_parser = parse_receiver)]
+    #[arg(long, value_parser = parse_setting::<Receiver>)]
     receiver: Option<Receiver>,
     /// BIRSM light-volume reconstruction in the gather: cubic (tricubic B-spline, no slice
     /// bands) or trilinear (the thesis) [default: cubic; thesis preset: trilinear].
@@ -254,22 +254,6 @@ struct ExportArgs {
 /// message for an unknown one.
 fn parse_setting<T: std::str::FromStr<Err = birsm::Error>>(s: &str) -> Result<T, String> {
     s.parse().map_err(|e: birsm::Error| e.to_string().trim_start_matches("invalid settings: ").to_string())
-}
-
-fn parse_injection(s: &str) -> Result<Injection, String> {
-    match s {
-        "weighted" => Ok(Injection::Weighted),
-        "dominant" => Ok(Injection::Dominant),
-        _ => Err(format!("unknown injection '{s}' (available: weighted, dominant)")),
-    }
-}
-
-fn parse_receiver(s: &str) -> Result<Receiver, String> {
-    match s {
-        "hemisphere" => Ok(Receiver::Hemisphere),
-        "cosine" => Ok(Receiver::Cosine),
-        _ => Err(format!("unknown receiver weight '{s}' (available: hemisphere, cosine)")),
-    }
 }
 
 fn parse_rgb(s: &str) -> Result<[f32; 3], String> {

@@ -3,11 +3,12 @@
 
 use crate::camera::{CameraController, CameraMode};
 use crate::light::LightControl;
-use birsm::settings::IndirectOn;
+use birsm::settings::{ranges, IndirectOn};
 use birsm::techniques::birsm::{Injection, Preset, Receiver, VolumeFilter};
 use birsm::{RenderSettings, Technique, Tonemap};
 use egui::{Color32, ComboBox, DragValue, Slider};
 use std::collections::VecDeque;
+use std::ops::RangeInclusive;
 use std::path::PathBuf;
 
 /// What the viewport shows.
@@ -150,9 +151,10 @@ fn pass_colour(name: &str) -> Color32 {
     PASS_ORDER.iter().position(|p| *p == name).map_or(Color32::WHITE, |i| PALETTE[i])
 }
 
-fn power_of_two_combo(ui: &mut egui::Ui, label: &str, value: &mut u32, options: &[u32]) {
+/// The powers of two in `range` (a setting's range from `birsm::settings::ranges`).
+fn power_of_two_combo(ui: &mut egui::Ui, label: &str, value: &mut u32, range: RangeInclusive<u32>) {
     ComboBox::from_label(label).selected_text(value.to_string()).show_ui(ui, |ui| {
-        for &o in options {
+        for o in (0..32).map(|i| 1u32 << i).filter(|o| range.contains(o)) {
             ui.selectable_value(value, o, o.to_string());
         }
     });
@@ -312,7 +314,7 @@ impl PanelState {
                 *s = s.clone().with_preset(Preset::Thesis);
             }
         });
-        ui.add(Slider::new(&mut s.exposure, -8.0..=8.0).text("exposure (EV)"));
+        ui.add(Slider::new(&mut s.exposure, ranges::EXPOSURE).text("exposure (EV)"));
         ComboBox::from_label("tone map").selected_text(format!("{:?}", s.tonemap).to_lowercase()).show_ui(
             ui,
             |ui| {
@@ -335,19 +337,27 @@ impl PanelState {
 
     fn rsm(&mut self, ui: &mut egui::Ui) {
         let r = &mut self.settings.rsm;
-        power_of_two_combo(ui, "resolution (texels)", &mut r.resolution, &[64, 128, 256, 512, 1024, 2048]);
-        ui.add(Slider::new(&mut r.samples, 1..=4096).logarithmic(true).text("samples per pixel"));
-        ui.add(Slider::new(&mut r.radius, 0.01..=2.0).text("radius r_max (of RSM width)"));
+        power_of_two_combo(ui, "resolution (texels)", &mut r.resolution, ranges::RSM_RESOLUTION);
+        ui.add(Slider::new(&mut r.samples, ranges::RSM_SAMPLES).logarithmic(true).text("samples per pixel"));
+        ui.add(Slider::new(&mut r.radius, ranges::RSM_RADIUS).text("radius r_max (of RSM width)"));
         ui.checkbox(&mut r.brute_force, "brute force (every texel; resolution ≤ 128)");
-        ui.add(Slider::new(&mut r.interpolate, 0..=16).text("interpolation factor (0 = off)"));
+        // 0 is off, 1 is no interpolation at all and refused: a checkbox and 2..=16.
+        let mut interpolate = r.interpolate != 0;
+        ui.checkbox(&mut interpolate, "screen-space interpolation");
+        if interpolate {
+            r.interpolate = r.interpolate.max(*ranges::RSM_INTERPOLATE.start());
+            ui.add(Slider::new(&mut r.interpolate, ranges::RSM_INTERPOLATE).text("interpolation factor"));
+        } else {
+            r.interpolate = 0;
+        }
     }
 
     fn birsm(&mut self, ui: &mut egui::Ui) {
         let b = &mut self.settings.birsm;
-        ui.add(Slider::new(&mut b.slices, 8..=128).text("slices N"));
+        ui.add(Slider::new(&mut b.slices, ranges::BIRSM_SLICES).text("slices N"));
         let n = b.slices;
         ui.add(Slider::new(&mut b.transfers, 1..=n).text("transfers T"));
-        power_of_two_combo(ui, "slice resolution R", &mut b.slice_resolution, &[16, 32, 64, 128, 256, 512]);
+        power_of_two_combo(ui, "slice resolution R", &mut b.slice_resolution, ranges::BIRSM_SLICE_RESOLUTION);
         ComboBox::from_label("injection").selected_text(format!("{:?}", b.injection).to_lowercase()).show_ui(
             ui,
             |ui| {
@@ -365,30 +375,29 @@ impl PanelState {
         filter_combo(ui, "volume filter", &mut b.filter);
         ui.checkbox(&mut b.directional, "directional (where the light came from)");
         ui.checkbox(&mut b.occlusion, "occlusion of propagated light");
-        ui.add(Slider::new(&mut b.rsm_block, 1..=2).text("RSM block (2 = merge 2×2 texels)"));
-        ui.add(Slider::new(&mut b.intensity, 0.0..=100.0).logarithmic(true).text("intensity"));
+        ui.add(
+            Slider::new(&mut b.rsm_block, ranges::BIRSM_RSM_BLOCK).text("RSM block (2 = merge 2×2 texels)"),
+        );
+        ui.add(Slider::new(&mut b.intensity, ranges::INTENSITY).logarithmic(true).text("intensity"));
     }
 
     fn lpv(&mut self, ui: &mut egui::Ui) {
         let l = &mut self.settings.lpv;
-        ui.add(Slider::new(&mut l.resolution, 8..=128).text("grid cells per side"));
-        ui.add(Slider::new(&mut l.iterations, 0..=64).text("propagation iterations"));
+        ui.add(Slider::new(&mut l.resolution, ranges::LPV_RESOLUTION).text("grid cells per side"));
+        ui.add(Slider::new(&mut l.iterations, ranges::LPV_ITERATIONS).text("propagation iterations"));
         ui.checkbox(&mut l.occlusion, "fuzzy occlusion (geometry volume)");
         ui.checkbox(&mut l.damping, "damp self-illumination");
         filter_combo(ui, "grid filter", &mut l.filter);
-        ui.add(Slider::new(&mut l.intensity, 0.0..=100.0).logarithmic(true).text("intensity"));
+        ui.add(Slider::new(&mut l.intensity, ranges::INTENSITY).logarithmic(true).text("intensity"));
     }
 
     fn shadow(&mut self, ui: &mut egui::Ui) {
         let s = &mut self.settings;
-        power_of_two_combo(
-            ui,
-            "shadow map (direct)",
-            &mut s.shadow.resolution,
-            &[256, 512, 1024, 2048, 4096],
+        power_of_two_combo(ui, "shadow map (direct)", &mut s.shadow.resolution, ranges::SHADOW_RESOLUTION);
+        ui.add(Slider::new(&mut s.shadow.pcf_radius, ranges::PCF_RADIUS).text("PCF radius"));
+        ui.add(
+            Slider::new(&mut s.shadow.normal_offset, ranges::NORMAL_OFFSET).text("normal offset (texels)"),
         );
-        ui.add(Slider::new(&mut s.shadow.pcf_radius, 0..=4).text("PCF radius"));
-        ui.add(Slider::new(&mut s.shadow.normal_offset, 0.0..=8.0).text("normal offset (texels)"));
         colour_row(ui, "ambient (direct technique)", &mut s.direct.ambient);
     }
 }

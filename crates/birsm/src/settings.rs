@@ -8,7 +8,70 @@ use crate::techniques::lpv::LpvSettings;
 use crate::techniques::rsm::RsmSettings;
 use serde::{Deserialize, Serialize};
 use std::fmt;
-use std::str::FromStr;
+
+/// Every numeric setting's accepted range, in one place: `validate()` checks against these, the
+/// viewer's sliders span them, and the docs of each field quote them.
+pub mod ranges {
+    use std::ops::RangeInclusive;
+
+    /// [`super::RenderSettings::exposure`], EV.
+    pub const EXPOSURE: RangeInclusive<f32> = -32.0..=32.0;
+    /// [`super::ShadowSettings::resolution`], texels (and at most the device's 2D limit).
+    pub const SHADOW_RESOLUTION: RangeInclusive<u32> = 256..=8192;
+    /// [`super::ShadowSettings::pcf_radius`], texels.
+    pub const PCF_RADIUS: RangeInclusive<u32> = 0..=4;
+    /// [`super::ShadowSettings::normal_offset`], texels.
+    pub const NORMAL_OFFSET: RangeInclusive<f32> = 0.0..=8.0;
+    /// `RsmSettings::resolution`, texels (and at most the device's 2D limit).
+    pub const RSM_RESOLUTION: RangeInclusive<u32> = 16..=4096;
+    /// `RsmSettings::samples` per pixel.
+    pub const RSM_SAMPLES: RangeInclusive<u32> = 1..=4096;
+    /// `RsmSettings::radius`, of the RSM's width.
+    pub const RSM_RADIUS: RangeInclusive<f32> = 0.01..=2.0;
+    /// `RsmSettings::interpolate` when on (0 is off; 1 is refused).
+    pub const RSM_INTERPOLATE: RangeInclusive<u32> = 2..=16;
+    /// `BirsmSettings::slices` N (transfers T are 1..=N).
+    pub const BIRSM_SLICES: RangeInclusive<u32> = 8..=128;
+    /// `BirsmSettings::slice_resolution` R, a power of two.
+    pub const BIRSM_SLICE_RESOLUTION: RangeInclusive<u32> = 16..=512;
+    /// `BirsmSettings::rsm_block`: 1 (every texel) or 2 (2 × 2 blocks merged).
+    pub const BIRSM_RSM_BLOCK: RangeInclusive<u32> = 1..=2;
+    /// `BirsmSettings::intensity` and `LpvSettings::intensity`.
+    pub const INTENSITY: RangeInclusive<f32> = 0.0..=100.0;
+    /// `LpvSettings::resolution`, cells per side.
+    pub const LPV_RESOLUTION: RangeInclusive<u32> = 8..=128;
+    /// `LpvSettings::iterations`.
+    pub const LPV_ITERATIONS: RangeInclusive<u32> = 0..=128;
+
+    /// `a..=b` as text, for error messages.
+    pub fn text<T: std::fmt::Display>(r: &RangeInclusive<T>) -> String {
+        format!("{}..={}", r.start(), r.end())
+    }
+}
+
+/// `FromStr` for a settings enum from its serde derive (its `rename_all` names), so that the
+/// CLI, view files and scene files spell every value the same way and no list of names is kept
+/// by hand: `unknown technique 'x' (expected one of `direct`, `rsm`, …)`.
+macro_rules! serde_from_str {
+    ($t:ty, $what:literal) => {
+        impl std::str::FromStr for $t {
+            type Err = $crate::error::Error;
+            fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+                use serde::de::IntoDeserializer;
+                let d: serde::de::value::StrDeserializer<'_, serde::de::value::Error> = s.into_deserializer();
+                <$t as serde::Deserialize>::deserialize(d).map_err(|e| {
+                    let e = e.to_string();
+                    let expected = e.split_once("expected ").map_or(e.as_str(), |(_, x)| x);
+                    $crate::error::Error::InvalidSettings(format!(
+                        "unknown {} '{s}' (expected {expected})",
+                        $what
+                    ))
+                })
+            }
+        }
+    };
+}
+pub(crate) use serde_from_str;
 
 /// The global-illumination technique a frame is rendered with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -56,15 +119,7 @@ impl fmt::Display for Technique {
     }
 }
 
-impl FromStr for Technique {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        Technique::ALL.iter().copied().find(|t| t.name() == s).ok_or_else(|| {
-            let known: Vec<_> = Technique::ALL.iter().map(|t| t.name()).collect();
-            Error::InvalidSettings(format!("unknown technique '{s}' (available: {})", known.join(", ")))
-        })
-    }
-}
+serde_from_str!(Technique, "technique");
 
 /// The curve that maps exposed linear radiance to display values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -78,16 +133,7 @@ pub enum Tonemap {
     Aces,
 }
 
-impl FromStr for Tonemap {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "clamp" => Ok(Tonemap::Clamp),
-            "aces" => Ok(Tonemap::Aces),
-            _ => Err(Error::InvalidSettings(format!("unknown tone map '{s}' (available: clamp, aces)"))),
-        }
-    }
-}
+serde_from_str!(Tonemap, "tone map");
 
 /// Which camera pixels receive indirect light.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -100,18 +146,7 @@ pub enum IndirectOn {
     Shadowed,
 }
 
-impl FromStr for IndirectOn {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "all" => Ok(IndirectOn::All),
-            "shadowed" => Ok(IndirectOn::Shadowed),
-            _ => Err(Error::InvalidSettings(format!(
-                "unknown indirect-on mode '{s}' (available: all, shadowed)"
-            ))),
-        }
-    }
-}
+serde_from_str!(IndirectOn, "indirect-on mode");
 
 /// Shadow-map settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -180,12 +215,13 @@ impl RenderSettings {
     /// Checks every range, and the device's limits.
     pub fn validate(&self, limits: &wgpu::Limits) -> Result<()> {
         let bad = |m: String| Err(Error::InvalidSettings(m));
-        if !(self.exposure.is_finite() && (-32.0..=32.0).contains(&self.exposure)) {
-            return bad(format!("exposure {} EV is not in -32..=32", self.exposure));
+        use ranges::*;
+        if !(self.exposure.is_finite() && EXPOSURE.contains(&self.exposure)) {
+            return bad(format!("exposure {} EV is not in {}", self.exposure, text(&EXPOSURE)));
         }
         let s = &self.shadow;
-        if !(256..=8192).contains(&s.resolution) {
-            return bad(format!("shadow resolution {} is not in 256..=8192", s.resolution));
+        if !SHADOW_RESOLUTION.contains(&s.resolution) {
+            return bad(format!("shadow resolution {} is not in {}", s.resolution, text(&SHADOW_RESOLUTION)));
         }
         if s.resolution > limits.max_texture_dimension_2d {
             return bad(format!(
@@ -193,11 +229,15 @@ impl RenderSettings {
                 s.resolution, limits.max_texture_dimension_2d
             ));
         }
-        if s.pcf_radius > 4 {
-            return bad(format!("shadow PCF radius {} is not in 0..=4", s.pcf_radius));
+        if !PCF_RADIUS.contains(&s.pcf_radius) {
+            return bad(format!("shadow PCF radius {} is not in {}", s.pcf_radius, text(&PCF_RADIUS)));
         }
-        if !(s.normal_offset.is_finite() && (0.0..=8.0).contains(&s.normal_offset)) {
-            return bad(format!("shadow normal offset {} is not in 0..=8", s.normal_offset));
+        if !(s.normal_offset.is_finite() && NORMAL_OFFSET.contains(&s.normal_offset)) {
+            return bad(format!(
+                "shadow normal offset {} is not in {}",
+                s.normal_offset,
+                text(&NORMAL_OFFSET)
+            ));
         }
         self.direct.validate()?;
         self.rsm.validate(limits)?;
@@ -265,4 +305,71 @@ pub fn validate_size(width: u32, height: u32, limits: &wgpu::Limits) -> Result<(
         )));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ranges::*;
+    use super::*;
+
+    /// A device that limits nothing but the ranges themselves.
+    fn roomy() -> wgpu::Limits {
+        wgpu::Limits {
+            max_texture_dimension_2d: 16384,
+            max_texture_dimension_3d: 2048,
+            max_texture_array_layers: 2048,
+            max_storage_buffer_binding_size: u64::MAX,
+            max_buffer_size: u64::MAX,
+            ..wgpu::Limits::default()
+        }
+    }
+
+    /// Each range's ends are accepted by `validate()` and one step beyond is refused, so the
+    /// constants the viewer's sliders use are exactly what `validate()` checks.
+    #[test]
+    fn validate_accepts_exactly_the_ranges() {
+        type Set<T> = fn(&mut RenderSettings, T);
+        fn check<T: Copy + std::fmt::Debug>(
+            name: &str,
+            range: &std::ops::RangeInclusive<T>,
+            outside: [Option<T>; 2],
+            set: Set<T>,
+        ) {
+            for v in [*range.start(), *range.end()] {
+                let mut s = RenderSettings { technique: Technique::Birsm, ..Default::default() };
+                set(&mut s, v);
+                assert!(s.validate(&roomy()).is_ok(), "{name} = {v:?} is in {name}'s range but refused");
+            }
+            for v in outside.into_iter().flatten() {
+                let mut s = RenderSettings::default();
+                set(&mut s, v);
+                assert!(s.validate(&roomy()).is_err(), "{name} = {v:?} is outside its range but accepted");
+            }
+        }
+        check("exposure", &EXPOSURE, [Some(-32.5), Some(32.5)], |s, v| s.exposure = v);
+        check("shadow resolution", &SHADOW_RESOLUTION, [Some(255), Some(8193)], |s, v| {
+            s.shadow.resolution = v
+        });
+        check("PCF radius", &PCF_RADIUS, [None, Some(5)], |s, v| s.shadow.pcf_radius = v);
+        check("normal offset", &NORMAL_OFFSET, [Some(-0.1), Some(8.1)], |s, v| s.shadow.normal_offset = v);
+        check("RSM resolution", &RSM_RESOLUTION, [Some(15), Some(4097)], |s, v| s.rsm.resolution = v);
+        check("RSM samples", &RSM_SAMPLES, [Some(0), Some(4097)], |s, v| s.rsm.samples = v);
+        check("RSM radius", &RSM_RADIUS, [Some(0.009), Some(2.01)], |s, v| s.rsm.radius = v);
+        check("RSM interpolate", &RSM_INTERPOLATE, [Some(1), Some(17)], |s, v| s.rsm.interpolate = v);
+        let slices: Set<u32> = |s, v| {
+            s.birsm.slices = v;
+            s.birsm.transfers = v.min(8);
+        };
+        check("BIRSM slices", &BIRSM_SLICES, [Some(7), Some(129)], slices);
+        check("BIRSM slice resolution", &BIRSM_SLICE_RESOLUTION, [Some(8), Some(1024)], |s, v| {
+            s.birsm.slice_resolution = v
+        });
+        check("BIRSM RSM block", &BIRSM_RSM_BLOCK, [Some(0), Some(3)], |s, v| s.birsm.rsm_block = v);
+        check("BIRSM intensity", &INTENSITY, [Some(-0.1), Some(100.5)], |s, v| s.birsm.intensity = v);
+        check("LPV resolution", &LPV_RESOLUTION, [Some(7), Some(129)], |s, v| s.lpv.resolution = v);
+        check("LPV iterations", &LPV_ITERATIONS, [None, Some(129)], |s, v| s.lpv.iterations = v);
+        check("LPV intensity", &INTENSITY, [Some(-0.1), Some(100.5)], |s, v| s.lpv.intensity = v);
+        assert!("raytracing".parse::<Technique>().unwrap_err().to_string().contains("`birsm`"));
+        assert_eq!("shadowed".parse::<IndirectOn>().unwrap(), IndirectOn::Shadowed);
+    }
 }

@@ -57,6 +57,8 @@ pub enum Injection {
     Dominant,
 }
 
+crate::settings::serde_from_str!(Injection, "injection");
+
 /// How much of a family's light a surface receives, by its normal n and the family's direction d.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -70,6 +72,8 @@ pub enum Receiver {
     #[default]
     Hemisphere,
 }
+
+crate::settings::serde_from_str!(Receiver, "receiver weight");
 
 /// How the gather reconstructs the light volume between its texels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -87,18 +91,7 @@ pub enum VolumeFilter {
     Cubic,
 }
 
-impl std::str::FromStr for VolumeFilter {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "trilinear" => Ok(VolumeFilter::Trilinear),
-            "cubic" => Ok(VolumeFilter::Cubic),
-            _ => Err(Error::InvalidSettings(format!(
-                "unknown volume filter '{s}' (available: trilinear, cubic)"
-            ))),
-        }
-    }
-}
+crate::settings::serde_from_str!(VolumeFilter, "volume filter");
 
 impl std::fmt::Display for VolumeFilter {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -121,16 +114,7 @@ pub enum Preset {
     Thesis,
 }
 
-impl std::str::FromStr for Preset {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "default" => Ok(Preset::Default),
-            "thesis" => Ok(Preset::Thesis),
-            _ => Err(Error::InvalidSettings(format!("unknown preset '{s}' (available: default, thesis)"))),
-        }
-    }
-}
+crate::settings::serde_from_str!(Preset, "preset");
 
 /// Settings of the `birsm` technique.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -243,9 +227,10 @@ impl BirsmSettings {
 
     /// Checks the ranges and the device's limits.
     pub fn validate(&self, limits: &wgpu::Limits) -> Result<()> {
+        use crate::settings::ranges::*;
         let bad = |m: String| Err(Error::InvalidSettings(m));
-        if !(8..=128).contains(&self.slices) {
-            return bad(format!("BIRSM slices {} is not in 8..=128", self.slices));
+        if !BIRSM_SLICES.contains(&self.slices) {
+            return bad(format!("BIRSM slices {} is not in {}", self.slices, text(&BIRSM_SLICES)));
         }
         if !(1..=self.slices).contains(&self.transfers) {
             return bad(format!(
@@ -254,14 +239,17 @@ impl BirsmSettings {
             ));
         }
         let r = self.slice_resolution;
-        if !(16..=512).contains(&r) || !r.is_power_of_two() {
-            return bad(format!("BIRSM slice resolution {r} is not a power of two in 16..=512"));
+        if !BIRSM_SLICE_RESOLUTION.contains(&r) || !r.is_power_of_two() {
+            return bad(format!(
+                "BIRSM slice resolution {r} is not a power of two in {}",
+                text(&BIRSM_SLICE_RESOLUTION)
+            ));
         }
-        if !(1..=2).contains(&self.rsm_block) {
-            return bad(format!("BIRSM RSM block {} is not 1 or 2", self.rsm_block));
+        if !BIRSM_RSM_BLOCK.contains(&self.rsm_block) {
+            return bad(format!("BIRSM RSM block {} is not in {}", self.rsm_block, text(&BIRSM_RSM_BLOCK)));
         }
-        if !(self.intensity.is_finite() && (0.0..=100.0).contains(&self.intensity)) {
-            return bad(format!("BIRSM intensity {} is not in [0, 100]", self.intensity));
+        if !(self.intensity.is_finite() && INTENSITY.contains(&self.intensity)) {
+            return bad(format!("BIRSM intensity {} is not in {}", self.intensity, text(&INTENSITY)));
         }
         let bytes = self.injection_buffer_bytes();
         if bytes > limits.max_storage_buffer_binding_size || bytes > limits.max_buffer_size {

@@ -88,9 +88,10 @@ impl LpvSettings {
 
     /// Checks the ranges and the device's 3D-texture limit.
     pub fn validate(&self, limits: &wgpu::Limits) -> Result<()> {
+        use crate::settings::ranges::*;
         let bad = |m: String| Err(Error::InvalidSettings(m));
-        if !(8..=128).contains(&self.resolution) {
-            return bad(format!("LPV resolution {} is not in 8..=128", self.resolution));
+        if !LPV_RESOLUTION.contains(&self.resolution) {
+            return bad(format!("LPV resolution {} is not in {}", self.resolution, text(&LPV_RESOLUTION)));
         }
         if 3 * self.resolution > limits.max_texture_dimension_3d {
             return bad(format!(
@@ -100,11 +101,11 @@ impl LpvSettings {
                 limits.max_texture_dimension_3d
             ));
         }
-        if self.iterations > 128 {
-            return bad(format!("LPV iterations {} is not in 0..=128", self.iterations));
+        if !LPV_ITERATIONS.contains(&self.iterations) {
+            return bad(format!("LPV iterations {} is not in {}", self.iterations, text(&LPV_ITERATIONS)));
         }
-        if !(self.intensity.is_finite() && (0.0..=100.0).contains(&self.intensity)) {
-            return bad(format!("LPV intensity {} is not in 0..=100", self.intensity));
+        if !(self.intensity.is_finite() && INTENSITY.contains(&self.intensity)) {
+            return bad(format!("LPV intensity {} is not in {}", self.intensity, text(&INTENSITY)));
         }
         Ok(())
     }

@@ -72,9 +72,10 @@ impl Default for RsmSettings {
 impl RsmSettings {
     /// Checks the ranges and the device's limits.
     pub fn validate(&self, limits: &wgpu::Limits) -> Result<()> {
+        use crate::settings::ranges::*;
         let bad = |m: String| Err(Error::InvalidSettings(m));
-        if !(16..=4096).contains(&self.resolution) {
-            return bad(format!("RSM resolution {} is not in 16..=4096", self.resolution));
+        if !RSM_RESOLUTION.contains(&self.resolution) {
+            return bad(format!("RSM resolution {} is not in {}", self.resolution, text(&RSM_RESOLUTION)));
         }
         if self.resolution > limits.max_texture_dimension_2d {
             return bad(format!(
@@ -82,11 +83,11 @@ impl RsmSettings {
                 self.resolution, limits.max_texture_dimension_2d
             ));
         }
-        if !(1..=4096).contains(&self.samples) {
-            return bad(format!("RSM samples {} is not in 1..=4096", self.samples));
+        if !RSM_SAMPLES.contains(&self.samples) {
+            return bad(format!("RSM samples {} is not in {}", self.samples, text(&RSM_SAMPLES)));
         }
-        if !(self.radius.is_finite() && self.radius > 0.0 && self.radius <= 2.0) {
-            return bad(format!("RSM radius {} is not in (0, 2]", self.radius));
+        if !(self.radius.is_finite() && RSM_RADIUS.contains(&self.radius)) {
+            return bad(format!("RSM radius {} is not in {}", self.radius, text(&RSM_RADIUS)));
         }
         if self.brute_force && self.resolution > MAX_BRUTE_FORCE_RESOLUTION {
             return bad(format!(
@@ -95,8 +96,12 @@ impl RsmSettings {
                 self.resolution
             ));
         }
-        if self.interpolate == 1 || self.interpolate > 16 {
-            return bad(format!("RSM interpolation factor {} is not 0 (off) or in 2..=16", self.interpolate));
+        if self.interpolate != 0 && !RSM_INTERPOLATE.contains(&self.interpolate) {
+            return bad(format!(
+                "RSM interpolation factor {} is not 0 (off) or in {}",
+                self.interpolate,
+                text(&RSM_INTERPOLATE)
+            ));
         }
         Ok(())
     }
