@@ -3,7 +3,8 @@
 
 use crate::camera::{CameraController, CameraMode};
 use crate::light::LightControl;
-use birsm::settings::{ranges, IndirectOn};
+use birsm::ranges;
+use birsm::settings::IndirectOn;
 use birsm::techniques::birsm::{Injection, Preset, Receiver, VolumeFilter};
 use birsm::{RenderSettings, Technique, Tonemap};
 use egui::{Color32, ComboBox, DragValue, Slider};

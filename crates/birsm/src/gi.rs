@@ -10,6 +10,7 @@
 //! the host's G-buffer is recorded); [`Gi::encode`] does all three.
 
 use crate::error::{Error, Result};
+pub use crate::gpu_scene::VertexLayout;
 use crate::gpu_scene::{GpuMaterial, GpuScene};
 use crate::passes::gbuffer::GBufferViews;
 use crate::passes::lighting::DIRECT_FORMAT;
@@ -63,18 +64,6 @@ impl GiCamera {
             position: self.position.extend(1.0).to_array(),
         }
     }
-}
-
-/// Where a host's vertex buffer holds each vertex's world position and unit world normal, both
-/// `Float32x3`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct VertexLayout {
-    /// Bytes from one vertex to the next.
-    pub stride: u64,
-    /// Byte offset of the position in a vertex.
-    pub position_offset: u64,
-    /// Byte offset of the normal in a vertex.
-    pub normal_offset: u64,
 }
 
 /// One draw of a host's geometry: an index range of one diffuse albedo.
@@ -690,4 +679,74 @@ fn validate_frame(settings: &RenderSettings, frame: &GiFrame<'_>, limits: &wgpu:
         return Err(no_mask());
     }
     Ok(())
+}
+
+/// Every WGSL module the GI and the renderer build pipelines from, as `(label, source)`: the
+/// tests validate exactly what the GPU compiles.
+pub fn shader_modules() -> Vec<(&'static str, String)> {
+    use crate::passes::*;
+    use crate::techniques::birsm::*;
+    vec![
+        ("birsm_shadow", shadow::ShadowPass::source()),
+        ("birsm_gbuffer", gbuffer::GBufferPass::source()),
+        ("birsm_lighting", lighting::LightingPass::source()),
+        ("birsm_composite", composite::CompositePass::source()),
+        ("birsm_rsm", rsm::RsmPass::source()),
+        ("birsm_rsm_gather", rsm_gather::RsmGatherPass::source()),
+        ("birsm_inject", inject::InjectPass::inject_source()),
+        ("birsm_inject_resolve", inject::InjectPass::resolve_source()),
+        ("birsm_mips", mips::MipsPass::source()),
+        ("birsm_propagate", propagate::PropagatePass::source()),
+        ("birsm_cube", birsm_cube::AmbientCubePass::source()),
+        ("birsm_gather", birsm_gather::BirsmGatherPass::source()),
+        ("lpv_inject", lpv_inject::LpvInjectPass::source()),
+        ("lpv_propagate", lpv_propagate::LpvPropagatePass::source()),
+        ("lpv_gather", lpv_gather::LpvGatherPass::source()),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::shaders::*;
+
+    /// Every module parses and validates with naga, no GPU needed.
+    #[test]
+    fn every_wgsl_module_validates() {
+        for (label, source) in super::shader_modules() {
+            let module = naga::front::wgsl::parse_str(&source)
+                .unwrap_or_else(|e| panic!("{label}: {}", e.emit_to_string(&source)));
+            naga::valid::Validator::new(
+                naga::valid::ValidationFlags::all(),
+                naga::valid::Capabilities::default(),
+            )
+            .validate(&module)
+            .unwrap_or_else(|e| panic!("{label}: {e:?}"));
+        }
+    }
+
+    /// No module reads a uniform buffer: parameter blocks are read-only storage buffers, which
+    /// lavapipe does not recompile and leak a shader for at every bind (`passes::params_entry`).
+    #[test]
+    fn no_module_uses_uniform_buffers() {
+        for (label, source) in super::shader_modules() {
+            let module = naga::front::wgsl::parse_str(&source).unwrap();
+            for (_, var) in module.global_variables.iter() {
+                assert_ne!(
+                    var.space,
+                    naga::AddressSpace::Uniform,
+                    "{label}: `{}` is a uniform buffer; bind it with passes::params_entry as var<storage, read>",
+                    var.name.as_deref().unwrap_or("?")
+                );
+            }
+        }
+    }
+
+    /// The shared pieces are not dead weight: each is used by some module.
+    #[test]
+    fn all_modules_cover_every_pass_file() {
+        let all: String = super::shader_modules().into_iter().map(|(_, s)| s).collect();
+        for piece in [FULLSCREEN, LIGHT, CAMERA, SCENE_VERTEX, CUBIC] {
+            assert!(all.contains(piece));
+        }
+    }
 }

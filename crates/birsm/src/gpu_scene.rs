@@ -29,6 +29,27 @@ impl Vertex {
     };
 }
 
+/// What of the material model a scene uses, so that its pipelines skip the rest.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SceneFeatures {
+    /// Some material has a texture.
+    pub textured: bool,
+    /// Some material is alpha-masked.
+    pub cutouts: bool,
+}
+
+/// Where a host renderer's vertex buffer (`crate::gi::HostGeometry`) holds each vertex's world position and unit world normal, both
+/// `Float32x3`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct VertexLayout {
+    /// Bytes from one vertex to the next.
+    pub stride: u64,
+    /// Byte offset of the position in a vertex.
+    pub position_offset: u64,
+    /// Byte offset of the normal in a vertex.
+    pub normal_offset: u64,
+}
+
 /// One material as `shaders/material.wgsl` reads it.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -66,7 +87,7 @@ pub struct GpuScene {
     /// World bounding box.
     pub bounds: Aabb,
     /// Whether the scene has textures and cut-outs (its pipelines skip what it lacks).
-    pub features: crate::passes::SceneFeatures,
+    pub features: SceneFeatures,
     /// Every triangle's corners, world space: what BIRSM's opacity volume is voxelised from
     /// (`techniques/birsm/opacity.rs`).
     pub triangles: Vec<[glam::Vec3; 3]>,
@@ -144,7 +165,7 @@ impl GpuScene {
                 ..Default::default()
             }),
             bounds: scene.bounds(),
-            features: crate::passes::SceneFeatures {
+            features: SceneFeatures {
                 textured: !scene.textures.is_empty(),
                 cutouts: scene.materials.iter().any(|m| m.alpha_cutoff.is_some()),
             },

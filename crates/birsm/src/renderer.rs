@@ -296,7 +296,9 @@ impl Renderer {
         let ambient = if s.technique == Technique::Direct { s.direct.ambient } else { [0.0; 3] };
         let lighting = LightingParams { ambient: [ambient[0], ambient[1], ambient[2], 0.0] };
         write(&self.uniforms.lighting, bytemuck::bytes_of(&lighting));
-        let composite = CompositeParams::new(s, self.passes.composite.format);
+        let (aces, indirect) =
+            (s.tonemap == crate::settings::Tonemap::Aces, s.technique != Technique::Direct);
+        let composite = CompositeParams::new(s.exposure, aces, indirect, self.passes.composite.format);
         write(&self.uniforms.composite, bytemuck::bytes_of(&composite));
     }
 

@@ -2,76 +2,14 @@
 //! Technique-specific settings live beside their technique (`techniques/*.rs`).
 
 use crate::error::{Error, Result};
+pub use crate::ranges;
 use crate::techniques::birsm::{BirsmSettings, Injection, Preset, Receiver, VolumeFilter};
 use crate::techniques::direct::DirectSettings;
 use crate::techniques::lpv::LpvSettings;
 use crate::techniques::rsm::RsmSettings;
+pub use crate::uniforms::ShadowSettings;
 use serde::{Deserialize, Serialize};
 use std::fmt;
-
-/// Every numeric setting's accepted range, in one place: `validate()` checks against these, the
-/// viewer's sliders span them, and the docs of each field quote them.
-pub mod ranges {
-    use std::ops::RangeInclusive;
-
-    /// [`super::RenderSettings::exposure`], EV.
-    pub const EXPOSURE: RangeInclusive<f32> = -32.0..=32.0;
-    /// [`super::ShadowSettings::resolution`], texels (and at most the device's 2D limit).
-    pub const SHADOW_RESOLUTION: RangeInclusive<u32> = 256..=8192;
-    /// [`super::ShadowSettings::pcf_radius`], texels.
-    pub const PCF_RADIUS: RangeInclusive<u32> = 0..=4;
-    /// [`super::ShadowSettings::normal_offset`], texels.
-    pub const NORMAL_OFFSET: RangeInclusive<f32> = 0.0..=8.0;
-    /// `RsmSettings::resolution`, texels (and at most the device's 2D limit).
-    pub const RSM_RESOLUTION: RangeInclusive<u32> = 16..=4096;
-    /// `RsmSettings::samples` per pixel.
-    pub const RSM_SAMPLES: RangeInclusive<u32> = 1..=4096;
-    /// `RsmSettings::radius`, of the RSM's width.
-    pub const RSM_RADIUS: RangeInclusive<f32> = 0.01..=2.0;
-    /// `RsmSettings::interpolate` when on (0 is off; 1 is refused).
-    pub const RSM_INTERPOLATE: RangeInclusive<u32> = 2..=16;
-    /// `BirsmSettings::slices` N (transfers T are 1..=N).
-    pub const BIRSM_SLICES: RangeInclusive<u32> = 8..=128;
-    /// `BirsmSettings::slice_resolution` R, a power of two.
-    pub const BIRSM_SLICE_RESOLUTION: RangeInclusive<u32> = 16..=512;
-    /// `BirsmSettings::rsm_block`: 1 (every texel) or 2 (2 × 2 blocks merged).
-    pub const BIRSM_RSM_BLOCK: RangeInclusive<u32> = 1..=2;
-    /// `BirsmSettings::intensity` and `LpvSettings::intensity`.
-    pub const INTENSITY: RangeInclusive<f32> = 0.0..=100.0;
-    /// `LpvSettings::resolution`, cells per side.
-    pub const LPV_RESOLUTION: RangeInclusive<u32> = 8..=128;
-    /// `LpvSettings::iterations`.
-    pub const LPV_ITERATIONS: RangeInclusive<u32> = 0..=128;
-
-    /// `a..=b` as text, for error messages.
-    pub fn text<T: std::fmt::Display>(r: &RangeInclusive<T>) -> String {
-        format!("{}..={}", r.start(), r.end())
-    }
-}
-
-/// `FromStr` for a settings enum from its serde derive (its `rename_all` names), so that the
-/// CLI, view files and scene files spell every value the same way and no list of names is kept
-/// by hand: `unknown technique 'x' (expected one of `direct`, `rsm`, …)`.
-macro_rules! serde_from_str {
-    ($t:ty, $what:literal) => {
-        impl std::str::FromStr for $t {
-            type Err = $crate::error::Error;
-            fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
-                use serde::de::IntoDeserializer;
-                let d: serde::de::value::StrDeserializer<'_, serde::de::value::Error> = s.into_deserializer();
-                <$t as serde::Deserialize>::deserialize(d).map_err(|e| {
-                    let e = e.to_string();
-                    let expected = e.split_once("expected ").map_or(e.as_str(), |(_, x)| x);
-                    $crate::error::Error::InvalidSettings(format!(
-                        "unknown {} '{s}' (expected {expected})",
-                        $what
-                    ))
-                })
-            }
-        }
-    };
-}
-pub(crate) use serde_from_str;
 
 /// The global-illumination technique a frame is rendered with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -119,7 +57,7 @@ impl fmt::Display for Technique {
     }
 }
 
-serde_from_str!(Technique, "technique");
+crate::ranges::serde_from_str!(Technique, "technique");
 
 /// The curve that maps exposed linear radiance to display values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -133,7 +71,7 @@ pub enum Tonemap {
     Aces,
 }
 
-serde_from_str!(Tonemap, "tone map");
+crate::ranges::serde_from_str!(Tonemap, "tone map");
 
 /// Which camera pixels receive indirect light.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -146,29 +84,7 @@ pub enum IndirectOn {
     Shadowed,
 }
 
-serde_from_str!(IndirectOn, "indirect-on mode");
-
-/// Shadow-map settings.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct ShadowSettings {
-    /// Shadow-map width and height in texels (for `direct`; RSM-based techniques shadow with the
-    /// RSM's depth at `rsm.resolution`). Default 2048; range 256..=8192 and at most the
-    /// device's `max_texture_dimension_2d`.
-    pub resolution: u32,
-    /// PCF kernel radius in texels: `(2r+1)²` bilinear comparisons. Default 1 (hard-edged,
-    /// antialiased shadows); range 0..=4.
-    pub pcf_radius: u32,
-    /// Offset of the lookup point along the surface normal, in shadow texels, against shadow
-    /// acne. Default 1.5; range 0..=8.
-    pub normal_offset: f32,
-}
-
-impl Default for ShadowSettings {
-    fn default() -> Self {
-        Self { resolution: 2048, pcf_radius: 1, normal_offset: 1.5 }
-    }
-}
+crate::ranges::serde_from_str!(IndirectOn, "indirect-on mode");
 
 /// Settings of a frame that do not belong to one technique.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -309,8 +225,8 @@ pub fn validate_size(width: u32, height: u32, limits: &wgpu::Limits) -> Result<(
 
 #[cfg(test)]
 mod tests {
-    use super::ranges::*;
     use super::*;
+    use crate::ranges::*;
 
     /// A device that limits nothing but the ranges themselves.
     fn roomy() -> wgpu::Limits {

@@ -3,8 +3,31 @@
 //! `shaders/light.wgsl`.
 
 use crate::scene::{Aabb, Camera, Light};
-use crate::settings::ShadowSettings;
 use glam::{Mat4, Vec3, Vec4};
+use serde::{Deserialize, Serialize};
+
+/// Shadow-map settings (part of `settings::RenderSettings`; here, beside the light uniform
+/// they parameterise).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ShadowSettings {
+    /// Shadow-map width and height in texels (for `direct`; RSM-based techniques shadow with the
+    /// RSM's depth at `rsm.resolution`). Default 2048; range 256..=8192 and at most the
+    /// device's `max_texture_dimension_2d`.
+    pub resolution: u32,
+    /// PCF kernel radius in texels: `(2r+1)²` bilinear comparisons. Default 1 (hard-edged,
+    /// antialiased shadows); range 0..=4.
+    pub pcf_radius: u32,
+    /// Offset of the lookup point along the surface normal, in shadow texels, against shadow
+    /// acne. Default 1.5; range 0..=8.
+    pub normal_offset: f32,
+}
+
+impl Default for ShadowSettings {
+    fn default() -> Self {
+        Self { resolution: 2048, pcf_radius: 1, normal_offset: 1.5 }
+    }
+}
 
 /// Mirror of WGSL `Camera`.
 #[repr(C)]

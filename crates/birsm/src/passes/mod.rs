@@ -2,17 +2,12 @@
 //! pipeline and bind-group layout (made once); the textures it writes live in a `…Targets`
 //! struct that is rebuilt only when its size changes.
 
-pub mod birsm_cube;
-pub mod birsm_gather;
 pub mod composite;
 pub mod gbuffer;
-pub mod inject;
 pub mod lighting;
 pub mod lpv_gather;
 pub mod lpv_inject;
 pub mod lpv_propagate;
-pub mod mips;
-pub mod propagate;
 pub mod rsm;
 pub mod rsm_gather;
 pub mod shadow;
@@ -168,14 +163,7 @@ pub(crate) fn vertex_pipeline(
     })
 }
 
-/// What of the material model a scene uses, so that its pipelines skip the rest.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct SceneFeatures {
-    /// Some material has a texture.
-    pub textured: bool,
-    /// Some material is alpha-masked.
-    pub cutouts: bool,
-}
+pub use crate::gpu_scene::SceneFeatures;
 
 /// Bind-group-layout entry of a filtering sampler.
 pub(crate) fn sampler_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {

@@ -4,7 +4,6 @@
 //! Input: the direct and indirect images, [`CompositeParams`]. Output: the caller's display view (any
 //! 8-bit RGBA/BGRA format, sRGB or not) and the linear `Rgba32Float` image used for EXR output.
 
-use crate::settings::{RenderSettings, Tonemap};
 use crate::shaders;
 
 /// Format of the linear output image.
@@ -20,15 +19,11 @@ pub struct CompositeParams {
 }
 
 impl CompositeParams {
-    /// The parameters for `settings` writing to a target of `format`.
-    pub fn new(settings: &RenderSettings, format: wgpu::TextureFormat) -> Self {
-        let tonemap = match settings.tonemap {
-            Tonemap::Clamp => 0.0,
-            Tonemap::Aces => 1.0,
-        };
+    /// Exposure `ev` (stops), the ACES curve (else clamp), whether an indirect image is added,
+    /// writing to a target of `format`.
+    pub fn new(ev: f32, aces: bool, indirect: bool, format: wgpu::TextureFormat) -> Self {
         let encode = if format.is_srgb() { 0.0 } else { 1.0 };
-        let indirect = if settings.technique == crate::Technique::Direct { 0.0 } else { 1.0 };
-        Self { exposure: [settings.exposure.exp2(), tonemap, encode, indirect] }
+        Self { exposure: [ev.exp2(), aces as u32 as f32, encode, indirect as u32 as f32] }
     }
 }
 

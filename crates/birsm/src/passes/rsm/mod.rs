@@ -89,7 +89,7 @@ impl RsmPass {
 
     /// The same pass over a host renderer's geometry (`crate::gi::HostGeometry`): position and
     /// normal at the offsets of `layout`, the albedo of draw i in material i (`vs_host`).
-    pub fn new_host(device: &wgpu::Device, layout: crate::gi::VertexLayout) -> Self {
+    pub fn new_host(device: &wgpu::Device, layout: crate::gpu_scene::VertexLayout) -> Self {
         let module = shaders::module(device, "birsm_rsm_host_shader", Self::source());
         let bind_layout = super::scene_layout(
             device,

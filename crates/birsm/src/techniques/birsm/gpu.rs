@@ -9,17 +9,17 @@ use super::{
     moment_aspect, moment_unit, BirsmSettings, Injection, Receiver, SceneVolume, VolumeFilter,
     MOMENT_SCALE_DIVISOR,
 };
-use crate::passes::birsm_cube::{AmbientCube, AmbientCubePass, CubeParams, CUBE_PAD};
-use crate::passes::birsm_gather::{BirsmGatherParams, BirsmGatherPass};
 use crate::passes::gbuffer::GBufferViews;
-use crate::passes::inject::{
+use crate::passes::rsm::RsmTargets;
+use crate::techniques::birsm::birsm_cube::{AmbientCube, AmbientCubePass, CubeParams, CUBE_PAD};
+use crate::techniques::birsm::birsm_gather::{BirsmGatherParams, BirsmGatherPass};
+use crate::techniques::birsm::inject::{
     InjectParams, InjectPass, MergeGroups, MergedRsm, ReduceParams, ResolveParams, SliceImages,
 };
-use crate::passes::mips::MipsPass;
-use crate::passes::propagate::{
+use crate::techniques::birsm::mips::MipsPass;
+use crate::techniques::birsm::propagate::{
     LightVolume, OpacityTextures, PropagateParams, PropagatePass, TransferPlanes,
 };
-use crate::passes::rsm::RsmTargets;
 use bytemuck::Zeroable as _;
 use wgpu::util::DeviceExt;
 

@@ -7,23 +7,23 @@
 //!    ([`SceneVolume`]) and each axis is cut into N world-fixed slices. Every lit RSM texel adds
 //!    its flux to slice `floor(p_a·N)` of the families of its normal: `weighted` shares n_a² to
 //!    family sign(n_a)·a (six families ±X, ±Y, ±Z), `dominant` (the thesis) gives all of it to the
-//!    axis of the largest |n_a|. [`crate::passes::inject`].
+//!    axis of the largest |n_a|. [`crate::techniques::birsm::inject`].
 //! 3. **Mips** (thesis §3.4): a full box-filtered chain per slice image; slice texels hold flux
-//!    per level-0 texel, so averaging preserves the total. [`crate::passes::mips`].
+//!    per level-0 texel, so averaging preserves the total. [`crate::techniques::birsm::mips`].
 //! 4. **Propagation transfer** (thesis eqs. 3.1–3.2): slice j of family +a receives
 //!    `Σ_{k=1..T} spread(j−k, k)`: source slice j−k read at a fractional mip level chosen from
 //!    the distance k·Δ, two neighbouring levels bilinearly upsampled and blended. The level is
-//!    derived from the diffuse-emitter kernel (see [`transfer_lod`]). [`crate::passes::propagate`].
+//!    derived from the diffuse-emitter kernel (see [`transfer_lod`]). [`crate::techniques::birsm::propagate`].
 //!    With [`BirsmSettings::directional`] the slices also carry the moments of their light's
 //!    source positions, spread by the same kernel; with [`BirsmSettings::occlusion`] each
 //!    transfer is attenuated by the scene's [`opacity`] between its slices.
 //! 5. **Ambient cube** (with directional transfer): per cell of an N³ world grid, the
 //!    irradiance of the six axis normals, each family weighted by [`directional_weight`].
-//!    [`crate::passes::birsm_cube`].
+//!    [`crate::techniques::birsm::birsm_cube`].
 //! 6. **Gather** (thesis §3.6, eq. 3.6): per camera pixel, reads of the six family volumes
 //!    weighted by max(0, −n·dir_f) (the thesis) or (1 − n·dir_f)/2 ([`Receiver`]), or with
 //!    directional transfer of the ambient cube weighted n_a², times albedo/π (tricubic B-spline
-//!    by default, trilinear as in the thesis: [`VolumeFilter`]). [`crate::passes::birsm_gather`].
+//!    by default, trilinear as in the thesis: [`VolumeFilter`]). [`crate::techniques::birsm::birsm_gather`].
 //!
 //! [`reference`](mod@reference) is the same computation in plain Rust, the shaders' golden model.
 //!
@@ -37,10 +37,14 @@
 //! The data layout (2D array per family, 3D volume per family) could be fed by fragment passes
 //! on a downlevel device that lacks compute.
 
+pub mod birsm_cube;
+pub mod birsm_gather;
 pub mod gpu;
+pub mod inject;
+pub mod mips;
 pub mod opacity;
+pub mod propagate;
 pub mod reference;
-
 use crate::error::{Error, Result};
 use crate::scene::Aabb;
 use glam::Vec3;
@@ -57,7 +61,7 @@ pub enum Injection {
     Dominant,
 }
 
-crate::settings::serde_from_str!(Injection, "injection");
+crate::ranges::serde_from_str!(Injection, "injection");
 
 /// How much of a family's light a surface receives, by its normal n and the family's direction d.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -73,7 +77,7 @@ pub enum Receiver {
     Hemisphere,
 }
 
-crate::settings::serde_from_str!(Receiver, "receiver weight");
+crate::ranges::serde_from_str!(Receiver, "receiver weight");
 
 /// How the gather reconstructs the light volume between its texels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -91,7 +95,7 @@ pub enum VolumeFilter {
     Cubic,
 }
 
-crate::settings::serde_from_str!(VolumeFilter, "volume filter");
+crate::ranges::serde_from_str!(VolumeFilter, "volume filter");
 
 impl std::fmt::Display for VolumeFilter {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -114,7 +118,7 @@ pub enum Preset {
     Thesis,
 }
 
-crate::settings::serde_from_str!(Preset, "preset");
+crate::ranges::serde_from_str!(Preset, "preset");
 
 /// Settings of the `birsm` technique.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -157,7 +161,7 @@ pub struct BirsmSettings {
     /// [`merge_cells`]; normals within 8°) is injected as
     /// one VPL, its flux at the luminance-weighted mean position and normal, and blocks across
     /// an edge texel by texel, blended between so that a moving light does not make them jump
-    /// (`passes/inject/reduce.wgsl`): the scatter handles up to a quarter as many VPLs.
+    /// (`techniques/birsm/inject/reduce.wgsl`): the scatter handles up to a quarter as many VPLs.
     /// Default 2 (measured against 1 in
     /// docs/birsm.md); 1 (texel by texel) or 2; the thesis preset uses 1.
     pub rsm_block: u32,
@@ -215,7 +219,7 @@ impl BirsmSettings {
     }
 
     /// An upper bound on the bytes of one family's buffer of transfer-group sums
-    /// (`passes/propagate` `TransferPlanes`): the volume's V² samples per slice and one node
+    /// (`techniques/birsm/propagate` `TransferPlanes`): the volume's V² samples per slice and one node
     /// grid of c + 1 per side for every power of two c below V, 16 bytes a sample (32 with
     /// moments).
     pub fn propagation_buffer_bytes(&self) -> u64 {
@@ -227,7 +231,7 @@ impl BirsmSettings {
 
     /// Checks the ranges and the device's limits.
     pub fn validate(&self, limits: &wgpu::Limits) -> Result<()> {
-        use crate::settings::ranges::*;
+        use crate::ranges::*;
         let bad = |m: String| Err(Error::InvalidSettings(m));
         if !BIRSM_SLICES.contains(&self.slices) {
             return bad(format!("BIRSM slices {} is not in {}", self.slices, text(&BIRSM_SLICES)));

@@ -633,7 +633,7 @@ fn family_direction(f: usize) -> Vec3 {
 /// Step 4b (with directional transfer): the ambient cube, the irradiance of the six axis
 /// normals +X, −X, +Y, −Y, +Z, −Z (index 2b + s) at the centres of an N³ world-aligned grid
 /// (index `(z · N + y) · N + x`), each family read trilinearly at the centre and weighted by
-/// [`directional_weight`] (passes/birsm_cube).
+/// [`directional_weight`] (techniques/birsm/birsm_cube).
 pub fn ambient_cube(
     volumes: &[FamilyVolume; 6],
     volume: &SceneVolume,

@@ -88,7 +88,7 @@ impl LpvSettings {
 
     /// Checks the ranges and the device's 3D-texture limit.
     pub fn validate(&self, limits: &wgpu::Limits) -> Result<()> {
-        use crate::settings::ranges::*;
+        use crate::ranges::*;
         let bad = |m: String| Err(Error::InvalidSettings(m));
         if !LPV_RESOLUTION.contains(&self.resolution) {
             return bad(format!("LPV resolution {} is not in {}", self.resolution, text(&LPV_RESOLUTION)));

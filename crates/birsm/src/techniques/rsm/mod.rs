@@ -72,7 +72,7 @@ impl Default for RsmSettings {
 impl RsmSettings {
     /// Checks the ranges and the device's limits.
     pub fn validate(&self, limits: &wgpu::Limits) -> Result<()> {
-        use crate::settings::ranges::*;
+        use crate::ranges::*;
         let bad = |m: String| Err(Error::InvalidSettings(m));
         if !RSM_RESOLUTION.contains(&self.resolution) {
             return bad(format!("RSM resolution {} is not in {}", self.resolution, text(&RSM_RESOLUTION)));

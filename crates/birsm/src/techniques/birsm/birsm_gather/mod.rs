@@ -7,8 +7,8 @@
 //! ([`super::propagate::LightVolume`]) or the ambient cube ([`super::birsm_cube::AmbientCube`]).
 //! Output: indirect radiance.
 
-use super::gbuffer::GBufferViews;
-use super::{texture_entry_dim, view_entry};
+use crate::passes::gbuffer::GBufferViews;
+use crate::passes::{texture_entry_dim, view_entry};
 use crate::shaders;
 
 /// Mirror of WGSL `BirsmGatherParams`.
@@ -52,10 +52,10 @@ impl BirsmGatherPass {
     /// Builds the pipeline.
     pub fn new(device: &wgpu::Device) -> Self {
         let fragment = wgpu::ShaderStages::FRAGMENT;
-        let frame_layout = super::gather_frame_layout(device, "birsm_gather_frame_layout");
+        let frame_layout = crate::passes::gather_frame_layout(device, "birsm_gather_frame_layout");
         let mut volume_entries: Vec<_> =
             (0..6).map(|i| texture_entry_dim(i, fragment, wgpu::TextureViewDimension::D3, true)).collect();
-        volume_entries.push(super::sampler_entry(6, fragment));
+        volume_entries.push(crate::passes::sampler_entry(6, fragment));
         let volume_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("birsm_gather_volume_layout"),
             entries: &volume_entries,
@@ -63,14 +63,20 @@ impl BirsmGatherPass {
         let cube_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("birsm_gather_cube_layout"),
             entries: &[
-                super::sampler_entry(6, fragment),
+                crate::passes::sampler_entry(6, fragment),
                 texture_entry_dim(7, fragment, wgpu::TextureViewDimension::D3, true),
             ],
         });
         let module = shaders::module(device, "birsm_gather_shader", Self::source());
         let pipelines = [
-            super::filter_pipelines(device, "birsm_gather", &module, "fs", &[&frame_layout, &volume_layout]),
-            super::filter_pipelines(
+            crate::passes::filter_pipelines(
+                device,
+                "birsm_gather",
+                &module,
+                "fs",
+                &[&frame_layout, &volume_layout],
+            ),
+            crate::passes::filter_pipelines(
                 device,
                 "birsm_gather_cube",
                 &module,
@@ -78,7 +84,7 @@ impl BirsmGatherPass {
                 &[&frame_layout, &cube_layout],
             ),
         ];
-        let sampler = super::linear_sampler(device, "birsm_gather_volume_sampler");
+        let sampler = crate::passes::linear_sampler(device, "birsm_gather_volume_sampler");
         Self { pipelines, frame_layout, volume_layout, cube_layout, sampler }
     }
 
@@ -90,7 +96,7 @@ impl BirsmGatherPass {
         direct: &wgpu::TextureView,
         params: &wgpu::Buffer,
     ) -> wgpu::BindGroup {
-        super::bind_gather_frame(
+        crate::passes::bind_gather_frame(
             device,
             "birsm_gather_frame_bind_group",
             &self.frame_layout,
@@ -138,6 +144,6 @@ impl BirsmGatherPass {
         cube: bool,
     ) {
         let pipeline = &self.pipelines[cube as usize][cubic as usize];
-        super::draw_fullscreen(encoder, "birsm_gather_pass", pipeline, &[frame, volume], &[out]);
+        crate::passes::draw_fullscreen(encoder, "birsm_gather_pass", pipeline, &[frame, volume], &[out]);
     }
 }

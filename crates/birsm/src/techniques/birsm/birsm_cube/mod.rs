@@ -7,7 +7,7 @@
 //! Input: [`LightVolume`] (flux and moments). Output: [`AmbientCube`].
 
 use super::propagate::LightVolume;
-use super::{buffer_entry, dispatch, params_entry, texture_entry_dim, view_entry};
+use crate::passes::{buffer_entry, dispatch, params_entry, texture_entry_dim, view_entry};
 use crate::shaders;
 
 /// Names of the six normals 2b + s, for labels.
@@ -94,17 +94,18 @@ impl AmbientCubePass {
         let compute = wgpu::ShaderStages::COMPUTE;
         let volume = |i| texture_entry_dim(i, compute, wgpu::TextureViewDimension::D3, true);
         let mut entries: Vec<_> = (0..6).map(volume).collect();
-        entries.push(super::sampler_entry(6, compute));
+        entries.push(crate::passes::sampler_entry(6, compute));
         entries.extend((7..13).map(volume));
         entries.push(params_entry(13, compute));
-        entries.push(super::storage_texture_entry(14, wgpu::TextureViewDimension::D3));
+        entries.push(crate::passes::storage_texture_entry(14, wgpu::TextureViewDimension::D3));
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("birsm_cube_layout"),
             entries: &entries,
         });
         let module = shaders::module(device, "birsm_cube_shader", Self::source());
-        let pipeline = super::compute_pipeline(device, "birsm_cube_pipeline", &module, "cs_cube", &layout);
-        let sampler = super::linear_sampler(device, "birsm_cube_sampler");
+        let pipeline =
+            crate::passes::compute_pipeline(device, "birsm_cube_pipeline", &module, "cs_cube", &layout);
+        let sampler = crate::passes::linear_sampler(device, "birsm_cube_sampler");
         Self { pipeline, layout, sampler }
     }
 

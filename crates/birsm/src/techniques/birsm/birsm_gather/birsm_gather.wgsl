@@ -8,7 +8,7 @@
 //   hemisphere of light, the default receiver; see techniques/birsm), L_f from family f's light
 //   volume converted to irradiance by the family's scale (1 / (texel area · RSM flux scale)).
 // - Ambient cube (`fs_cube_*`; with directional transfer): group 1 holds the irradiance of the
-//   six axis normals +X, -X, +Y, -Y, +Z, -Z (passes/birsm_cube), and E = Σ_a n_a² · E_{sign(n_a)·a}(p):
+//   six axis normals +X, -X, +Y, -Y, +Z, -Z (techniques/birsm/birsm_cube), and E = Σ_a n_a² · E_{sign(n_a)·a}(p):
 //   one to three reads of one atlas texture (face 2a + s's N³ block at depth (2a + s)(N + 2P) + P,
 //   P edge cells repeated on each side), the face chosen by arithmetic, not by a branch.
 // Golden model: techniques/birsm/reference.rs `gather`.
@@ -21,7 +21,7 @@ struct BirsmGatherParams {
     family_scale: vec4<f32>,
     // x: 1 = shadowed pixels only; y: receiver weight, 0 = cosine max(0, -n·d) (the thesis),
     // 1 = hemisphere (1 - n·d)/2; z: P, the ambient cube atlas's edge cells on each side of a
-    // face's block (passes/birsm_cube `CUBE_PAD`).
+    // face's block (techniques/birsm/birsm_cube `CUBE_PAD`).
     config: vec4<u32>,
 };
 

@@ -18,7 +18,7 @@ struct CubeParams {
     aspect: vec4<f32>,
     // x: cells per axis N; y: the normal, 2b + s (+X, -X, +Y, -Y, +Z, -Z); z: receiver weight,
     // 0 = cosine max(0, -n·d), 1 = hemisphere (1 - n·d)/2; w: P, edge cells repeated on each
-    // side of a face's block in the atlas (passes/birsm_cube `CUBE_PAD`).
+    // side of a face's block in the atlas (techniques/birsm/birsm_cube `CUBE_PAD`).
     config: vec4<u32>,
 };
 
@@ -37,7 +37,7 @@ struct CubeParams {
 @group(0) @binding(11) var moments_pz: texture_3d<f32>;
 @group(0) @binding(12) var moments_nz: texture_3d<f32>;
 @group(0) @binding(13) var<storage, read> params: CubeParams;
-// The atlas (passes/birsm_cube `AmbientCube`): face b's block of N + 2P cells along z.
+// The atlas (techniques/birsm/birsm_cube `AmbientCube`): face b's block of N + 2P cells along z.
 @group(0) @binding(14) var cube: texture_storage_3d<rgba16float, write>;
 
 // techniques/birsm/mod.rs `MIN_AXIS_COSINE`, `SPREAD_SQRT`, `SPREAD_LINEAR`.

@@ -9,10 +9,10 @@
 //!
 //! Input: [`RsmTargets`]. Output: level 0 of [`SliceImages`] (flux and moments).
 
-use super::rsm::RsmTargets;
-use super::{buffer_entry, dispatch, params_entry, texture_entry, view_entry, Target};
+use super::BirsmSettings;
+use crate::passes::rsm::RsmTargets;
+use crate::passes::{buffer_entry, dispatch, params_entry, texture_entry, view_entry, Target};
 use crate::shaders;
-use crate::techniques::birsm::BirsmSettings;
 
 /// Format of the slice images.
 pub const SLICE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
@@ -262,9 +262,9 @@ impl InjectPass {
                 texture_entry(0, compute),
                 texture_entry(1, compute),
                 texture_entry(2, compute),
-                super::storage_entry_rw(3, false),
-                super::storage_entry_rw(4, false),
-                super::storage_entry_rw(5, false),
+                crate::passes::storage_entry_rw(3, false),
+                crate::passes::storage_entry_rw(4, false),
+                crate::passes::storage_entry_rw(5, false),
                 params_entry(6, compute),
                 texture_entry(7, compute),
             ],
@@ -294,10 +294,10 @@ impl InjectPass {
         let resolve_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("birsm_inject_resolve_layout"),
             entries: &[
-                super::storage_entry_rw(0, true),
-                super::storage_texture_entry(1, wgpu::TextureViewDimension::D2Array),
+                crate::passes::storage_entry_rw(0, true),
+                crate::passes::storage_texture_entry(1, wgpu::TextureViewDimension::D2Array),
                 params_entry(2, compute),
-                super::storage_texture_entry(3, wgpu::TextureViewDimension::D2Array),
+                crate::passes::storage_texture_entry(3, wgpu::TextureViewDimension::D2Array),
             ],
         });
         let inject_module = shaders::module(device, "birsm_inject_shader", Self::inject_source());
@@ -312,10 +312,10 @@ impl InjectPass {
                 let mut constants = vec![("DIRECTIONAL", on as u32 as f64)];
                 constants.extend_from_slice(extra);
                 let label = format!("{label}{}_pipeline", if on { "_directional" } else { "" });
-                super::compute_pipeline_with(device, &label, module, entry, &[layout], &constants)
+                crate::passes::compute_pipeline_with(device, &label, module, entry, &[layout], &constants)
             })
         };
-        let reduce = super::compute_pipeline_with(
+        let reduce = crate::passes::compute_pipeline_with(
             device,
             "birsm_inject_reduce_pipeline",
             &reduce_module,

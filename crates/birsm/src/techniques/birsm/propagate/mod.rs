@@ -12,10 +12,10 @@
 //! and their intermediate sums), [`OpacityTextures`]. Output: [`LightVolume`].
 
 use super::inject::{SliceImages, FAMILY_NAMES};
-use super::{buffer_entry, dispatch, params_entry, view_entry};
+use super::opacity::Opacity;
+use super::{BirsmSettings, TransferGroup};
+use crate::passes::{buffer_entry, dispatch, params_entry, view_entry};
 use crate::shaders;
-use crate::techniques::birsm::opacity::Opacity;
-use crate::techniques::birsm::{BirsmSettings, TransferGroup};
 use wgpu::util::DeviceExt;
 
 /// Format of the light volume.
@@ -234,15 +234,15 @@ impl PropagatePass {
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("birsm_propagate_layout"),
             entries: &[
-                super::texture_entry_dim(0, compute, wgpu::TextureViewDimension::D2Array, false),
-                super::storage_entry_rw(1, true),
+                crate::passes::texture_entry_dim(0, compute, wgpu::TextureViewDimension::D2Array, false),
+                crate::passes::storage_entry_rw(1, true),
                 params_entry(2, compute),
-                super::storage_texture_entry(3, wgpu::TextureViewDimension::D3),
-                super::texture_entry_dim(4, compute, wgpu::TextureViewDimension::D2Array, false),
-                super::storage_texture_entry(5, wgpu::TextureViewDimension::D3),
-                super::texture_entry_dim(6, compute, wgpu::TextureViewDimension::D2Array, false),
-                super::storage_entry_rw(7, true),
-                super::storage_entry_rw(8, false),
+                crate::passes::storage_texture_entry(3, wgpu::TextureViewDimension::D3),
+                crate::passes::texture_entry_dim(4, compute, wgpu::TextureViewDimension::D2Array, false),
+                crate::passes::storage_texture_entry(5, wgpu::TextureViewDimension::D3),
+                crate::passes::texture_entry_dim(6, compute, wgpu::TextureViewDimension::D2Array, false),
+                crate::passes::storage_entry_rw(7, true),
+                crate::passes::storage_entry_rw(8, false),
             ],
         });
         let module = shaders::module(device, "birsm_propagate_shader", Self::source());
@@ -253,7 +253,7 @@ impl PropagatePass {
                     [("DIRECTIONAL", directional as u32 as f64), ("OCCLUSION", occlusion as u32 as f64)];
                 let label =
                     format!("birsm_propagate_{entry}_directional_{directional}_occlusion_{occlusion}");
-                super::compute_pipeline_with(device, &label, &module, entry, &[&layout], &constants)
+                crate::passes::compute_pipeline_with(device, &label, &module, entry, &[&layout], &constants)
             })
         };
         Self { groups: pipelines("cs_groups"), collect: pipelines("cs_collect"), layout }

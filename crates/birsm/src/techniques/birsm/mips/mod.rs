@@ -5,7 +5,7 @@
 //! Input and output: [`SliceImages`] (level 0 → all levels).
 
 use super::inject::{SliceArray, SliceImages, FAMILY_NAMES};
-use super::{dispatch, view_entry};
+use crate::passes::{dispatch, view_entry};
 use crate::shaders;
 
 /// The downsampling pipeline.
@@ -27,18 +27,18 @@ impl MipsPass {
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("birsm_mips_layout"),
             entries: &[
-                super::texture_entry_dim(
+                crate::passes::texture_entry_dim(
                     0,
                     wgpu::ShaderStages::COMPUTE,
                     wgpu::TextureViewDimension::D2Array,
                     false,
                 ),
-                super::storage_texture_entry(1, wgpu::TextureViewDimension::D2Array),
+                crate::passes::storage_texture_entry(1, wgpu::TextureViewDimension::D2Array),
             ],
         });
         let module = shaders::module(device, "birsm_mips_shader", Self::source());
         Self {
-            pipeline: super::compute_pipeline(
+            pipeline: crate::passes::compute_pipeline(
                 device,
                 "birsm_mips_pipeline",
                 &module,

@@ -1,0 +1,64 @@
+//! What each setting accepts: every numeric range in one place — `validate()` checks against
+//! these, the viewer's sliders and combos span them, the fields' docs quote them — and
+//! `serde_from_str!`, which parses a settings enum from its serde names. A leaf module: the
+//! techniques' settings and `settings::RenderSettings` both use it.
+
+use std::ops::RangeInclusive;
+
+/// `RenderSettings::exposure`, EV.
+pub const EXPOSURE: RangeInclusive<f32> = -32.0..=32.0;
+/// `ShadowSettings::resolution`, texels (and at most the device's 2D limit).
+pub const SHADOW_RESOLUTION: RangeInclusive<u32> = 256..=8192;
+/// `ShadowSettings::pcf_radius`, texels.
+pub const PCF_RADIUS: RangeInclusive<u32> = 0..=4;
+/// `ShadowSettings::normal_offset`, texels.
+pub const NORMAL_OFFSET: RangeInclusive<f32> = 0.0..=8.0;
+/// `RsmSettings::resolution`, texels (and at most the device's 2D limit).
+pub const RSM_RESOLUTION: RangeInclusive<u32> = 16..=4096;
+/// `RsmSettings::samples` per pixel.
+pub const RSM_SAMPLES: RangeInclusive<u32> = 1..=4096;
+/// `RsmSettings::radius`, of the RSM's width.
+pub const RSM_RADIUS: RangeInclusive<f32> = 0.01..=2.0;
+/// `RsmSettings::interpolate` when on (0 is off; 1 is refused).
+pub const RSM_INTERPOLATE: RangeInclusive<u32> = 2..=16;
+/// `BirsmSettings::slices` N (transfers T are 1..=N).
+pub const BIRSM_SLICES: RangeInclusive<u32> = 8..=128;
+/// `BirsmSettings::slice_resolution` R, a power of two.
+pub const BIRSM_SLICE_RESOLUTION: RangeInclusive<u32> = 16..=512;
+/// `BirsmSettings::rsm_block`: 1 (every texel) or 2 (2 × 2 blocks merged).
+pub const BIRSM_RSM_BLOCK: RangeInclusive<u32> = 1..=2;
+/// `BirsmSettings::intensity` and `LpvSettings::intensity`.
+pub const INTENSITY: RangeInclusive<f32> = 0.0..=100.0;
+/// `LpvSettings::resolution`, cells per side.
+pub const LPV_RESOLUTION: RangeInclusive<u32> = 8..=128;
+/// `LpvSettings::iterations`.
+pub const LPV_ITERATIONS: RangeInclusive<u32> = 0..=128;
+
+/// `a..=b` as text, for error messages.
+pub fn text<T: std::fmt::Display>(r: &RangeInclusive<T>) -> String {
+    format!("{}..={}", r.start(), r.end())
+}
+
+/// `FromStr` for a settings enum from its serde derive (its `rename_all` names), so that the
+/// CLI, view files and scene files spell every value the same way and no list of names is kept
+/// by hand: `unknown technique 'x' (expected one of `direct`, `rsm`, …)`.
+macro_rules! serde_from_str {
+    ($t:ty, $what:literal) => {
+        impl std::str::FromStr for $t {
+            type Err = $crate::error::Error;
+            fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+                use serde::de::IntoDeserializer;
+                let d: serde::de::value::StrDeserializer<'_, serde::de::value::Error> = s.into_deserializer();
+                <$t as serde::Deserialize>::deserialize(d).map_err(|e| {
+                    let e = e.to_string();
+                    let expected = e.split_once("expected ").map_or(e.as_str(), |(_, x)| x);
+                    $crate::error::Error::InvalidSettings(format!(
+                        "unknown {} '{s}' (expected {expected})",
+                        $what
+                    ))
+                })
+            }
+        }
+    };
+}
+pub(crate) use serde_from_str;
