@@ -694,6 +694,7 @@ pub fn shader_modules() -> Vec<(&'static str, String)> {
         ("birsm_rsm", rsm::RsmPass::source()),
         ("birsm_rsm_gather", rsm_gather::RsmGatherPass::source()),
         ("birsm_inject", inject::InjectPass::inject_source()),
+        ("birsm_inject_reduce", inject::InjectPass::reduce_source()),
         ("birsm_inject_resolve", inject::InjectPass::resolve_source()),
         ("birsm_mips", mips::MipsPass::source()),
         ("birsm_propagate", propagate::PropagatePass::source()),
@@ -747,6 +748,90 @@ mod tests {
         let all: String = super::shader_modules().into_iter().map(|(_, s)| s).collect();
         for piece in [FULLSCREEN, LIGHT, CAMERA, SCENE_VERTEX, CUBIC] {
             assert!(all.contains(piece));
+        }
+    }
+
+    /// Every parameter block's Rust mirror has the size and field offsets naga gives the WGSL
+    /// struct, field by field and by name, in every module that declares it.
+    #[test]
+    fn rust_mirrors_match_the_wgsl_layouts() {
+        use crate::gpu_scene::GpuMaterial;
+        use crate::passes::{composite::*, lighting::*, lpv_gather::*, lpv_inject::*, rsm_gather::*};
+        use crate::techniques::birsm::{birsm_cube::*, birsm_gather::*, inject::*, propagate::*};
+        use crate::uniforms::{CameraUniform, LightUniform};
+        macro_rules! mirror {
+            ($wgsl:literal, $rust:ty, [$($field:ident),* $(,)?]) => {
+                ($wgsl, std::mem::size_of::<$rust>(), vec![$((stringify!($field), std::mem::offset_of!($rust, $field))),*])
+            };
+        }
+        let mirrors = [
+            mirror!("Camera", CameraUniform, [view_proj, position]),
+            mirror!("Light", LightUniform, [view_proj, position, direction, color, spot, shadow, shadow2]),
+            mirror!("Material", GpuMaterial, [albedo, texture]),
+            mirror!("LightingParams", LightingParams, [ambient]),
+            mirror!("RsmGatherParams", RsmGatherParams, [config, lowres, camera]),
+            mirror!("CompositeParams", CompositeParams, [exposure]),
+            mirror!("ReduceParams", ReduceParams, [volume_min, volume_inv_size, config]),
+            mirror!("InjectParams", InjectParams, [volume_min, volume_inv_size, config, scale, moments]),
+            mirror!("ResolveParams", ResolveParams, [config, scale, aspect]),
+            mirror!("PropagateParams", PropagateParams, [config, sizes, opacity, groups]),
+            mirror!("CubeParams", CubeParams, [family_scale, aspect, config]),
+            mirror!(
+                "BirsmGatherParams",
+                BirsmGatherParams,
+                [volume_min, volume_inv_size, family_scale, config]
+            ),
+            mirror!("LpvParams", LpvParams, [grid, config, scales, camera]),
+            mirror!("LpvGatherParams", LpvGatherParams, [grid, config, scale]),
+        ];
+        // Every struct documented as a mirror is checked here.
+        let names: Vec<&str> = mirrors.iter().map(|m| m.0).collect();
+        let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+        let mut stack = vec![src];
+        while let Some(dir) = stack.pop() {
+            for e in std::fs::read_dir(dir).unwrap() {
+                let p = e.unwrap().path();
+                if p.is_dir() {
+                    stack.push(p);
+                } else if p.extension().is_some_and(|x| x == "rs") {
+                    let text = std::fs::read_to_string(&p).unwrap();
+                    // (Spelled in two parts so that this line is not a match itself.)
+                    let needle = ["Mirror of", " WGSL `"].concat();
+                    for (i, _) in text.match_indices(&needle) {
+                        let name = text[i + needle.len()..].split('`').next().unwrap();
+                        assert!(
+                            names.contains(&name),
+                            "{}: WGSL {name}'s mirror is not checked here",
+                            p.display()
+                        );
+                    }
+                }
+            }
+        }
+        let modules: Vec<_> = super::shader_modules()
+            .into_iter()
+            .map(|(l, s)| (l, naga::front::wgsl::parse_str(&s).unwrap()))
+            .collect();
+        for (name, size, fields) in mirrors {
+            let mut seen = 0;
+            for (label, module) in &modules {
+                let Some((_, ty)) = module.types.iter().find(|(_, t)| t.name.as_deref() == Some(name)) else {
+                    continue;
+                };
+                let naga::TypeInner::Struct { members, span } = &ty.inner else {
+                    panic!("{label}: {name} is not a struct")
+                };
+                assert_eq!(
+                    *span as usize, size,
+                    "{label}: WGSL {name} is {span} bytes, its Rust mirror {size}"
+                );
+                let wgsl: Vec<_> =
+                    members.iter().map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize)).collect();
+                let rust: Vec<_> = fields.iter().map(|(f, o)| (f.to_string(), *o)).collect();
+                assert_eq!(wgsl, rust, "{label}: {name}'s fields (name, offset), WGSL vs Rust");
+                seen += 1;
+            }
+            assert!(seen > 0, "no module declares {name}");
         }
     }
 }
