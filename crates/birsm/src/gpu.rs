@@ -3,8 +3,9 @@
 //! The instance honours wgpu's environment variables (`WGPU_BACKEND=vulkan|metal|dx12|gl`,
 //! `WGPU_ADAPTER_NAME=<substring>`, `WGPU_POWER_PREF=low|high`), so a user can pick a backend
 //! and adapter without recompiling. Only WebGPU-compliant adapters are used: the GL fallback
-//! (llvmpipe through EGL) silently mis-samples array layers and 3D storage textures
-//! (see `shared/NOTES-wgpu.md`), so it is refused with a message that says what to install.
+//! (llvmpipe through EGL) silently mis-samples texture arrays and writes only the first slice of
+//! 3D storage textures (README.md, "Backends"), so it is refused with a message that says what
+//! to install.
 
 use crate::error::{Error, Result};
 

@@ -161,7 +161,7 @@ impl RenderSettings {
         self.lpv.validate(limits)
     }
 
-    /// These settings with a BIRSM preset applied (SPEC §2.8); other fields are kept.
+    /// These settings with a BIRSM preset applied (docs/birsm.md, "Where we differ from the thesis"); other fields are kept.
     pub fn with_preset(mut self, preset: Preset) -> Self {
         match preset {
             Preset::Default => {

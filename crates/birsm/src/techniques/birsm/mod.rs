@@ -1,5 +1,5 @@
 //! `birsm`: Bilinear Interpolated Reflective Shadow Maps, the method of the thesis ("Real-time
-//! indirect lighting", Yıldız Technical University 2011, chapter 3), as `shared/SPEC.md` §2 makes
+//! indirect lighting", Yıldız Technical University 2011, chapter 3), as docs/birsm.md makes
 //! it precise. Per frame (steps 1–4 skipped while the light and settings are unchanged):
 //!
 //! 1. **RSM** (thesis §3.1): shared with `rsm`, [`crate::passes::rsm`].
@@ -106,7 +106,7 @@ impl std::fmt::Display for VolumeFilter {
     }
 }
 
-/// Named settings bundles (SPEC §2.8).
+/// Named settings bundles (docs/birsm.md, "Where we differ from the thesis").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Preset {
@@ -192,7 +192,7 @@ impl BirsmSettings {
     }
 
     /// The light volume's in-plane resolution: one texel per slice thickness, N (the transfer
-    /// of even k = 1 spreads over about a slice, SPEC §2.5), at most R. Measured: twice as many
+    /// of even k = 1 spreads over about a slice, docs/birsm.md step 4), at most R. Measured: twice as many
     /// texels changed the indirect error on `cornell` by 0.6 % and cost 3.5× the propagation.
     pub fn volume_resolution(&self) -> u32 {
         self.slices.min(self.slice_resolution)

@@ -917,7 +917,7 @@ mod tests {
         assert!(b > 0.6 * o, "beside the slab: {b} of {o}");
     }
 
-    /// The kernel test of SPEC §2.5: a small emitter (a square of 4 × 4 VPLs at level-0 texel
+    /// The kernel test (docs/birsm.md, "Where we differ from the thesis"): a small emitter (a square of 4 × 4 VPLs at level-0 texel
     /// centres, two slices wide) in the middle of a slice plane 128 slices wide, propagated over
     /// T = 12 slices. At
     /// each distance the energy on the plane and the half-maximum radius of the spot match the

@@ -1,5 +1,5 @@
 //! Light Propagation Volumes (Kaplanyan & Dachsbacher, "Cascaded Light Propagation Volumes for
-//! Real-Time Indirect Illumination", I3D 2010; SPEC §4): BIRSM's strongest peer, fed by the same
+//! Real-Time Indirect Illumination", I3D 2010; docs/lpv.md): BIRSM's strongest peer, fed by the same
 //! reflective shadow map.
 //!
 //! 1. **Grid.** A cube of `resolution`³ cells around the scene box ([`LpvGrid`]). Each cell holds

@@ -1,4 +1,4 @@
-// BIRSM gather (thesis §3.6, eq. 3.6; SPEC §2.6): per camera pixel at normalized position p with
+// BIRSM gather (thesis §3.6, eq. 3.6; docs/birsm.md "The method in short", step 5): per camera pixel at normalized position p with
 // normal n, radiance albedo/π · E, times the `shadowed` mask when asked. Every volume is read
 // with a tricubic B-spline (`fs_cubic`, `fs_cube_cubic`: smooth across slices, no bands) or
 // trilinearly (`fs_trilinear`, `fs_cube_trilinear`: the thesis' interpolation between

@@ -1,4 +1,4 @@
-// BIRSM injection (thesis §3.3, eqs. 3.3-3.5; SPEC §2.3): every lit RSM texel adds its flux to
+// BIRSM injection (thesis §3.3, eqs. 3.3-3.5; docs/birsm.md "The method in short", step 2): every lit RSM texel adds its flux to
 // the slices of the families of its normal around p_a·N, at texels around (p_u·R, p_v·R), p being
 // its position in the scene's normalized [0,1]³ box (splatted linearly over the two nearest
 // slices and bilinearly over the four nearest texels, where the thesis took the one it falls in). `weighted`: shares

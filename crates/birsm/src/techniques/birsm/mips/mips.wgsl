@@ -1,4 +1,4 @@
-// BIRSM mip chains (thesis §3.4; SPEC §2.4): each level is the 2 × 2 box average of the level
+// BIRSM mip chains (thesis §3.4; docs/birsm.md "The method in short", step 3): each level is the 2 × 2 box average of the level
 // above, for every slice of a family at once. Slice texels hold flux per level-0 texel, so the
 // average keeps the total (a level-l texel stands for 4^l level-0 texels).
 // Golden model: techniques/birsm/reference.rs `build_mips`.
