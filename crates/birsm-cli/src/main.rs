@@ -342,39 +342,16 @@ fn run(cli: Cli) -> Result<()> {
 }
 
 /// Writes one debug view next to `output` (`name-<view>.png`) and returns its path.
-fn debug_image(
-    frame: &Offscreen,
-    view: DebugView,
-    output: &std::path::Path,
-    exposure: f32,
-) -> Result<PathBuf> {
+fn debug_image(frame: &Offscreen, view: DebugView, output: &std::path::Path) -> Result<PathBuf> {
     let stem = output.file_stem().and_then(|s| s.to_str()).unwrap_or("birsm");
-    let (suffix, image) = match view {
-        DebugView::Indirect => {
-            let img = frame.read_indirect()?;
-            let scale = exposure.exp2();
-            ("indirect", birsm::debug::tone_map(&img, scale))
-        }
-        DebugView::Slices => {
-            let stacks = frame.read_birsm_slices(2)?.context("--debug slices needs --technique birsm")?;
-            let b = frame.renderer.birsm_resources().context("--debug slices needs --technique birsm")?;
-            (
-                "slices",
-                birsm::debug::slice_montage(&stacks, b.slices.slices, (b.slices.resolution >> 2).max(1)),
-            )
-        }
-        DebugView::Volume => {
-            let volume = frame.read_birsm_volume()?.context("--debug volume needs --technique birsm")?;
-            let b = frame.renderer.birsm_resources().context("--debug volume needs --technique birsm")?;
-            ("volume", birsm::debug::volume_sections(&volume, b.light.resolution, b.light.slices))
-        }
-        DebugView::Lpv => {
-            let grids = frame.read_lpv()?.context("--debug lpv needs --technique lpv")?;
-            let l = frame.renderer.lpv_resources().context("--debug lpv needs --technique lpv")?;
-            ("lpv", birsm::debug::lpv_sections(&grids.accum[l.result_index()], &grids.geometry, l.grid.n))
-        }
+    let view = match view {
+        DebugView::Indirect => birsm::debug::DebugView::Indirect,
+        DebugView::Slices => birsm::debug::DebugView::Slices,
+        DebugView::Volume => birsm::debug::DebugView::Volume,
+        DebugView::Lpv => birsm::debug::DebugView::Lpv,
     };
-    let path = output.with_file_name(format!("{stem}-{suffix}.png"));
+    let image = birsm::debug::debug_image(frame, view)?;
+    let path = output.with_file_name(format!("{stem}-{}.png", view.name()));
     image.write_png(&path)?;
     Ok(path)
 }
@@ -538,7 +515,7 @@ fn render(args: RenderArgs) -> Result<()> {
 
     let gpu = GpuContext::new()?;
     let name = scene.name.clone();
-    let (technique, exposure) = (settings.technique, settings.exposure);
+    let technique = settings.technique;
     let mut frame = Offscreen::new(&gpu, scene, settings, size)?;
     frame.render()?;
     frame.read_display()?.write_png(&args.output).with_context(|| format!("rendering {name}"))?;
@@ -550,7 +527,7 @@ fn render(args: RenderArgs) -> Result<()> {
         wrote += &format!(" and {}", exr.display());
     }
     for view in &args.debug {
-        let path = debug_image(&frame, *view, &args.output, exposure)?;
+        let path = debug_image(&frame, *view, &args.output)?;
         wrote += &format!(", {}", path.display());
     }
     println!(

@@ -242,7 +242,7 @@ fn birsm_is_the_default_and_takes_its_options() {
         "-o",
         png.to_str().unwrap(),
     ]);
-    assert_one_line_error(&out, &["--debug volume needs --technique birsm"]);
+    assert_one_line_error(&out, &["the volume view needs the birsm technique"]);
 }
 
 #[test]
@@ -454,7 +454,7 @@ fn lpv_renders_with_its_flags_and_debug_view() {
         "-o",
         scratch("x.png").to_str().unwrap(),
     ]);
-    assert_one_line_error(&out, &["--debug lpv needs --technique lpv"]);
+    assert_one_line_error(&out, &["the lpv view needs the lpv technique"]);
     let out = birsm(&["render", "--technique", "lpv", "--lpv-resolution", "500"]);
     assert_one_line_error(&out, &["LPV resolution 500"]);
 }

@@ -533,78 +533,28 @@ impl Viewer {
 
     /// Reads back what the debug view shows and uploads it for egui.
     fn update_debug_image(&mut self) -> Result<()> {
-        let f = &self.frame;
-        let exposure = f.renderer.settings().exposure.exp2();
-        let needs_birsm = || anyhow::anyhow!("the {} view needs the birsm technique", self.panel.view.name());
-        let image = match self.panel.view {
+        use birsm::debug::DebugView;
+        let view = match self.panel.view {
             View::Final => return Ok(()),
-            View::Indirect => birsm::debug::tone_map(&f.read_indirect()?, exposure),
-            View::Direct => birsm::debug::tone_map(&f.read_direct()?, exposure),
-            View::Albedo => birsm::debug::tone_map(&f.read_albedo()?, 1.0),
-            View::Normals => {
-                let mut n = f.read_normals()?;
-                for p in &mut n.pixels {
-                    for c in &mut p[..3] {
-                        *c = (*c * 0.5 + 0.5).powf(2.2);
-                    }
-                }
-                birsm::debug::tone_map(&n, 1.0)
+            View::Indirect => DebugView::Indirect,
+            View::Direct => DebugView::Direct,
+            View::Albedo => DebugView::Albedo,
+            View::Normals => DebugView::Normals,
+            View::RsmFlux => DebugView::RsmFlux,
+            View::RsmNormals => DebugView::RsmNormals,
+            View::Slices => DebugView::Slices,
+            View::Volume => DebugView::Volume,
+            View::LpvGrid => DebugView::Lpv,
+        };
+        let image = match birsm::debug::debug_image(&self.frame, view) {
+            Ok(image) => image,
+            // A view the technique has nothing for: say so and go back to the frame.
+            Err(birsm::Error::InvalidSettings(m)) => {
+                self.panel.message = Some((m, true));
+                self.panel.view = View::Final;
+                return Ok(());
             }
-            View::RsmFlux => {
-                if !f.renderer.settings().technique.uses_rsm() {
-                    self.panel.message = Some(("the rsm-flux view needs rsm or birsm".into(), true));
-                    self.panel.view = View::Final;
-                    return Ok(());
-                }
-                let img = f.read_rsm_flux()?;
-                let max = img.pixels.iter().flat_map(|p| p[..3].to_vec()).fold(1e-30f32, f32::max);
-                birsm::debug::tone_map(&img, 1.0 / max)
-            }
-            View::RsmNormals => {
-                if !f.renderer.settings().technique.uses_rsm() {
-                    self.panel.message = Some(("the rsm-normals view needs rsm or birsm".into(), true));
-                    self.panel.view = View::Final;
-                    return Ok(());
-                }
-                let res = f.renderer.settings().rsm.resolution;
-                let pixels = f
-                    .read_rsm_vpls()?
-                    .iter()
-                    .map(|v| {
-                        let n = (v.normal * 0.5 + 0.5).powf(2.2);
-                        [n.x, n.y, n.z, 1.0]
-                    })
-                    .collect();
-                birsm::debug::tone_map(&birsm::HdrImage { width: res, height: res, pixels }, 1.0)
-            }
-            View::LpvGrid => match (f.read_lpv()?, f.renderer.lpv_resources()) {
-                (Some(grids), Some(l)) => {
-                    birsm::debug::lpv_sections(&grids.accum[l.result_index()], &grids.geometry, l.grid.n)
-                }
-                _ => {
-                    self.panel.message = Some(("the lpv-grid view needs the lpv technique".into(), true));
-                    self.panel.view = View::Final;
-                    return Ok(());
-                }
-            },
-            View::Slices => match (f.read_birsm_slices(2)?, f.renderer.birsm_resources()) {
-                (Some(stacks), Some(b)) => {
-                    birsm::debug::slice_montage(&stacks, b.slices.slices, (b.slices.resolution >> 2).max(1))
-                }
-                _ => {
-                    self.panel.message = Some((needs_birsm().to_string(), true));
-                    self.panel.view = View::Final;
-                    return Ok(());
-                }
-            },
-            View::Volume => match (f.read_birsm_volume()?, f.renderer.birsm_resources()) {
-                (Some(v), Some(b)) => birsm::debug::volume_sections(&v, b.light.resolution, b.light.slices),
-                _ => {
-                    self.panel.message = Some((needs_birsm().to_string(), true));
-                    self.panel.view = View::Final;
-                    return Ok(());
-                }
-            },
+            Err(e) => return Err(e.into()),
         };
         let color = egui::ColorImage::from_rgba_unmultiplied(
             [image.width as usize, image.height as usize],

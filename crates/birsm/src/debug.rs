@@ -108,3 +108,104 @@ pub fn lpv_sections(
     }
     LdrImage { width: w as u32, height: h as u32, bytes }
 }
+
+/// A view of an intermediate stage of the last frame, as `birsm render --debug` writes it and
+/// the viewer shows it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DebugView {
+    /// The indirect light alone, at the frame's exposure.
+    Indirect,
+    /// The direct light alone, at the frame's exposure.
+    Direct,
+    /// G-buffer albedo.
+    Albedo,
+    /// G-buffer normals, mapped from [-1, 1] to [0, 1].
+    Normals,
+    /// The RSM's reflected flux, scaled to its maximum.
+    RsmFlux,
+    /// The RSM's normals.
+    RsmNormals,
+    /// BIRSM's slice images (mip 2), one row per family ([`slice_montage`]).
+    Slices,
+    /// A cross-section of each family's BIRSM light volume ([`volume_sections`]).
+    Volume,
+    /// LPV's accumulated grid and geometry volume ([`lpv_sections`]).
+    Lpv,
+}
+
+impl DebugView {
+    /// Its name in messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            DebugView::Indirect => "indirect",
+            DebugView::Direct => "direct",
+            DebugView::Albedo => "albedo",
+            DebugView::Normals => "normals",
+            DebugView::RsmFlux => "rsm-flux",
+            DebugView::RsmNormals => "rsm-normals",
+            DebugView::Slices => "slices",
+            DebugView::Volume => "volume",
+            DebugView::Lpv => "lpv",
+        }
+    }
+}
+
+/// The image of `view` of `frame`'s last render; an error naming the technique a view needs
+/// when the frame's technique has nothing to show.
+pub fn debug_image(frame: &crate::offscreen::Offscreen, view: DebugView) -> crate::error::Result<LdrImage> {
+    let settings = frame.renderer.settings();
+    let exposure = settings.exposure.exp2();
+    let needs = |technique: &str| {
+        crate::error::Error::InvalidSettings(format!(
+            "the {} view needs the {technique} technique",
+            view.name()
+        ))
+    };
+    let unit = |mut img: HdrImage| {
+        for p in &mut img.pixels {
+            for c in &mut p[..3] {
+                *c = (*c * 0.5 + 0.5).powf(2.2);
+            }
+        }
+        tone_map(&img, 1.0)
+    };
+    Ok(match view {
+        DebugView::Indirect => tone_map(&frame.read_indirect()?, exposure),
+        DebugView::Direct => tone_map(&frame.read_direct()?, exposure),
+        DebugView::Albedo => tone_map(&frame.read_albedo()?, 1.0),
+        DebugView::Normals => unit(frame.read_normals()?),
+        DebugView::RsmFlux | DebugView::RsmNormals if !settings.technique.uses_rsm() => {
+            return Err(needs("rsm, birsm or lpv"))
+        }
+        DebugView::RsmFlux => {
+            let img = frame.read_rsm_flux()?;
+            let max = img.pixels.iter().flat_map(|p| [p[0], p[1], p[2]]).fold(1e-30f32, f32::max);
+            tone_map(&img, 1.0 / max)
+        }
+        DebugView::RsmNormals => {
+            let res = settings.rsm.resolution;
+            let pixels = frame.read_rsm_vpls()?.iter().map(|v| v.normal.extend(1.0).to_array()).collect();
+            unit(HdrImage { width: res, height: res, pixels })
+        }
+        DebugView::Slices => {
+            let (Some(stacks), Some(b)) = (frame.read_birsm_slices(2)?, frame.renderer.birsm_resources())
+            else {
+                return Err(needs("birsm"));
+            };
+            slice_montage(&stacks, b.slices.slices, (b.slices.resolution >> 2).max(1))
+        }
+        DebugView::Volume => {
+            let (Some(volume), Some(b)) = (frame.read_birsm_volume()?, frame.renderer.birsm_resources())
+            else {
+                return Err(needs("birsm"));
+            };
+            volume_sections(&volume, b.light.resolution, b.light.slices)
+        }
+        DebugView::Lpv => {
+            let (Some(grids), Some(l)) = (frame.read_lpv()?, frame.renderer.lpv_resources()) else {
+                return Err(needs("lpv"));
+            };
+            lpv_sections(&grids.accum[l.result_index()], &grids.geometry, l.grid.n)
+        }
+    })
+}
