@@ -44,6 +44,15 @@ pub enum Error {
     #[error("invalid settings: {0}")]
     InvalidSettings(String),
     /// Reading back a GPU buffer failed.
+    #[error("the GPU could not create {what}: {message}")]
+    Allocation {
+        /// What was being created.
+        what: String,
+        /// wgpu's error (out of memory, or a validation error such as an input of the wrong
+        /// usage or size).
+        message: String,
+    },
+
     #[error("GPU readback failed: {0}")]
     Readback(String),
     /// Reading an image file failed.

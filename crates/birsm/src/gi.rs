@@ -352,6 +352,18 @@ impl Gi {
         let limits = device.limits();
         settings.validate(&limits)?;
         validate_frame(settings, &frame, &limits)?;
+        crate::gpu::creating(device, "the GI's passes and resources", || {
+            Self::create(device, queue, settings, geometry, frame)
+        })?
+    }
+
+    fn create(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        settings: &RenderSettings,
+        geometry: LightGeometry,
+        frame: GiFrame<'_>,
+    ) -> Result<Self> {
         let light = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("birsm_light_uniform"),
             size: std::mem::size_of::<LightUniform>() as u64,
@@ -385,23 +397,42 @@ impl Gi {
 
     /// Changes settings; reallocates only what depends on what changed. The static-light cache
     /// stays valid when only gather-side settings changed (the volume filter, …).
+    /// When the GPU cannot allocate what they need, the previous settings are restored and
+    /// [`Error::Allocation`] returned.
     pub fn set_settings(&mut self, settings: &RenderSettings) -> Result<()> {
         settings.validate(&self.device.limits())?;
         if !self.frame.has_mask && settings.indirect_on == IndirectOn::Shadowed {
             return Err(no_mask());
         }
+        let (device, old) = (self.device.clone(), self.settings.clone());
+        let result = crate::gpu::creating(&device, "the GI's resources for these settings", || {
+            self.apply_settings(settings)
+        });
+        if result.is_err() {
+            let _ = crate::gpu::creating(&device, "the previous settings' resources", || {
+                self.apply_settings(&old)
+            });
+        }
+        result
+    }
+
+    fn apply_settings(&mut self, settings: &RenderSettings) {
         let rsm_changed = settings.rsm.resolution != self.settings.rsm.resolution;
         self.settings = settings.clone();
         if rsm_changed {
             self.rsm = RsmTargets::new(&self.device, settings.rsm.resolution);
         }
         self.ensure_resources(rsm_changed);
-        Ok(())
     }
 
     /// Rebinds to the host's new frame (after a resize, or new G-buffer textures).
     pub fn set_frame(&mut self, frame: GiFrame<'_>) -> Result<()> {
         validate_frame(&self.settings, &frame, &self.device.limits())?;
+        let device = self.device.clone();
+        crate::gpu::creating(&device, "the GI's bindings to the frame", || self.bind_frame(frame))
+    }
+
+    fn bind_frame(&mut self, frame: GiFrame<'_>) {
         self.frame = FrameViews::new(&self.device, &frame);
         let (d, g, mask) = (&self.device, self.frame.gbuffer(), &self.frame.mask);
         match &mut self.resources {
@@ -421,7 +452,6 @@ impl Gi {
             Resources::Lpv(l) => l.rebind_frame(d, &self.lpv, &self.rsm, g, mask),
         }
         self.light_cache = None;
-        Ok(())
     }
 
     /// Forgets the static-light cache: call when the geometry moved (the GI cannot see that).

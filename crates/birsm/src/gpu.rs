@@ -202,3 +202,20 @@ pub fn ensure_runtime_dir() {
         }
     }
 }
+
+/// Runs `create` inside out-of-memory and validation error scopes, so that a GPU error while
+/// allocating or binding (a setting that passes `validate()` but does not fit in memory, a host
+/// view of the wrong usage) becomes [`Error::Allocation`] instead of wgpu's default panic.
+pub fn creating<T>(device: &wgpu::Device, what: &str, create: impl FnOnce() -> T) -> Result<T> {
+    let out_of_memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let value = create();
+    let invalid = pollster::block_on(validation.pop());
+    let full = pollster::block_on(out_of_memory.pop());
+    match invalid.or(full) {
+        Some(e) => {
+            Err(Error::Allocation { what: what.to_string(), message: e.to_string().replace('\n', " ") })
+        }
+        None => Ok(value),
+    }
+}

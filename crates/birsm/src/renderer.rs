@@ -150,8 +150,9 @@ impl Renderer {
             lighting: LightingPass::new(&device),
             composite: CompositePass::new(&device, display_format),
         };
-        let shadow = ShadowTargets::new(&device, settings.shadow.resolution);
-        let targets = FrameTargets::new(&device, size);
+        let (shadow, targets) = crate::gpu::creating(&device, "the frame's targets", || {
+            (ShadowTargets::new(&device, settings.shadow.resolution), FrameTargets::new(&device, size))
+        })?;
         let gi = Gi::new(
             &device,
             &gpu.queue,
@@ -260,7 +261,10 @@ impl Renderer {
         self.gi.set_settings(&settings)?;
         let old = std::mem::replace(&mut self.settings, settings);
         if self.settings.shadow.resolution != old.shadow.resolution {
-            self.shadow = ShadowTargets::new(&self.device, self.settings.shadow.resolution);
+            let resolution = self.settings.shadow.resolution;
+            self.shadow = crate::gpu::creating(&self.device, "the shadow map", || {
+                ShadowTargets::new(&self.device, resolution)
+            })?;
         }
         self.rebind();
         Ok(())
@@ -272,7 +276,9 @@ impl Renderer {
             return Ok(());
         }
         validate_size(size.0, size.1, &self.device.limits())?;
-        self.targets = FrameTargets::new(&self.device, size);
+        self.targets = crate::gpu::creating(&self.device, "the frame's targets", || {
+            FrameTargets::new(&self.device, size)
+        })?;
         let t = &self.targets;
         self.gi.set_frame(GiFrame { gbuffer: t.gbuffer.views(), shadow_mask: Some(&t.direct.view) })?;
         self.rebind();

@@ -101,6 +101,29 @@ fn bad_host_input_is_an_error() {
     expect_err(host_geometry(&gpu, vec![bright], layout), &settings, "albedo");
     let shadowed = RenderSettings { indirect_on: IndirectOn::Shadowed, ..settings.clone() };
     expect_err(host_geometry(&gpu, vec![draw.clone()], layout), &shadowed, "shadow mask");
+    // A G-buffer texture that cannot be sampled: wgpu's validation error is an Error, not a panic.
+    let unsampled = gpu.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("test_unsampled"),
+        size: wgpu::Extent3d { width: 16, height: 16, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba16Float,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+        view_formats: &[],
+    });
+    let unsampled = unsampled.create_view(&Default::default());
+    let bad_frame = GiFrame {
+        gbuffer: birsm::passes::gbuffer::GBufferViews { normal: &unsampled, ..gbuffer },
+        shadow_mask: None,
+    };
+    let geometry = LightGeometry::Host(host_geometry(&gpu, vec![draw.clone()], layout));
+    match Gi::new(&gpu.device, &gpu.queue, &settings, geometry, bad_frame) {
+        Err(Error::Allocation { message, .. }) => {
+            assert!(message.contains("TEXTURE_BINDING") || message.contains("usage"), "{message}")
+        }
+        other => panic!("expected an allocation error, got {other:?}"),
+    }
     // Good input builds, and a second frame with the same light reuses the light's work.
     let mut gi = Gi::new(
         &gpu.device,
