@@ -268,6 +268,91 @@ fn triangle_gltf(
 
 const TRI: [[f32; 3]; 3] = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
 
+/// A unit quad in the z = 0 plane as one primitive of `mode` (4 strip, 5 fan, 4 list): its
+/// vertices `corners` in buffer order, and `indices` (none: the vertices in order) of
+/// `index_type` (5121 u8, 5123 u16, 5125 u32).
+fn quad_gltf(mode: u32, corners: &[u32], indices: Option<(&[u32], u32)>) -> Vec<u8> {
+    use base64::Engine;
+    // The Khronos glTF-Asset-Generator's Mesh_PrimitiveMode vertex layout: its index lists
+    // ([0, 3, 1, 2] strip, [0, 3, 2, 1] fan, [1, 0, 3, 1, 3, 2] list) are all counter-clockwise.
+    const V: [[f32; 3]; 4] = [[1.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]];
+    let mut bin: Vec<u8> =
+        corners.iter().flat_map(|&c| V[c as usize].iter().flat_map(|x| x.to_le_bytes())).collect();
+    let positions_len = bin.len();
+    let mut primitive = serde_json::json!({"attributes": {"POSITION": 0}, "mode": mode});
+    let mut views = vec![serde_json::json!({"buffer": 0, "byteOffset": 0, "byteLength": positions_len})];
+    let mut accessors = vec![serde_json::json!({
+        "bufferView": 0, "componentType": 5126, "count": corners.len(), "type": "VEC3",
+        "min": [0, 0, 0], "max": [1, 1, 0]
+    })];
+    if let Some((list, ty)) = indices {
+        for &i in list {
+            match ty {
+                5121 => bin.push(i as u8),
+                5123 => bin.extend_from_slice(&(i as u16).to_le_bytes()),
+                _ => bin.extend_from_slice(&i.to_le_bytes()),
+            }
+        }
+        views.push(serde_json::json!({"buffer": 0, "byteOffset": positions_len, "byteLength": bin.len() - positions_len}));
+        accessors.push(
+            serde_json::json!({"bufferView": 1, "componentType": ty, "count": list.len(), "type": "SCALAR"}),
+        );
+        primitive["indices"] = 1.into();
+    }
+    let uri = format!(
+        "data:application/octet-stream;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(&bin)
+    );
+    serde_json::to_vec(&serde_json::json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [primitive]}],
+        "buffers": [{"uri": uri, "byteLength": bin.len()}],
+        "bufferViews": views,
+        "accessors": accessors
+    }))
+    .unwrap()
+}
+
+/// The triangle cases of the glTF-Asset-Generator's Mesh_PrimitiveMode set (04, 05, 06, 11–15),
+/// rebuilt with its vertex layout and index lists: each is the same quad, facing +z.
+#[test]
+fn triangle_strips_and_fans_load_as_the_same_quad_as_lists() {
+    let (strip, fan, list): ([u32; 4], [u32; 4], [u32; 6]) = ([0, 3, 1, 2], [0, 3, 2, 1], [1, 0, 3, 1, 3, 2]);
+    let cases: [(&str, Vec<u8>); 8] = [
+        ("04 strip", quad_gltf(5, &strip, None)),
+        ("05 fan", quad_gltf(6, &fan, None)),
+        ("06 list", quad_gltf(4, &list, None)),
+        ("11 strip, u32 indices", quad_gltf(5, &[0, 1, 2, 3], Some((&strip, 5125)))),
+        ("12 fan, u32 indices", quad_gltf(6, &[0, 1, 2, 3], Some((&fan, 5125)))),
+        ("13 list, u32 indices", quad_gltf(4, &[0, 1, 2, 3], Some((&list, 5125)))),
+        ("14 list, u8 indices", quad_gltf(4, &[0, 1, 2, 3], Some((&list, 5121)))),
+        ("15 list, u16 indices", quad_gltf(4, &[0, 1, 2, 3], Some((&list, 5123)))),
+    ];
+    for (name, bytes) in cases {
+        let model = load_crafted(&name.replace([' ', ','], "-"), &[("m.gltf", &bytes)], "m.gltf")
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let mesh = &model.meshes[0];
+        assert_eq!(mesh.indices.len(), 6, "{name}: two triangles");
+        let mut area = 0.0;
+        for t in mesh.indices.chunks(3) {
+            let [a, b, c] = [0, 1, 2].map(|k| mesh.positions[t[k] as usize]);
+            let n = (b - a).cross(c - a);
+            assert!(n.z > 0.0, "{name}: triangle {t:?} faces away from +z (winding)");
+            area += 0.5 * n.length();
+        }
+        assert!((area - 1.0).abs() < 1e-5, "{name}: the triangles cover {area}, not the unit quad");
+        assert!(mesh.normals.iter().all(|n| (*n - Vec3::Z).length() < 1e-5), "{name}: flat normals +z");
+    }
+    // Points and lines are not surface: skipped with a warning, so a file of only those has no
+    // triangles.
+    let lines = quad_gltf(1, &[0, 3, 3, 2, 2, 1, 1, 0], None);
+    let e = load_crafted("lines", &[("m.gltf", &lines)], "m.gltf").unwrap_err();
+    assert!(e.contains("no triangles"), "{e}");
+}
+
 #[test]
 fn crafted_bad_models_give_clear_errors() {
     let ok = triangle_gltf(None, TRI, [0, 1, 2], |_| {});
@@ -275,6 +360,17 @@ fn crafted_bad_models_give_clear_errors() {
 
     type Case<'a> = (&'a str, Vec<(&'a str, Vec<u8>)>, &'a str);
     let cases: Vec<Case> = vec![
+        (
+            "draco",
+            vec![(
+                "m.gltf",
+                triangle_gltf(None, TRI, [0, 1, 2], |d| {
+                    d["extensionsUsed"] = serde_json::json!(["KHR_draco_mesh_compression"]);
+                    d["extensionsRequired"] = serde_json::json!(["KHR_draco_mesh_compression"]);
+                }),
+            )],
+            "requires the glTF extension KHR_draco_mesh_compression",
+        ),
         (
             "escape",
             vec![("m.gltf", triangle_gltf(Some("../outside.bin"), TRI, [0, 1, 2], |_| {}))],

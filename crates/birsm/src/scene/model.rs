@@ -246,11 +246,20 @@ fn clamp_albedo(c: Vec3, repairs: &mut Vec<String>, name: &str) -> Vec3 {
     clamped
 }
 
+/// The glTF extensions birsm reads (a file may require these). Every other extension is
+/// ignored where a file only uses it, and refused where it requires it (docs/scene-format.md).
+pub const READ_EXTENSIONS: &[&str] = &["KHR_lights_punctual"];
+
 fn load_gltf(bytes: &[u8], base: &Path, limits: &ModelLimits, budget: &mut Budget) -> Result<Model, String> {
     let raw = gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| format!("not valid glTF: {e}"))?;
     // gltf-json's validator indexes the accessors of POSITION attributes without checking them
     // (found by tests/fuzz.rs): check every attribute's accessor index first.
     let json = raw.document.into_json();
+    // An extension the file requires changes what its data means (Draco-compressed meshes,
+    // quantised attributes, …): refuse it by name rather than misread it.
+    if let Some(ext) = json.extensions_required.iter().find(|e| !READ_EXTENSIONS.contains(&e.as_str())) {
+        return Err(format!("the file requires the glTF extension {ext}, which birsm does not read"));
+    }
     for (m, mesh) in json.meshes.iter().enumerate() {
         for p in &mesh.primitives {
             if p.attributes.values().any(|a| a.value() >= json.accessors.len()) {
@@ -325,8 +334,11 @@ fn load_gltf(bytes: &[u8], base: &Path, limits: &ModelLimits, budget: &mut Budge
             for prim in mesh.primitives() {
                 let name = format!("{}#{}", mesh.name().unwrap_or("mesh"), prim.index());
                 let material = prim.material().index().unwrap_or(default_material);
-                if prim.mode() != gltf::mesh::Mode::Triangles {
-                    model.repairs.push(format!("primitive '{name}' is not a triangle list; skipped"));
+                use gltf::mesh::Mode;
+                if !matches!(prim.mode(), Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
+                    model
+                        .repairs
+                        .push(format!("primitive '{name}' is points or lines, not surface; skipped"));
                     continue;
                 }
                 if let Some(m) = gltf_primitive(&prim, &buffers, world, name, material, limits)? {
@@ -477,6 +489,7 @@ fn gltf_primitive(
         Some(i) => i.into_u32().collect(),
         None => (0..positions.len() as u32).collect(),
     };
+    let indices = triangle_list(prim.mode(), &indices);
     if let Some(bad) = indices.iter().find(|&&i| i as usize >= positions.len()) {
         return Err(format!(
             "primitive '{name}' has index {bad}, out of range for {} vertices",
@@ -498,6 +511,26 @@ fn gltf_primitive(
         flip,
     };
     Ok(raw.build())
+}
+
+/// A triangle list from the indices of a triangle list, strip or fan (glTF 2.0 §3.7.2.1:
+/// strip triangle i is (i, i+1, i+2) for even i and (i, i+2, i+1) for odd i, keeping every
+/// triangle's winding; fan triangle i is (i+1, i+2, 0)).
+fn triangle_list(mode: gltf::mesh::Mode, indices: &[u32]) -> Vec<u32> {
+    use gltf::mesh::Mode;
+    let n = indices.len();
+    match mode {
+        Mode::TriangleStrip => (0..n.saturating_sub(2))
+            .flat_map(|i| {
+                let (b, c) = if i % 2 == 0 { (i + 1, i + 2) } else { (i + 2, i + 1) };
+                [indices[i], indices[b], indices[c]]
+            })
+            .collect(),
+        Mode::TriangleFan => {
+            (0..n.saturating_sub(2)).flat_map(|i| [indices[i + 1], indices[i + 2], indices[0]]).collect()
+        }
+        _ => indices.to_vec(),
+    }
 }
 
 /// Triangles as read, before repairs.
