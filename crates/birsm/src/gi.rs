@@ -799,20 +799,36 @@ mod tests {
             mirror!("Light", LightUniform, [view_proj, position, direction, color, spot, shadow, shadow2]),
             mirror!("Material", GpuMaterial, [albedo, texture]),
             mirror!("LightingParams", LightingParams, [ambient]),
-            mirror!("RsmGatherParams", RsmGatherParams, [config, lowres, camera]),
+            mirror!(
+                "RsmGatherParams",
+                RsmGatherParams,
+                [samples, brute_force, resolution, shadowed, lowres, camera]
+            ),
             mirror!("CompositeParams", CompositeParams, [exposure]),
-            mirror!("ReduceParams", ReduceParams, [volume_min, volume_inv_size, config]),
-            mirror!("InjectParams", InjectParams, [volume_min, volume_inv_size, config, scale, moments]),
-            mirror!("ResolveParams", ResolveParams, [config, scale, aspect]),
-            mirror!("PropagateParams", PropagateParams, [config, sizes, opacity, groups]),
-            mirror!("CubeParams", CubeParams, [family_scale, aspect, config]),
+            mirror!(
+                "ReduceParams",
+                ReduceParams,
+                [volume_min, volume_inv_size, rsm_resolution, merge_cells, unused0, unused1]
+            ),
+            mirror!(
+                "InjectParams",
+                InjectParams,
+                [volume_min, volume_inv_size, slices, resolution, dominant, rsm_resolution, scale, moments]
+            ),
+            mirror!("ResolveParams", ResolveParams, [slices, resolution, negative, axis, scale, aspect]),
+            mirror!(
+                "PropagateParams",
+                PropagateParams,
+                [axis, negative, slices, transfers, sizes, opacity, groups]
+            ),
+            mirror!("CubeParams", CubeParams, [family_scale, aspect, cells, normal, hemisphere, cube_pad]),
             mirror!(
                 "BirsmGatherParams",
                 BirsmGatherParams,
-                [volume_min, volume_inv_size, family_scale, config]
+                [volume_min, volume_inv_size, family_scale, shadowed, hemisphere, cube_pad, unused]
             ),
-            mirror!("LpvParams", LpvParams, [grid, config, scales, camera]),
-            mirror!("LpvGatherParams", LpvGatherParams, [grid, config, scale]),
+            mirror!("LpvParams", LpvParams, [grid, cells, rsm_resolution, stride, occlusion, scales, camera]),
+            mirror!("LpvGatherParams", LpvGatherParams, [grid, cells, shadowed, damping, unused, scale]),
         ];
         // Every struct documented as a mirror is checked here.
         let names: Vec<&str> = mirrors.iter().map(|m| m.0).collect();

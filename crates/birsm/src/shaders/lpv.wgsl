@@ -5,8 +5,11 @@
 struct LpvParams {
     // xyz: corner of cell (0, 0, 0); w: cell side.
     grid: vec4<f32>,
-    // x: cells per side n; y: RSM resolution; z: camera-sample stride; w: flags (1 = occlusion).
-    config: vec4<u32>,
+    // cells: cells per side n; rsm_resolution: RSM resolution; stride: camera-sample stride; occlusion: flags (1 = occlusion).
+    cells: u32,
+    rsm_resolution: u32,
+    stride: u32,
+    occlusion: u32,
     // x: light fixed-point scale; y: geometry fixed-point scale; z: camera pixel footprint per
     // unit depth (2 tan(fov_y / 2) / height); w: unused.
     scales: vec4<f32>,

@@ -8,8 +8,11 @@
 struct LpvGatherParams {
     // xyz: corner of cell (0, 0, 0); w: cell side.
     grid: vec4<f32>,
-    // x: cells per side n; y: 1 = shadowed pixels only; z: 1 = damping; w: unused.
-    config: vec4<u32>,
+    // cells: cells per side n; shadowed: 1 = shadowed pixels only; damping: 1 = damping; unused: unused.
+    cells: u32,
+    shadowed: u32,
+    damping: u32,
+    unused: u32,
     // x: intensity / RSM flux scale.
     scale: vec4<f32>,
 };
@@ -26,7 +29,7 @@ struct LpvGatherParams {
 // One channel's trilinear read at grid position (x, y, z) in cells; x is clamped to the channel's
 // own third of the texture so that filtering never mixes channels.
 fn fetch_channel(ch: u32, g: vec3<f32>) -> vec4<f32> {
-    let n = f32(gather.config.x);
+    let n = f32(gather.cells);
     let x = clamp(g.x, 0.5, n - 0.5);
     return textureSampleLevel(accum, accum_sampler, vec3<f32>((x + f32(ch) * n) / (3.0 * n), g.y / n, g.z / n), 0.0);
 }
@@ -34,7 +37,7 @@ fn fetch_channel(ch: u32, g: vec3<f32>) -> vec4<f32> {
 // The grid at world point p, trilinearly or (`cubic`) with the tricubic B-spline, the position
 // clamped to the outermost cell centres as the golden model does.
 fn sample_cell(p: vec3<f32>, cubic: bool) -> array<vec4<f32>, 3> {
-    let n = f32(gather.config.x);
+    let n = f32(gather.cells);
     let g = clamp((p - gather.grid.xyz) / gather.grid.w, vec3<f32>(0.5), vec3<f32>(n - 0.5));
     var out: array<vec4<f32>, 3>;
     if cubic {
@@ -69,7 +72,7 @@ fn shade(in: FullscreenOut, cubic: bool) -> vec4<f32> {
     let pixel = vec2<i32>(in.clip.xy);
     let position = textureLoad(gbuffer_position, pixel, 0);
     var mask = 1.0;
-    if gather.config.y == 1u {
+    if gather.shadowed == 1u {
         mask = 1.0 - textureLoad(direct, pixel, 0).a;
     }
     if position.w == 0.0 || mask <= 0.0 {
@@ -84,7 +87,7 @@ fn shade(in: FullscreenOut, cubic: bool) -> vec4<f32> {
         let c = near[ch];
         e[ch] = max(SH_LOBE0 * c.x - SH_LOBE1 * dot(c.yzw, n), 0.0) / (s * s);
     }
-    if gather.config.z == 1u {
+    if gather.damping == 1u {
         let far = sample_cell(position.xyz + 1.5 * s * n, cubic);
         let a = near[0].x + near[1].x + near[2].x;
         let b = far[0].x + far[1].x + far[2].x;

@@ -15,8 +15,14 @@ use crate::shaders;
 pub struct LpvGatherParams {
     /// Grid corner, cell side.
     pub grid: [f32; 4],
-    /// Cells n, 1 = shadowed only, 1 = damping, unused.
-    pub config: [u32; 4],
+    /// Cells per side n.
+    pub cells: u32,
+    /// 1 = shadowed pixels only.
+    pub shadowed: u32,
+    /// 1 = damp self-illumination.
+    pub damping: u32,
+    /// Unused.
+    pub unused: u32,
     /// Intensity / RSM flux scale, unused ×3.
     pub scale: [f32; 4],
 }

@@ -42,7 +42,7 @@ fn grid_coord(p: vec3<f32>) -> vec3<f32> {
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_inject_light(@builtin(global_invocation_id) id: vec3<u32>) {
-    let res = params.config.y;
+    let res = params.rsm_resolution;
     if id.x >= res || id.y >= res {
         return;
     }
@@ -54,12 +54,12 @@ fn cs_inject_light(@builtin(global_invocation_id) id: vec3<u32>) {
     let n = textureLoad(rsm_normal, texel, 0).xyz;
     let x = textureLoad(rsm_position, texel, 0).xyz;
     let g = floor(grid_coord(x + 0.5 * params.grid.w * n));
-    let side = f32(params.config.x);
+    let side = f32(params.cells);
     if any(g < vec3<f32>(0.0)) || any(g >= vec3<f32>(side)) {
         return;
     }
     let c = vec3<u32>(g);
-    let cell = (c.z * params.config.x + c.y) * params.config.x + c.x;
+    let cell = (c.z * params.cells + c.y) * params.cells + c.x;
     let lobe = sh_lobe(n) * LPV_INV_PI;
     add_sh(cell * 12u, lobe * flux.r, params.scales.x, true);
     add_sh(cell * 12u + 4u, lobe * flux.g, params.scales.x, true);
@@ -67,7 +67,7 @@ fn cs_inject_light(@builtin(global_invocation_id) id: vec3<u32>) {
 }
 
 fn inject_surfel(view: u32, x: vec3<f32>, n: vec3<f32>, area: f32) {
-    let side = params.config.x + 1u;
+    let side = params.cells + 1u;
     let g = floor(grid_coord(x) + 0.5);
     if any(g < vec3<f32>(0.0)) || any(g >= vec3<f32>(f32(side))) {
         return;
@@ -81,7 +81,7 @@ fn inject_surfel(view: u32, x: vec3<f32>, n: vec3<f32>, area: f32) {
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_inject_geometry_rsm(@builtin(global_invocation_id) id: vec3<u32>) {
-    let res = params.config.y;
+    let res = params.rsm_resolution;
     if id.x >= res || id.y >= res {
         return;
     }
@@ -101,7 +101,7 @@ fn cs_inject_geometry_rsm(@builtin(global_invocation_id) id: vec3<u32>) {
 @compute @workgroup_size(8, 8, 1)
 fn cs_inject_geometry_camera(@builtin(global_invocation_id) id: vec3<u32>) {
     let size = vec2<u32>(textureDimensions(gbuffer_position));
-    let stride = params.config.z;
+    let stride = params.stride;
     let pixel = id.xy * stride + vec2<u32>(stride / 2u);
     if pixel.x >= size.x || pixel.y >= size.y {
         return;
@@ -121,7 +121,7 @@ fn cs_inject_geometry_camera(@builtin(global_invocation_id) id: vec3<u32>) {
 
 @compute @workgroup_size(4, 4, 4)
 fn cs_resolve_light(@builtin(global_invocation_id) id: vec3<u32>) {
-    let n = params.config.x;
+    let n = params.cells;
     if any(id >= vec3<u32>(n)) {
         return;
     }
@@ -142,7 +142,7 @@ fn cs_resolve_light(@builtin(global_invocation_id) id: vec3<u32>) {
 
 @compute @workgroup_size(4, 4, 4)
 fn cs_resolve_geometry(@builtin(global_invocation_id) id: vec3<u32>) {
-    let side = params.config.x + 1u;
+    let side = params.cells + 1u;
     if any(id >= vec3<u32>(side)) {
         return;
     }

@@ -19,8 +19,14 @@ pub const GRID_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub struct LpvParams {
     /// Grid corner, cell side.
     pub grid: [f32; 4],
-    /// Cells n, RSM resolution, camera-sample stride, flags (1 = occlusion).
-    pub config: [u32; 4],
+    /// Cells per side n.
+    pub cells: u32,
+    /// RSM resolution.
+    pub rsm_resolution: u32,
+    /// Camera-sample stride.
+    pub stride: u32,
+    /// 1 = occlusion (geometry volume).
+    pub occlusion: u32,
     /// Light and geometry fixed-point scales, camera pixel footprint per unit depth.
     pub scales: [f32; 4],
     /// Camera position.

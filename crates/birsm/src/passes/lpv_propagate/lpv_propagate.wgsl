@@ -31,12 +31,12 @@ fn direction(i: u32) -> vec3<i32> {
 
 @compute @workgroup_size(4, 4, 4)
 fn cs_propagate(@builtin(global_invocation_id) id: vec3<u32>) {
-    let n = i32(params.config.x);
+    let n = i32(params.cells);
     let c = vec3<i32>(id);
     if any(c >= vec3<i32>(n)) {
         return;
     }
-    let occlusion = params.config.w == 1u;
+    let occlusion = params.occlusion == 1u;
     let gv_side = f32(n + 1);
     var sum_r = vec4<f32>(0.0);
     var sum_g = vec4<f32>(0.0);

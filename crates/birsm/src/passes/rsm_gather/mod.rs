@@ -20,8 +20,14 @@ pub const INDIRECT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Floa
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct RsmGatherParams {
-    /// Samples, brute force (0/1), RSM resolution, shadowed-only (0/1).
-    pub config: [u32; 4],
+    /// Samples per pixel.
+    pub samples: u32,
+    /// 1 = every texel (brute force).
+    pub brute_force: u32,
+    /// RSM resolution.
+    pub resolution: u32,
+    /// 1 = shadowed pixels only.
+    pub shadowed: u32,
     /// Stride f, pixel angle 2·tan(fov_y/2)/height, width, height.
     pub lowres: [f32; 4],
     /// Camera position.

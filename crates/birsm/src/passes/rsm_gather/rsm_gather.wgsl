@@ -16,7 +16,7 @@ const INV_PI: f32 = 0.31830988618379067;
 
 // How much indirect light the pixel receives: 1, or 1 − V in `shadowed` mode.
 fn indirect_mask(pixel: vec2<i32>) -> f32 {
-    if params.config.w == 1u {
+    if params.shadowed == 1u {
         return 1.0 - textureLoad(direct, pixel, 0).a;
     }
     return 1.0;

@@ -8,8 +8,11 @@
 // Prepended: shaders/light.wgsl (the light's projection).
 
 struct RsmGatherParams {
-    // x: samples; y: 1 = brute force; z: RSM resolution; w: 1 = shadowed pixels only.
-    config: vec4<u32>,
+    // samples: samples; brute_force: 1 = brute force; resolution: RSM resolution; shadowed: 1 = shadowed pixels only.
+    samples: u32,
+    brute_force: u32,
+    resolution: u32,
+    shadowed: u32,
     // x: low-resolution stride f (1 = full resolution); y: 2·tan(fov_y/2)/height, the angle of
     // one pixel; z: width; w: height (full resolution).
     lowres: vec4<f32>,
@@ -56,9 +59,9 @@ fn rsm_uv(light: Light, x: vec3<f32>) -> vec2<f32> {
 }
 
 fn rsm_irradiance(light: Light, params: RsmGatherParams, x: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
-    let res = i32(params.config.z);
+    let res = i32(params.resolution);
     var e = vec3<f32>(0.0);
-    if params.config.y == 1u {
+    if params.brute_force == 1u {
         for (var ty = 0; ty < res; ty++) {
             for (var tx = 0; tx < res; tx++) {
                 e += vpl_irradiance(x, n, vec2<i32>(tx, ty), 1.0);
@@ -68,7 +71,7 @@ fn rsm_irradiance(light: Light, params: RsmGatherParams, x: vec3<f32>, n: vec3<f
     }
     let uv = rsm_uv(light, x);
     let fres = f32(res);
-    for (var i = 0u; i < params.config.x; i++) {
+    for (var i = 0u; i < params.samples; i++) {
         let s = pattern[i];
         let t = (uv + s.xy) * fres;
         if any(t < vec2<f32>(0.0)) || any(t >= vec2<f32>(fres)) {

@@ -125,19 +125,20 @@ impl BirsmResources {
         let inject_params = InjectParams {
             volume_min: volume.min.extend(0.0).to_array(),
             volume_inv_size: inv.extend(0.0).to_array(),
-            config: [
-                settings.slices,
-                settings.slice_resolution,
-                (settings.injection == Injection::Dominant) as u32,
-                rsm.resolution,
-            ],
+            slices: settings.slices,
+            resolution: settings.slice_resolution,
+            dominant: (settings.injection == Injection::Dominant) as u32,
+            rsm_resolution: rsm.resolution,
             scale: [scale, moment_scale, 0.0, 0.0],
             moments: (aspect / unit).extend(0.0).to_array(),
         };
         let inject_buffer = uniform(device, "birsm_inject_params", bytemuck::bytes_of(&inject_params));
         let resolve_buffers: [wgpu::Buffer; 6] = std::array::from_fn(|f| {
             let p = ResolveParams {
-                config: [settings.slices, settings.slice_resolution, (f % 2) as u32, (f / 2) as u32],
+                slices: settings.slices,
+                resolution: settings.slice_resolution,
+                negative: (f % 2) as u32,
+                axis: (f / 2) as u32,
                 scale: [scale, moment_scale, unit, 0.0],
                 aspect: aspect.extend(slices.sparse() as u32 as f32).to_array(),
             };
@@ -157,7 +158,10 @@ impl BirsmResources {
         });
         let propagate_buffers: [wgpu::Buffer; 6] = std::array::from_fn(|f| {
             let p = PropagateParams {
-                config: [(f / 2) as u32, (f % 2) as u32, settings.slices, settings.transfers],
+                axis: (f / 2) as u32,
+                negative: (f % 2) as u32,
+                slices: settings.slices,
+                transfers: settings.transfers,
                 sizes: [
                     settings.slice_resolution,
                     settings.volume_resolution(),
@@ -178,12 +182,13 @@ impl BirsmResources {
             let p = ReduceParams {
                 volume_min: volume.min.extend(0.0).to_array(),
                 volume_inv_size: inv.extend(0.0).to_array(),
-                config: [rsm.resolution, merge_cells(&volume, settings), 0, 0],
+                rsm_resolution: rsm.resolution,
+                merge_cells: merge_cells(&volume, settings),
+                unused0: 0,
+                unused1: 0,
             };
             let reduce_buffer = uniform(device, "birsm_inject_reduce_params", bytemuck::bytes_of(&p));
-            let mut config = inject_params.config;
-            config[3] = merged.resolution;
-            let merged_params = InjectParams { config, ..inject_params };
+            let merged_params = InjectParams { rsm_resolution: merged.resolution, ..inject_params };
             let merged_buffer =
                 uniform(device, "birsm_inject_merged_params", bytemuck::bytes_of(&merged_params));
             let reduce = passes.inject.bind_reduce(device, rsm, &merged, &reduce_buffer);
@@ -277,7 +282,10 @@ impl BirsmResources {
             volume_min: self.volume.min.extend(0.0).to_array(),
             volume_inv_size: self.volume.size.recip().extend(0.0).to_array(),
             family_scale,
-            config: [shadowed as u32, hemisphere, CUBE_PAD, 0],
+            shadowed: shadowed as u32,
+            hemisphere,
+            cube_pad: CUBE_PAD,
+            unused: 0,
         };
         queue.write_buffer(&self.gather_params, 0, bytemuck::bytes_of(&p));
         if let Some((buffers, _)) = &self.cube_work {
@@ -285,7 +293,10 @@ impl BirsmResources {
                 let c = CubeParams {
                     family_scale,
                     aspect: moment_aspect(&self.volume).extend(0.0).to_array(),
-                    config: [self.settings.slices, b as u32, hemisphere, CUBE_PAD],
+                    cells: self.settings.slices,
+                    normal: b as u32,
+                    hemisphere,
+                    cube_pad: CUBE_PAD,
                 };
                 queue.write_buffer(buffer, 0, bytemuck::bytes_of(&c));
             }

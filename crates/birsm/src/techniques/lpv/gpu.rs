@@ -208,7 +208,10 @@ impl LpvResources {
             (self.rsm_resolution * self.rsm_resolution).max(self.camera_samples.0 * self.camera_samples.1);
         let mut p = LpvParams {
             grid: g.min.extend(g.cell).to_array(),
-            config: [g.n, self.rsm_resolution, stride, self.settings.occlusion as u32],
+            cells: g.n,
+            rsm_resolution: self.rsm_resolution,
+            stride,
+            occlusion: self.settings.occlusion as u32,
             scales: [
                 fixed_point_scale(self.rsm_resolution * self.rsm_resolution),
                 geometry_fixed_point_scale(surfels),
@@ -218,11 +221,14 @@ impl LpvResources {
             camera: camera_position.extend(1.0).to_array(),
         };
         queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
-        p.config[3] = 0;
+        p.occlusion = 0;
         queue.write_buffer(&self.params_first, 0, bytemuck::bytes_of(&p));
         let gather = LpvGatherParams {
             grid: g.min.extend(g.cell).to_array(),
-            config: [g.n, shadowed as u32, self.settings.damping as u32, 0],
+            cells: g.n,
+            shadowed: shadowed as u32,
+            damping: self.settings.damping as u32,
+            unused: 0,
             scale: [self.settings.intensity / flux_scale, 0.0, 0.0, 0.0],
         };
         queue.write_buffer(&self.gather_params, 0, bytemuck::bytes_of(&gather));

@@ -69,7 +69,10 @@ impl RsmResources {
     ) {
         let s = &self.settings;
         let gather = RsmGatherParams {
-            config: [s.samples, s.brute_force as u32, s.resolution, shadowed as u32],
+            samples: s.samples,
+            brute_force: s.brute_force as u32,
+            resolution: s.resolution,
+            shadowed: shadowed as u32,
             lowres: [
                 s.interpolate.max(1) as f32,
                 2.0 * (fov_y * 0.5).tan() / size.1 as f32,

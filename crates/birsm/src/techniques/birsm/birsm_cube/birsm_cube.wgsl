@@ -16,10 +16,13 @@ struct CubeParams {
     family_scale: vec4<f32>,
     // xyz: moment-space aspect (size / max size).
     aspect: vec4<f32>,
-    // x: cells per axis N; y: the normal, 2b + s (+X, -X, +Y, -Y, +Z, -Z); z: receiver weight,
-    // 0 = cosine max(0, -n·d), 1 = hemisphere (1 - n·d)/2; w: P, edge cells repeated on each
+    // cells: cells per axis N; normal: the normal, 2b + s (+X, -X, +Y, -Y, +Z, -Z); hemisphere: receiver weight,
+    // 0 = cosine max(0, -n·d), 1 = hemisphere (1 - n·d)/2; cube_pad: P, edge cells repeated on each
     // side of a face's block in the atlas (techniques/birsm/birsm_cube `CUBE_PAD`).
-    config: vec4<u32>,
+    cells: u32,
+    normal: u32,
+    hemisphere: u32,
+    cube_pad: u32,
 };
 
 // Families 2a + s: light travelling along +a (s = 0) or -a (s = 1).
@@ -60,7 +63,7 @@ fn directional_weight(n: vec3<f32>, dir: vec3<f32>, to_receiver: vec3<f32>, spre
 // One family's irradiance (volume units) at volume coordinate c (its texture order).
 fn family(volume: texture_3d<f32>, moments: texture_3d<f32>, c: vec3<f32>, q: vec3<f32>, n: vec3<f32>, dir: vec3<f32>) -> vec3<f32> {
     var fallback = max(-dot(n, dir), 0.0);
-    if params.config.z == 1u {
+    if params.hemisphere == 1u {
         fallback = 0.5 * (1.0 - dot(n, dir));
     }
     let l = textureSampleLevel(volume, volume_sampler, c, 0.0);
@@ -75,8 +78,8 @@ fn family(volume: texture_3d<f32>, moments: texture_3d<f32>, c: vec3<f32>, q: ve
 
 @compute @workgroup_size(4, 4, 4)
 fn cs_cube(@builtin(global_invocation_id) id: vec3<u32>) {
-    let size = params.config.x;
-    let pad = params.config.w;
+    let size = params.cells;
+    let pad = params.cube_pad;
     if any(id >= vec3<u32>(size, size, size + 2u * pad)) {
         return;
     }
@@ -84,7 +87,7 @@ fn cs_cube(@builtin(global_invocation_id) id: vec3<u32>) {
     let cell = vec3<u32>(id.xy, u32(clamp(i32(id.z) - i32(pad), 0, i32(size) - 1)));
     let p = (vec3<f32>(cell) + 0.5) / f32(size);
     let q = (p - vec3<f32>(0.5)) * params.aspect.xyz;
-    let b = params.config.y;
+    let b = params.normal;
     var n = vec3<f32>(0.0);
     n[b / 2u] = select(1.0, -1.0, b % 2u == 1u);
     let x = vec3<f32>(1.0, 0.0, 0.0);

@@ -70,8 +70,14 @@ pub struct CubeParams {
     pub family_scale: [f32; 4],
     /// Moment-space aspect.
     pub aspect: [f32; 4],
-    /// N, normal 2b + s, hemisphere receiver (0/1), atlas padding [`CUBE_PAD`].
-    pub config: [u32; 4],
+    /// Cells per axis N.
+    pub cells: u32,
+    /// The normal, 2b + s (+X, −X, +Y, −Y, +Z, −Z).
+    pub normal: u32,
+    /// Receiver weight: 0 = cosine, 1 = hemisphere.
+    pub hemisphere: u32,
+    /// Atlas padding P ([`CUBE_PAD`]).
+    pub cube_pad: u32,
 }
 
 /// The ambient-cube pipeline.

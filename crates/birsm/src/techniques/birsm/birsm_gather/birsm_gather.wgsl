@@ -19,10 +19,13 @@ struct BirsmGatherParams {
     volume_inv_size: vec4<f32>,
     // Irradiance per volume unit, for slices along x, y, z.
     family_scale: vec4<f32>,
-    // x: 1 = shadowed pixels only; y: receiver weight, 0 = cosine max(0, -n·d) (the thesis),
-    // 1 = hemisphere (1 - n·d)/2; z: P, the ambient cube atlas's edge cells on each side of a
+    // shadowed: 1 = shadowed pixels only; hemisphere: receiver weight, 0 = cosine max(0, -n·d) (the thesis),
+    // 1 = hemisphere (1 - n·d)/2; cube_pad: P, the ambient cube atlas's edge cells on each side of a
     // face's block (techniques/birsm/birsm_cube `CUBE_PAD`).
-    config: vec4<u32>,
+    shadowed: u32,
+    hemisphere: u32,
+    cube_pad: u32,
+    unused: u32,
 };
 
 @group(0) @binding(0) var gbuffer_position: texture_2d<f32>;
@@ -95,7 +98,7 @@ const CUBE_MIN_WEIGHT: f32 = 1e-3;
 // clamp-to-edge read of a face of its own (techniques/birsm/reference.rs `gather`).
 fn cube_coord(p: vec3<f32>, face: u32, dims: vec3<f32>) -> vec3<f32> {
     let n = dims.x;
-    let pad = f32(params.config.z);
+    let pad = f32(params.cube_pad);
     let z = clamp(p.z * n, -0.5, n + 0.5) + pad + f32(face) * (n + 2.0 * pad);
     return vec3<f32>(p.xy, z / dims.z);
 }
@@ -150,7 +153,7 @@ fn receiver(in: FullscreenOut) -> Receiver {
     let position = textureLoad(gbuffer_position, pixel, 0);
     var r: Receiver;
     var mask = 1.0;
-    if params.config.x == 1u {
+    if params.shadowed == 1u {
         mask = 1.0 - textureLoad(direct, pixel, 0).a;
     }
     r.lit = position.w != 0.0 && mask > 0.0;
@@ -185,7 +188,7 @@ fn shade_families(in: FullscreenOut, cubic: bool) -> vec4<f32> {
     // Weight of the families travelling along +x, +y, +z (index 0) and -x, -y, -z (index 1).
     var wp = max(-n, vec3<f32>(0.0));
     var wn = max(n, vec3<f32>(0.0));
-    if params.config.y == 1u {
+    if params.hemisphere == 1u {
         wp = 0.5 * (vec3<f32>(1.0) - n);
         wn = 0.5 * (vec3<f32>(1.0) + n);
     }

@@ -21,9 +21,14 @@ pub struct BirsmGatherParams {
     pub volume_inv_size: [f32; 4],
     /// Irradiance per volume unit for slices along x, y, z.
     pub family_scale: [f32; 4],
-    /// Shadowed-only (0/1), hemisphere receiver (0/1), the ambient cube's atlas padding
-    /// ([`super::birsm_cube::CUBE_PAD`]), unused.
-    pub config: [u32; 4],
+    /// 1 = shadowed pixels only.
+    pub shadowed: u32,
+    /// Receiver weight: 0 = cosine max(0, −n·d) (the thesis), 1 = hemisphere (1 − n·d)/2.
+    pub hemisphere: u32,
+    /// The ambient cube atlas's edge cells on each side of a face's block ([`super::birsm_cube::CUBE_PAD`]).
+    pub cube_pad: u32,
+    /// Unused.
+    pub unused: u32,
 }
 
 /// The gather pipeline.

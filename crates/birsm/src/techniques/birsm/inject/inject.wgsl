@@ -19,8 +19,11 @@ override FALLBACK: bool = false;
 struct InjectParams {
     volume_min: vec4<f32>,
     volume_inv_size: vec4<f32>,
-    // x: slices N; y: slice resolution R; z: 1 = dominant injection; w: RSM resolution.
-    config: vec4<u32>,
+    // slices: slices N; resolution: slice resolution R; dominant: 1 = dominant injection; rsm_resolution: RSM resolution.
+    slices: u32,
+    resolution: u32,
+    dominant: u32,
+    rsm_resolution: u32,
     // x: fixed-point scale (units per stored-flux unit); y: the moments' scale.
     scale: vec4<f32>,
     // xyz: moment-space aspect (size / max size) divided by the moment unit.
@@ -73,7 +76,7 @@ fn add(axis: u32, index: u32, value: u32) {
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_inject(@builtin(global_invocation_id) id: vec3<u32>) {
-    let res = params.config.w;
+    let res = params.rsm_resolution;
     if id.x >= res || id.y >= res {
         return;
     }
@@ -91,8 +94,8 @@ fn cs_inject(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let p = (textureLoad(rsm_position, texel, 0).xyz - params.volume_min.xyz) * params.volume_inv_size.xyz;
     let n = textureLoad(rsm_normal, texel, 0).xyz;
-    let slices = params.config.x;
-    let r = params.config.y;
+    let slices = params.slices;
+    let r = params.resolution;
     // Ties go to the first axis (the golden model does the same).
     var dominant = 0u;
     if abs(n.z) > max(abs(n.x), abs(n.y)) {
@@ -102,7 +105,7 @@ fn cs_inject(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     for (var axis = 0u; axis < 3u; axis++) {
         var w = n[axis] * n[axis];
-        if params.config.z == 1u {
+        if params.dominant == 1u {
             w = select(0.0, 1.0, axis == dominant);
         }
         if w <= 0.0 {

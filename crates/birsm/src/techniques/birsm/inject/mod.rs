@@ -174,8 +174,14 @@ pub struct ReduceParams {
     pub volume_min: [f32; 4],
     /// 1 / volume size.
     pub volume_inv_size: [f32; 4],
-    /// RSM resolution, max(N, R).
-    pub config: [u32; 4],
+    /// RSM resolution.
+    pub rsm_resolution: u32,
+    /// Cells per axis within whose half-texel a 2 × 2 block counts as one surface (`merge_cells`).
+    pub merge_cells: u32,
+    /// Unused.
+    pub unused0: u32,
+    /// Unused.
+    pub unused1: u32,
 }
 
 /// The 2 × 2 reduction: its output and bind groups — the reduction itself, and the scatter of
@@ -198,8 +204,14 @@ pub struct InjectParams {
     pub volume_min: [f32; 4],
     /// 1 / volume size.
     pub volume_inv_size: [f32; 4],
-    /// N, R, dominant (0/1), RSM resolution.
-    pub config: [u32; 4],
+    /// Slices N.
+    pub slices: u32,
+    /// Slice resolution R.
+    pub resolution: u32,
+    /// 1 = dominant-axis injection (the thesis).
+    pub dominant: u32,
+    /// Resolution of the RSM (or of the merged RSM) read.
+    pub rsm_resolution: u32,
     /// Fixed-point scale, the moments' scale.
     pub scale: [f32; 4],
     /// Moment-space aspect / moment unit.
@@ -210,8 +222,14 @@ pub struct InjectParams {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct ResolveParams {
-    /// N, R, sign, axis.
-    pub config: [u32; 4],
+    /// Slices N.
+    pub slices: u32,
+    /// Slice resolution R.
+    pub resolution: u32,
+    /// 1 = the family travels along −a.
+    pub negative: u32,
+    /// Axis a of the family.
+    pub axis: u32,
     /// Fixed-point scale, the moments' scale, the moment unit.
     pub scale: [f32; 4],
     /// Moment-space aspect; w: 1 when level 0 is zeroed by a copy and empty texels are skipped.

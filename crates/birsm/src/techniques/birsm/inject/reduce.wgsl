@@ -12,8 +12,11 @@
 struct ReduceParams {
     volume_min: vec4<f32>,
     volume_inv_size: vec4<f32>,
-    // x: RSM resolution; y: cells per unit of the normalized box (`merge_cells`).
-    config: vec4<u32>,
+    // rsm_resolution: RSM resolution; merge_cells: cells per unit of the normalized box (`merge_cells`).
+    rsm_resolution: u32,
+    merge_cells: u32,
+    unused0: u32,
+    unused1: u32,
 };
 
 @group(0) @binding(0) var rsm_position: texture_2d<f32>;
@@ -31,7 +34,7 @@ const NO_COSINE: f32 = 0.95;
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_reduce(@builtin(global_invocation_id) id: vec3<u32>) {
-    let res = i32(params.config.x);
+    let res = i32(params.rsm_resolution);
     let half_res = (res + 1) / 2;
     if i32(id.x) >= half_res || i32(id.y) >= half_res {
         return;
@@ -77,7 +80,7 @@ fn cs_reduce(@builtin(global_invocation_id) id: vec3<u32>) {
                 cosine = min(cosine, dot(normals[i], n_mean));
             }
         }
-        let extent = (hi - lo) * params.volume_inv_size.xyz * f32(params.config.y);
+        let extent = (hi - lo) * params.volume_inv_size.xyz * f32(params.merge_cells);
         let e = max(extent.x, max(extent.y, extent.z));
         let by_extent = clamp(2.0 - 2.0 * e, 0.0, 1.0);
         let by_normal = clamp((cosine - NO_COSINE) / (FULL_COSINE - NO_COSINE), 0.0, 1.0);

@@ -10,8 +10,11 @@
 override DIRECTIONAL: bool = false;
 
 struct ResolveParams {
-    // x: slices N; y: slice resolution R; z: sign (0 = +axis, 1 = -axis); w: axis.
-    config: vec4<u32>,
+    // slices: slices N; resolution: slice resolution R; negative: sign (0 = +axis, 1 = -axis); axis: axis.
+    slices: u32,
+    resolution: u32,
+    negative: u32,
+    axis: u32,
     // x: fixed-point scale; y: the moments' scale; z: the moment unit h.
     scale: vec4<f32>,
     // xyz: moment-space aspect (size / max size); w: 1 = level 0 is zeroed, skip empty texels.
@@ -25,13 +28,13 @@ struct ResolveParams {
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_resolve(@builtin(global_invocation_id) id: vec3<u32>) {
-    let slices = params.config.x;
-    let r = params.config.y;
+    let slices = params.slices;
+    let r = params.resolution;
     if id.x >= r || id.y >= r || id.z >= slices {
         return;
     }
     let words = select(3u, 7u, DIRECTIONAL);
-    let index = (((params.config.z * slices + id.z) * r + id.y) * r + id.x) * words;
+    let index = (((params.negative * slices + id.z) * r + id.y) * r + id.x) * words;
     let sums = vec3<f32>(f32(acc[index]), f32(acc[index + 1u]), f32(acc[index + 2u]));
     // Level 0 was zeroed by a copy (sparse): only lit texels are written.
     if params.aspect.w == 1.0 && sums.x + sums.y + sums.z == 0.0 {
@@ -40,7 +43,7 @@ fn cs_resolve(@builtin(global_invocation_id) id: vec3<u32>) {
     let value = sums / params.scale.x;
     textureStore(slices_out, vec2<i32>(id.xy), i32(id.z), vec4<f32>(value, 0.0));
     if DIRECTIONAL {
-        let axis = params.config.w;
+        let axis = params.axis;
         let u = (axis + 1u) % 3u;
         let v = (axis + 2u) % 3u;
         var centre: vec3<f32>;

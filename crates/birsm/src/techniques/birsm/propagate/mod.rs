@@ -200,8 +200,14 @@ impl TransferPlanes {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct PropagateParams {
-    /// Axis, negative (0/1), N, T.
-    pub config: [u32; 4],
+    /// Axis a of the family.
+    pub axis: u32,
+    /// 1 = the family travels along −a.
+    pub negative: u32,
+    /// Slices N.
+    pub slices: u32,
+    /// Transfers T.
+    pub transfers: u32,
     /// R, V, mip levels, offset of the axis' lods.
     pub sizes: [u32; 4],
     /// Opacity: resolution R_o, level offset log2(R / R_o), its levels.

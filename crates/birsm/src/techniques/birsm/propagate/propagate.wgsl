@@ -29,8 +29,11 @@ override OCCLUSION: bool = false;
 
 
 struct PropagateParams {
-    // x: axis; y: 1 = family -axis; z: slices N; w: transfers T.
-    config: vec4<u32>,
+    // axis: axis; negative: 1 = family -axis; slices: slices N; transfers: transfers T.
+    axis: u32,
+    negative: u32,
+    slices: u32,
+    transfers: u32,
     // x: slice resolution R; y: volume resolution V; z: mip levels; w: offset of this axis'
     // lods in `lods`.
     sizes: vec4<u32>,
@@ -127,10 +130,10 @@ fn stride() -> u32 {
 // Slice `source` of transfer k (1-based) into slice j, or -1 outside the slices.
 fn source_slice(j: i32, k: i32) -> i32 {
     var source = j - k;
-    if params.config.y == 1u {
+    if params.negative == 1u {
         source = j + k;
     }
-    if source < 0 || source >= i32(params.config.z) {
+    if source < 0 || source >= i32(params.slices) {
         return -1;
     }
     return source;
@@ -145,10 +148,10 @@ fn depth_term(j: i32, k: i32, uv: vec2<f32>) -> f32 {
         return 0.0;
     }
     var layer = j - d;
-    if params.config.y == 1u {
+    if params.negative == 1u {
         layer = j + d;
     }
-    if layer < 0 || layer >= i32(params.config.z) {
+    if layer < 0 || layer >= i32(params.slices) {
         return 0.0;
     }
     let level = min(u32(floor(lods[params.sizes.w + u32(d - 1)])), params.sizes.z - 1u);
@@ -258,7 +261,7 @@ fn lerp_samples(a: Sample, b: Sample, f: f32) -> Sample {
 @compute @workgroup_size(4, 4, 4)
 fn cs_collect(@builtin(global_invocation_id) id: vec3<u32>) {
     let v = params.sizes.y;
-    if id.x >= v || id.y >= v || id.z >= params.config.z {
+    if id.x >= v || id.y >= v || id.z >= params.slices {
         return;
     }
     let uv = (vec2<f32>(id.xy) + 0.5) / f32(v);
@@ -294,7 +297,7 @@ fn cs_collect(@builtin(global_invocation_id) id: vec3<u32>) {
     var spread = 0.0;
     if DIRECTIONAL {
         let lum = sum.flux.x + sum.flux.y + sum.flux.z;
-        let axis = params.config.x;
+        let axis = params.axis;
         let mu = sum.moments[(axis + 1u) % 3u];
         let mv = sum.moments[(axis + 2u) % 3u];
         if lum > 0.0 {
