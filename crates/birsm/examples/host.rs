@@ -314,6 +314,8 @@ pub fn render_host(
         layout: &composite_pipeline.get_bind_group_layout(0),
         entries: &[wgpu::BindGroupEntry { binding: 0, resource: frame_buffer.as_entire_binding() }],
     });
+    // The GI draws the light's view from our geometry, so its RSM depth is our shadow map.
+    let shadow_map = gi.rsm().ok_or_else(|| birsm::Error::InvalidSettings("the GI drew no RSM".into()))?;
     let shadow_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
         label: Some("host_shadow_sampler"),
         compare: Some(wgpu::CompareFunction::LessEqual),
@@ -329,7 +331,7 @@ pub fn render_host(
             wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&indirect_v) },
             wgpu::BindGroupEntry {
                 binding: 4,
-                resource: wgpu::BindingResource::TextureView(&gi.rsm().depth.view),
+                resource: wgpu::BindingResource::TextureView(&shadow_map.depth.view),
             },
             wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::Sampler(&shadow_sampler) },
         ],

@@ -14,7 +14,7 @@ pub use crate::gpu_scene::VertexLayout;
 use crate::gpu_scene::{GpuMaterial, GpuScene};
 use crate::passes::gbuffer::GBufferViews;
 use crate::passes::lighting::DIRECT_FORMAT;
-use crate::passes::rsm::{RsmPass, RsmTargets};
+use crate::passes::rsm::{RsmPass, RsmTargets, RsmViews};
 use crate::passes::rsm_gather::{RsmGatherPass, INDIRECT_FORMAT};
 use crate::passes::{Target, READABLE_TARGET};
 use crate::scene::{Aabb, Camera, Light};
@@ -101,6 +101,30 @@ pub struct HostGeometry {
 /// Most draws a [`HostGeometry`] may have (one material each).
 pub const MAX_HOST_DRAWS: usize = 4096;
 
+/// A host renderer's own reflective shadow map, handed in instead of geometry: the GI then
+/// draws no light view and reads these (docs/library.md). The host renders it from the light
+/// with [`Gi::light_view_proj`] and writes, per texel, what birsm's RSM pass does
+/// (passes/rsm/rsm.wgsl): world position with w = 1 on geometry, unit world normal, and the
+/// power the texel's surface reflects, Φ_p = albedo · E⊥ · A⊥ (directional) or
+/// albedo · I · falloff · ω_p (spot), times [`Gi::rsm_flux_scale`], with the texel's world area
+/// in alpha.
+#[derive(Debug, Clone)]
+pub struct HostRsm {
+    /// World position (xyz), w = 1 on geometry; float-sampled (birsm's: `Rgba32Float`).
+    pub position: wgpu::TextureView,
+    /// Unit world normal; float-sampled (birsm's: `Rgba16Float`).
+    pub normal: wgpu::TextureView,
+    /// Reflected flux × the flux scale (rgb), texel area (a); float-sampled (birsm's:
+    /// `Rgba16Float`).
+    pub flux: wgpu::TextureView,
+    /// Width and height of all three, texels: must equal the settings' `rsm.resolution`.
+    pub resolution: u32,
+    /// World bounds of the scene (the light's projection and the light volumes are fitted to it).
+    pub bounds: Aabb,
+    /// World triangles for BIRSM's occlusion (may be empty with occlusion off).
+    pub triangles: Vec<[Vec3; 3]>,
+}
+
 /// What the light's view is drawn from.
 #[derive(Debug, Clone)]
 pub enum LightGeometry {
@@ -108,6 +132,8 @@ pub enum LightGeometry {
     Scene(Arc<GpuScene>),
     /// A host's buffers.
     Host(HostGeometry),
+    /// A host's own RSM: nothing is drawn.
+    Rsm(HostRsm),
 }
 
 /// The host's frame as the GI reads it.
@@ -121,23 +147,49 @@ pub struct GiFrame<'a> {
     pub shadow_mask: Option<&'a wgpu::TextureView>,
 }
 
-/// The light's view as the GI draws it: the RSM pass for the geometry and its bind group.
+/// The light's view: drawn by the GI into its own RSM (the pass for the geometry, its bind
+/// group, the targets), or a host's RSM, read as it is.
 #[derive(Debug)]
-struct LightView {
-    geometry: LightGeometry,
-    pass: RsmPass,
-    group: wgpu::BindGroup,
+enum LightView {
+    Drawn { geometry: Drawn, pass: RsmPass, group: wgpu::BindGroup, rsm: RsmTargets },
+    Host(HostRsm),
+}
+
+/// Geometry the GI draws the light's view from.
+#[derive(Debug)]
+enum Drawn {
+    Scene(Arc<GpuScene>),
+    Host(HostGeometry),
 }
 
 impl LightView {
-    fn new(device: &wgpu::Device, geometry: LightGeometry, light: &wgpu::Buffer) -> Result<Self> {
-        match &geometry {
-            LightGeometry::Scene(scene) => {
+    fn new(
+        device: &wgpu::Device,
+        geometry: LightGeometry,
+        light: &wgpu::Buffer,
+        resolution: u32,
+    ) -> Result<Self> {
+        let geometry = match geometry {
+            LightGeometry::Rsm(host) => {
+                let b = host.bounds;
+                if !(b.min.is_finite() && b.max.is_finite() && b.max.cmpgt(b.min).all()) {
+                    return Err(Error::InvalidSettings(format!(
+                        "host RSM: bounds {:?}..{:?} must be finite with max > min on every axis",
+                        b.min, b.max
+                    )));
+                }
+                return Ok(Self::Host(host));
+            }
+            LightGeometry::Scene(scene) => Drawn::Scene(scene),
+            LightGeometry::Host(host) => Drawn::Host(host),
+        };
+        let (pass, group) = match &geometry {
+            Drawn::Scene(scene) => {
                 let pass = RsmPass::new(device, scene.features);
                 let group = pass.bind(device, light, scene);
-                Ok(Self { pass, group, geometry })
+                (pass, group)
             }
-            LightGeometry::Host(host) => {
+            Drawn::Host(host) => {
                 validate_host(host)?;
                 let pass = RsmPass::new_host(device, host.layout);
                 let materials: Vec<GpuMaterial> = host
@@ -186,40 +238,81 @@ impl LightView {
                         },
                     ],
                 });
-                Ok(Self { pass, group, geometry })
+                (pass, group)
             }
-        }
+        };
+        Ok(Self::Drawn { geometry, pass, group, rsm: RsmTargets::new(device, resolution) })
     }
 
     fn bounds(&self) -> Aabb {
-        match &self.geometry {
-            LightGeometry::Scene(s) => s.bounds,
-            LightGeometry::Host(h) => h.bounds,
+        match self {
+            Self::Drawn { geometry: Drawn::Scene(s), .. } => s.bounds,
+            Self::Drawn { geometry: Drawn::Host(h), .. } => h.bounds,
+            Self::Host(r) => r.bounds,
         }
     }
 
     fn triangles(&self) -> &[[Vec3; 3]] {
-        match &self.geometry {
-            LightGeometry::Scene(s) => &s.triangles,
-            LightGeometry::Host(h) => &h.triangles,
+        match self {
+            Self::Drawn { geometry: Drawn::Scene(s), .. } => &s.triangles,
+            Self::Drawn { geometry: Drawn::Host(h), .. } => &h.triangles,
+            Self::Host(r) => &r.triangles,
         }
     }
 
-    fn encode(&self, encoder: &mut wgpu::CommandEncoder, rsm: &RsmTargets) {
-        match &self.geometry {
-            LightGeometry::Scene(scene) => {
-                self.pass.encode(encoder, |pass| scene.draw(pass), rsm, &self.group)
+    /// The RSM the techniques read.
+    fn views(&self) -> RsmViews<'_> {
+        match self {
+            Self::Drawn { rsm, .. } => rsm.views(),
+            Self::Host(r) => {
+                RsmViews { position: &r.position, normal: &r.normal, flux: &r.flux, resolution: r.resolution }
             }
-            LightGeometry::Host(host) => {
-                let draw = |pass: &mut wgpu::RenderPass<'_>| {
-                    pass.set_vertex_buffer(0, host.vertices.slice(..));
-                    pass.set_index_buffer(host.indices.slice(..), host.index_format);
+        }
+    }
+
+    /// The GI's own RSM targets (none for a host RSM).
+    fn targets(&self) -> Option<&RsmTargets> {
+        match self {
+            Self::Drawn { rsm, .. } => Some(rsm),
+            Self::Host(_) => None,
+        }
+    }
+
+    /// Checks `settings` against the light view: a host RSM's resolution is fixed.
+    fn check(&self, settings: &RenderSettings) -> Result<()> {
+        match self {
+            Self::Host(r) if r.resolution != settings.rsm.resolution => Err(Error::InvalidSettings(format!(
+                "the host RSM is {}², the settings' rsm.resolution is {}",
+                r.resolution, settings.rsm.resolution
+            ))),
+            _ => Ok(()),
+        }
+    }
+
+    /// Reallocates the GI's own RSM for `resolution` (nothing for a host RSM).
+    fn resize(&mut self, device: &wgpu::Device, resolution: u32) {
+        if let Self::Drawn { rsm, .. } = self {
+            if rsm.resolution != resolution {
+                *rsm = RsmTargets::new(device, resolution);
+            }
+        }
+    }
+
+    /// Draws the RSM (nothing for a host RSM).
+    fn encode(&self, encoder: &mut wgpu::CommandEncoder) {
+        let Self::Drawn { geometry, pass, group, rsm } = self else { return };
+        match geometry {
+            Drawn::Scene(scene) => pass.encode(encoder, |p| scene.draw(p), rsm, group),
+            Drawn::Host(host) => {
+                let draw = |p: &mut wgpu::RenderPass<'_>| {
+                    p.set_vertex_buffer(0, host.vertices.slice(..));
+                    p.set_index_buffer(host.indices.slice(..), host.index_format);
                     for (i, d) in host.draws.iter().enumerate() {
                         let i = i as u32;
-                        pass.draw_indexed(d.indices.clone(), d.base_vertex, i..i + 1);
+                        p.draw_indexed(d.indices.clone(), d.base_vertex, i..i + 1);
                     }
                 };
-                self.pass.encode(encoder, draw, rsm, &self.group)
+                pass.encode(encoder, draw, rsm, group)
             }
         }
     }
@@ -323,7 +416,6 @@ pub struct Gi {
     /// The light's parameter block ([`LightUniform`]).
     light: wgpu::Buffer,
     last_light: LightUniform,
-    rsm: RsmTargets,
     resources: Resources,
     frame: FrameViews,
     /// The scene's opacity for BIRSM's occlusion, for the grid it was built on (N slices of
@@ -370,7 +462,8 @@ impl Gi {
             usage: crate::passes::PARAMS_USAGE,
             mapped_at_creation: false,
         });
-        let light_view = LightView::new(device, geometry, &light)?;
+        let light_view = LightView::new(device, geometry, &light, settings.rsm.resolution)?;
+        light_view.check(settings)?;
         let mut gi = Self {
             device: device.clone(),
             queue: queue.clone(),
@@ -381,7 +474,6 @@ impl Gi {
             lpv: LpvPasses::new(device),
             light,
             last_light: bytemuck::Zeroable::zeroed(),
-            rsm: RsmTargets::new(device, settings.rsm.resolution),
             resources: Resources::Direct,
             frame: FrameViews::new(device, &frame),
             opacity_cache: None,
@@ -404,6 +496,7 @@ impl Gi {
         if !self.frame.has_mask && settings.indirect_on == IndirectOn::Shadowed {
             return Err(no_mask());
         }
+        self.light_view.check(settings)?;
         let (device, old) = (self.device.clone(), self.settings.clone());
         let result = crate::gpu::creating(&device, "the GI's resources for these settings", || {
             self.apply_settings(settings)
@@ -419,9 +512,7 @@ impl Gi {
     fn apply_settings(&mut self, settings: &RenderSettings) {
         let rsm_changed = settings.rsm.resolution != self.settings.rsm.resolution;
         self.settings = settings.clone();
-        if rsm_changed {
-            self.rsm = RsmTargets::new(&self.device, settings.rsm.resolution);
-        }
+        self.light_view.resize(&self.device, settings.rsm.resolution);
         self.ensure_resources(rsm_changed);
     }
 
@@ -442,14 +533,14 @@ impl Gi {
                     d,
                     &self.rsm_gather,
                     &self.settings.rsm,
-                    &self.rsm,
+                    self.light_view.views(),
                     &self.light,
                     g,
                     mask,
                 )
             }
             Resources::Birsm(b) => b.rebind_frame(d, &self.birsm, g, mask),
-            Resources::Lpv(l) => l.rebind_frame(d, &self.lpv, &self.rsm, g, mask),
+            Resources::Lpv(l) => l.rebind_frame(d, &self.lpv, self.light_view.views(), g, mask),
         }
         self.light_cache = None;
     }
@@ -484,7 +575,7 @@ impl Gi {
                 d,
                 &self.rsm_gather,
                 &s.rsm,
-                &self.rsm,
+                self.light_view.views(),
                 &self.light,
                 g,
                 mask,
@@ -510,7 +601,7 @@ impl Gi {
                     opacity.as_deref(),
                     &s.birsm,
                     volume,
-                    &self.rsm,
+                    self.light_view.views(),
                     g,
                     mask,
                 )))
@@ -520,7 +611,7 @@ impl Gi {
                 &self.lpv,
                 &s.lpv,
                 LpvGrid::new(&self.light_view.bounds(), s.lpv.resolution),
-                &self.rsm,
+                self.light_view.views(),
                 g,
                 mask,
             )),
@@ -565,8 +656,9 @@ impl Gi {
     /// the static-light cache holds it. Its depth ([`Gi::rsm`]) can then shadow the host's direct
     /// light.
     pub fn encode_rsm(&self, rec: &mut Recorder<'_>) {
-        if self.settings.technique.uses_rsm() && !self.light_cached() {
-            rec.pass("rsm", |e| self.light_view.encode(e, &self.rsm));
+        let drawn = self.light_view.targets().is_some();
+        if drawn && self.settings.technique.uses_rsm() && !self.light_cached() {
+            rec.pass("rsm", |e| self.light_view.encode(e));
         }
     }
 
@@ -647,9 +739,10 @@ impl Gi {
         &self.settings
     }
 
-    /// The reflective shadow map (its depth is the light's shadow map).
-    pub fn rsm(&self) -> &RsmTargets {
-        &self.rsm
+    /// The reflective shadow map the GI draws (its depth is the light's shadow map); none with
+    /// a host's own RSM ([`LightGeometry::Rsm`]).
+    pub fn rsm(&self) -> Option<&RsmTargets> {
+        self.light_view.targets()
     }
 
     /// The light's parameter block (`shaders/light.wgsl` `Light`), written by [`Gi::prepare`].

@@ -1,7 +1,7 @@
 //! Headless rendering: a [`Renderer`] drawing into its own texture, with readback. What the CLI
 //! and the tests use; the viewer draws into a window instead.
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::gpu::GpuContext;
 use crate::image_io::{read_hdr, read_hdr16, read_ldr, read_rgba16f_level, HdrImage, LdrImage};
 use crate::passes::{Target, READABLE_TARGET};
@@ -107,10 +107,13 @@ impl Offscreen {
         read_hdr(&self.gpu.device, &self.gpu.queue, &self.renderer.targets().indirect.texture)
     }
 
+    fn rsm(&self) -> Result<&crate::passes::rsm::RsmTargets> {
+        self.renderer.rsm_targets().ok_or_else(|| Error::Readback("the renderer draws no RSM".into()))
+    }
+
     /// The RSM's reflected flux (rgb, physical units) and texel areas (a) of the last frame.
     pub fn read_rsm_flux(&self) -> Result<HdrImage> {
-        let mut img =
-            read_hdr16(&self.gpu.device, &self.gpu.queue, &self.renderer.rsm_targets().flux.texture)?;
+        let mut img = read_hdr16(&self.gpu.device, &self.gpu.queue, &self.rsm()?.flux.texture)?;
         let unscale = 1.0 / self.renderer.rsm_flux_scale();
         for p in &mut img.pixels {
             for c in &mut p[..3] {
@@ -122,7 +125,7 @@ impl Offscreen {
 
     /// The last frame's RSM texels as BIRSM injection reads them (flux in stored units).
     pub fn read_rsm_vpls(&self) -> Result<Vec<Vpl>> {
-        let rsm = self.renderer.rsm_targets();
+        let rsm = self.rsm()?;
         let (d, q) = (&self.gpu.device, &self.gpu.queue);
         let position = read_hdr(d, q, &rsm.position.texture)?;
         let normal = read_hdr16(d, q, &rsm.normal.texture)?;

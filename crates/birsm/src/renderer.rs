@@ -236,7 +236,7 @@ impl Renderer {
     }
 
     /// The reflective shadow map of the last frame of an RSM-based technique.
-    pub fn rsm_targets(&self) -> &RsmTargets {
+    pub fn rsm_targets(&self) -> Option<&RsmTargets> {
         self.gi.rsm()
     }
 
@@ -351,10 +351,10 @@ fn bind_lighting(
     gi: &Gi,
     uniforms: &Uniforms,
 ) -> wgpu::BindGroup {
-    let (view, sampler) = if settings.technique.uses_rsm() {
-        (&gi.rsm().depth.view, &gi.rsm().shadow_sampler)
-    } else {
-        (&shadow.depth.view, &shadow.sampler)
+    // The GI draws the RSM for birsm's own scene (`LightGeometry::Scene`), so it is there.
+    let (view, sampler) = match gi.rsm().filter(|_| settings.technique.uses_rsm()) {
+        Some(rsm) => (&rsm.depth.view, &rsm.shadow_sampler),
+        None => (&shadow.depth.view, &shadow.sampler),
     };
     passes.lighting.bind(
         device,

@@ -154,3 +154,51 @@ fn bad_host_input_is_an_error() {
     assert_eq!(gi.last_passes()[0], "rsm", "invalidate_light forgets the cache");
     assert!(gi.set_settings(&RenderSettings { indirect_on: IndirectOn::Shadowed, ..settings }).is_err());
 }
+
+/// A host that renders its own RSM hands it in (`LightGeometry::Rsm`): given the RSM and
+/// G-buffer `birsm render` drew, the GI reads back the same indirect light, for every technique.
+#[test]
+fn a_host_rsm_gives_the_indirect_light_of_the_rsm_it_holds() {
+    use birsm::gi::HostRsm;
+    use birsm::passes::{Target, READABLE_TARGET};
+    let gpu = gpu();
+    let size = (96, 96);
+    for technique in [Technique::Rsm, Technique::Birsm, Technique::Lpv] {
+        let scene = Scene::builtin("cornell").unwrap();
+        let (bounds, triangles, camera, light) =
+            (scene.bounds(), scene.triangles(), scene.camera, scene.light);
+        let settings = RenderSettings { technique, ..Default::default() };
+        let frame = render(&gpu, scene, settings.clone(), size);
+        let expected = frame.read_indirect().unwrap();
+        let r = &frame.renderer;
+        let rsm = r.rsm_targets().unwrap();
+        let host = HostRsm {
+            position: rsm.position.view.clone(),
+            normal: rsm.normal.view.clone(),
+            flux: rsm.flux.view.clone(),
+            resolution: rsm.resolution,
+            bounds,
+            triangles,
+        };
+        let gi_frame =
+            GiFrame { gbuffer: r.targets().gbuffer.views(), shadow_mask: Some(&r.targets().direct.view) };
+        let mut gi =
+            Gi::new(&gpu.device, &gpu.queue, &settings, LightGeometry::Rsm(host.clone()), gi_frame).unwrap();
+        assert!(gi.rsm().is_none(), "the GI draws no RSM of its own");
+        let out = Target::new(&gpu.device, "test_out", size, birsm::gi::OUTPUT_FORMAT, READABLE_TARGET);
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        gi.encode(&mut encoder, &GiCamera::new(&camera, size, &bounds), &light, &out.view);
+        gpu.queue.submit([encoder.finish()]);
+        assert!(!gi.last_passes().contains(&"rsm"), "{technique}: {:?}", gi.last_passes());
+        let got = birsm::image_io::read_hdr(&gpu.device, &gpu.queue, &out.texture).unwrap();
+        let e = got.relative_rmse(&expected);
+        assert!(e <= 1e-3, "{technique}: indirect from the host's RSM is {e} rel. RMSE from birsm's");
+        // Its resolution is fixed: settings that ask for another are refused.
+        let other = RenderSettings {
+            rsm: birsm::techniques::rsm::RsmSettings { resolution: 256, ..settings.rsm.clone() },
+            ..settings
+        };
+        let e = gi.set_settings(&other).unwrap_err().to_string();
+        assert!(e.contains("host RSM"), "{e}");
+    }
+}

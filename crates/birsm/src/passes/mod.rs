@@ -49,7 +49,7 @@ impl Target {
 }
 
 /// Usage of a render target that later passes read and tests copy back.
-pub(crate) const READABLE_TARGET: wgpu::TextureUsages = wgpu::TextureUsages::RENDER_ATTACHMENT
+pub const READABLE_TARGET: wgpu::TextureUsages = wgpu::TextureUsages::RENDER_ATTACHMENT
     .union(wgpu::TextureUsages::TEXTURE_BINDING)
     .union(wgpu::TextureUsages::COPY_SRC);
 

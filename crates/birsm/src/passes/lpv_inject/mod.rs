@@ -6,7 +6,7 @@
 //! propagation input and the start of the accumulated grid) and the geometry volume.
 
 use super::gbuffer::GBufferViews;
-use super::rsm::RsmTargets;
+use super::rsm::RsmViews;
 use super::{buffer_entry, params_entry, storage_entry_rw, storage_texture_entry, texture_entry, view_entry};
 use crate::shaders;
 
@@ -107,7 +107,7 @@ impl LpvInjectPass {
     pub fn bind(
         &self,
         device: &wgpu::Device,
-        rsm: &RsmTargets,
+        rsm: RsmViews<'_>,
         gbuffer: GBufferViews<'_>,
         light_sums: &wgpu::Buffer,
         geometry_sums: &wgpu::Buffer,
@@ -117,9 +117,9 @@ impl LpvInjectPass {
             label: Some("lpv_inject_bind_group"),
             layout: &self.layout,
             entries: &[
-                view_entry(0, &rsm.position.view),
-                view_entry(1, &rsm.normal.view),
-                view_entry(2, &rsm.flux.view),
+                view_entry(0, rsm.position),
+                view_entry(1, rsm.normal),
+                view_entry(2, rsm.flux),
                 view_entry(3, gbuffer.position),
                 view_entry(4, gbuffer.normal),
                 buffer_entry(5, light_sums),

@@ -51,6 +51,34 @@ impl RsmTargets {
     }
 }
 
+/// The reflective shadow map as the passes after it read it: views of birsm's own
+/// [`RsmTargets`] ([`RsmTargets::views`]) or of a host renderer's (`crate::gi::HostRsm`).
+/// Read with `textureLoad`; formats as [`POSITION_FORMAT`], [`NORMAL_FORMAT`], [`FLUX_FORMAT`]
+/// (any float-sampled format will do).
+#[derive(Debug, Clone, Copy)]
+pub struct RsmViews<'a> {
+    /// World position (xyz), w = 1 where geometry was drawn.
+    pub position: &'a wgpu::TextureView,
+    /// Unit world normal.
+    pub normal: &'a wgpu::TextureView,
+    /// Reflected flux Φ_p × the light's flux scale (rgb), texel world area A_p (a).
+    pub flux: &'a wgpu::TextureView,
+    /// Width and height in texels.
+    pub resolution: u32,
+}
+
+impl RsmTargets {
+    /// Views of the targets, for the passes that read them.
+    pub fn views(&self) -> RsmViews<'_> {
+        RsmViews {
+            position: &self.position.view,
+            normal: &self.normal.view,
+            flux: &self.flux.view,
+            resolution: self.resolution,
+        }
+    }
+}
+
 /// Renders the RSM.
 #[derive(Debug)]
 pub struct RsmPass {

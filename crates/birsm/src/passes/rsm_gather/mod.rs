@@ -9,7 +9,7 @@
 //! ran (0 where it was interpolated).
 
 use super::gbuffer::GBufferViews;
-use super::rsm::RsmTargets;
+use super::rsm::RsmViews;
 use super::{params_entry, texture_entry, Target, READABLE_TARGET};
 use crate::shaders;
 
@@ -150,16 +150,16 @@ impl RsmGatherPass {
     pub fn bind_rsm(
         &self,
         device: &wgpu::Device,
-        rsm: &RsmTargets,
+        rsm: RsmViews<'_>,
         pattern: &wgpu::Buffer,
     ) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("birsm_rsm_gather_rsm_bind_group"),
             layout: &self.rsm_layout,
             entries: &[
-                super::view_entry(0, &rsm.position.view),
-                super::view_entry(1, &rsm.normal.view),
-                super::view_entry(2, &rsm.flux.view),
+                super::view_entry(0, rsm.position),
+                super::view_entry(1, rsm.normal),
+                super::view_entry(2, rsm.flux),
                 super::buffer_entry(3, pattern),
             ],
         })

@@ -10,7 +10,7 @@ use super::{
     MOMENT_SCALE_DIVISOR,
 };
 use crate::passes::gbuffer::GBufferViews;
-use crate::passes::rsm::RsmTargets;
+use crate::passes::rsm::RsmViews;
 use crate::techniques::birsm::birsm_cube::{AmbientCube, AmbientCubePass, CubeParams, CUBE_PAD};
 use crate::techniques::birsm::birsm_gather::{BirsmGatherParams, BirsmGatherPass};
 use crate::techniques::birsm::inject::{
@@ -105,7 +105,7 @@ impl BirsmResources {
         opacity: Option<&Opacity>,
         settings: &BirsmSettings,
         volume: SceneVolume,
-        rsm: &RsmTargets,
+        rsm: RsmViews<'_>,
         gbuffer: GBufferViews<'_>,
         direct: &wgpu::TextureView,
     ) -> Self {
@@ -175,7 +175,7 @@ impl BirsmResources {
         });
         let gather_params =
             uniform(device, "birsm_gather_params", bytemuck::bytes_of(&BirsmGatherParams::zeroed()));
-        let rsm_views = [&rsm.position.view, &rsm.normal.view, &rsm.flux.view];
+        let rsm_views = [rsm.position, rsm.normal, rsm.flux];
         let mut buffers = vec![];
         let merge = (settings.rsm_block == 2).then(|| {
             let merged = MergedRsm::new(device, rsm.resolution);
@@ -202,7 +202,7 @@ impl BirsmResources {
             buffers.extend([reduce_buffer, merged_buffer]);
             MergeGroups { rsm: merged, reduce, inject }
         });
-        let merged_view = merge.as_ref().map_or(&rsm.position.view, |m| &m.rsm.position.view);
+        let merged_view = merge.as_ref().map_or(rsm.position, |m| &m.rsm.position.view);
         let inject_group = passes.inject.bind_inject(device, rsm_views, &slices, &inject_buffer, merged_view);
         let resolve_groups =
             std::array::from_fn(|f| passes.inject.bind_resolve(device, &slices, f, &resolve_buffers[f]));

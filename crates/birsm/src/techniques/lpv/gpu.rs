@@ -8,7 +8,7 @@ use crate::passes::gbuffer::GBufferViews;
 use crate::passes::lpv_gather::{LpvGatherParams, LpvGatherPass};
 use crate::passes::lpv_inject::{LpvInjectPass, LpvParams, GRID_FORMAT};
 use crate::passes::lpv_propagate::LpvPropagatePass;
-use crate::passes::rsm::RsmTargets;
+use crate::passes::rsm::RsmViews;
 
 /// LPV's pipelines, built once.
 #[derive(Debug)]
@@ -109,7 +109,7 @@ impl LpvResources {
         passes: &LpvPasses,
         settings: &LpvSettings,
         grid: LpvGrid,
-        rsm: &RsmTargets,
+        rsm: RsmViews<'_>,
         gbuffer: GBufferViews<'_>,
         direct: &wgpu::TextureView,
     ) -> Self {
@@ -181,7 +181,7 @@ impl LpvResources {
         &mut self,
         device: &wgpu::Device,
         passes: &LpvPasses,
-        rsm: &RsmTargets,
+        rsm: RsmViews<'_>,
         gbuffer: GBufferViews<'_>,
         direct: &wgpu::TextureView,
     ) {

@@ -4,7 +4,7 @@
 
 use super::{sample_pattern, RsmSettings};
 use crate::passes::gbuffer::GBufferViews;
-use crate::passes::rsm::RsmTargets;
+use crate::passes::rsm::RsmViews;
 use crate::passes::rsm_gather::{LowresTargets, RsmGatherParams, RsmGatherPass};
 use wgpu::util::DeviceExt;
 
@@ -28,7 +28,7 @@ impl RsmResources {
         device: &wgpu::Device,
         pass: &RsmGatherPass,
         settings: &RsmSettings,
-        rsm: &RsmTargets,
+        rsm: RsmViews<'_>,
         light: &wgpu::Buffer,
         gbuffer: GBufferViews<'_>,
         direct: &wgpu::TextureView,

@@ -10,7 +10,7 @@
 //! Input: [`RsmTargets`]. Output: level 0 of [`SliceImages`] (flux and moments).
 
 use super::BirsmSettings;
-use crate::passes::rsm::RsmTargets;
+use crate::passes::rsm::RsmViews;
 use crate::passes::{buffer_entry, dispatch, params_entry, texture_entry, view_entry, Target};
 use crate::shaders;
 
@@ -388,7 +388,7 @@ impl InjectPass {
     pub fn bind_reduce(
         &self,
         device: &wgpu::Device,
-        rsm: &RsmTargets,
+        rsm: RsmViews<'_>,
         merged: &MergedRsm,
         params: &wgpu::Buffer,
     ) -> wgpu::BindGroup {
@@ -396,9 +396,9 @@ impl InjectPass {
             label: Some("birsm_inject_reduce_bind_group"),
             layout: &self.reduce_layout,
             entries: &[
-                view_entry(0, &rsm.position.view),
-                view_entry(1, &rsm.normal.view),
-                view_entry(2, &rsm.flux.view),
+                view_entry(0, rsm.position),
+                view_entry(1, rsm.normal),
+                view_entry(2, rsm.flux),
                 buffer_entry(3, params),
                 view_entry(4, &merged.position.view),
                 view_entry(5, &merged.normal.view),
