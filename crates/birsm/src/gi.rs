@@ -149,6 +149,8 @@ pub struct GiFrame<'a> {
 
 /// The light's view: drawn by the GI into its own RSM (the pass for the geometry, its bind
 /// group, the targets), or a host's RSM, read as it is.
+// One per `Gi`: the variants' sizes do not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug)]
 enum LightView {
     Drawn { geometry: Drawn, pass: RsmPass, group: wgpu::BindGroup, rsm: RsmTargets },
@@ -343,13 +345,14 @@ fn validate_host(host: &HostGeometry) -> Result<()> {
     Ok(())
 }
 
-/// What each technique owns; one variant at a time.
+/// What each technique owns; one variant at a time (one per `Gi`: sizes do not matter).
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug)]
 enum Resources {
     /// No indirect light.
     Direct,
     Rsm(RsmResources),
-    Birsm(Box<BirsmResources>),
+    Birsm(BirsmResources),
     Lpv(LpvResources),
 }
 
@@ -594,7 +597,7 @@ impl Gi {
                         }
                     }
                 });
-                Resources::Birsm(Box::new(BirsmResources::new(
+                Resources::Birsm(BirsmResources::new(
                     d,
                     &self.queue,
                     &self.birsm,
@@ -604,7 +607,7 @@ impl Gi {
                     self.light_view.views(),
                     g,
                     mask,
-                )))
+                ))
             }
             Technique::Lpv => Resources::Lpv(LpvResources::new(
                 d,
