@@ -306,7 +306,6 @@ impl BirsmResources {
     /// Records the injection (clear, scatter, resolve); with mips and propagation, what the
     /// static-light cache skips.
     pub fn encode_inject(&self, encoder: &mut wgpu::CommandEncoder, passes: &BirsmPasses) {
-        encoder.push_debug_group("birsm_inject");
         passes.inject.encode(
             encoder,
             &self.slices,
@@ -315,22 +314,18 @@ impl BirsmResources {
             self.merge.as_ref(),
             &self.resolve_groups,
         );
-        encoder.pop_debug_group();
     }
 
     /// Records the mip chains.
     pub fn encode_mips(&self, encoder: &mut wgpu::CommandEncoder, passes: &BirsmPasses) {
-        encoder.push_debug_group("birsm_mips");
         passes.mips.encode(encoder, &self.slices, &self.mip_groups);
         if let Some(groups) = &self.moment_mip_groups {
             passes.mips.encode(encoder, &self.slices, groups);
         }
-        encoder.pop_debug_group();
     }
 
     /// Records the propagation transfer.
     pub fn encode_propagate(&self, encoder: &mut wgpu::CommandEncoder, passes: &BirsmPasses) {
-        encoder.push_debug_group("birsm_propagate");
         let s = &self.settings;
         passes.propagate.encode(
             encoder,
@@ -340,15 +335,12 @@ impl BirsmResources {
             s.directional,
             s.occlusion,
         );
-        encoder.pop_debug_group();
     }
 
     /// Records the ambient cube (with directional transfer; nothing without).
     pub fn encode_cube(&self, encoder: &mut wgpu::CommandEncoder, passes: &BirsmPasses) {
         if let (Some(cube), Some((_, groups))) = (&self.cube, &self.cube_work) {
-            encoder.push_debug_group("birsm_cube");
             passes.cube.encode(encoder, cube, groups);
-            encoder.pop_debug_group();
         }
     }
 

@@ -236,7 +236,6 @@ impl LpvResources {
 
     /// Injection (light; geometry when occlusion is on) and resolve.
     pub fn encode_inject(&self, encoder: &mut wgpu::CommandEncoder, passes: &LpvPasses) {
-        encoder.push_debug_group("lpv_inject");
         passes.inject.encode(
             encoder,
             [&self.sums[0], &self.sums[1]],
@@ -247,7 +246,6 @@ impl LpvResources {
             &self.inject_group,
             &self.output_group,
         );
-        encoder.pop_debug_group();
     }
 
     /// The propagation iterations.
@@ -255,7 +253,6 @@ impl LpvResources {
         if self.settings.iterations == 0 {
             return;
         }
-        encoder.push_debug_group("lpv_propagate");
         let groups: Vec<&wgpu::BindGroup> = (1..=self.settings.iterations)
             .map(|k| match k {
                 1 => &self.propagate_groups[0],
@@ -264,7 +261,6 @@ impl LpvResources {
             })
             .collect();
         passes.propagate.encode(encoder, self.grid.n, &groups);
-        encoder.pop_debug_group();
     }
 
     /// The gather into `out`.
