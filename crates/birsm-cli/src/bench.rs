@@ -8,7 +8,7 @@
 
 use anyhow::{Context, Result};
 use birsm::scene::Light;
-use birsm::techniques::birsm::{BirsmSettings, Preset, VolumeFilter};
+use birsm::techniques::birsm::{BirsmSettings, GatherResolution, Preset, VolumeFilter};
 use birsm::techniques::lpv::LpvSettings;
 use birsm::{GpuContext, Offscreen, RenderSettings, Scene, Technique};
 use serde::Serialize;
@@ -143,6 +143,7 @@ fn table_rows() -> Vec<(&'static str, RenderSettings, bool)> {
         ("birsm-default", with(Technique::Birsm), true),
         ("birsm-default-static", with(Technique::Birsm), false),
         ("birsm-texels", birsm(BirsmSettings { rsm_block: 1, ..Default::default() }), true),
+        ("birsm-full", birsm(BirsmSettings { gather: GatherResolution::Full, ..Default::default() }), true),
         (
             "birsm-trilinear",
             birsm(BirsmSettings { filter: VolumeFilter::Trilinear, ..Default::default() }),

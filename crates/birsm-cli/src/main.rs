@@ -9,7 +9,7 @@ mod soak;
 use anyhow::{Context, Result};
 use birsm::settings::IndirectOn;
 use birsm::settings::MAX_IMAGE_SIDE;
-use birsm::techniques::birsm::{Injection, Preset, Receiver, VolumeFilter};
+use birsm::techniques::birsm::{GatherResolution, Injection, Preset, Receiver, VolumeFilter};
 use birsm::view::ViewFile;
 use birsm::{GpuContext, Offscreen, RenderSettings, Scene, Technique, Tonemap};
 use clap::{Args, Parser, Subcommand};
@@ -167,6 +167,10 @@ struct SettingsArgs {
     /// bands) or trilinear (the thesis) [default: cubic; thesis preset: trilinear].
     #[arg(long, value_parser = parse_setting::<VolumeFilter>)]
     birsm_filter: Option<VolumeFilter>,
+    /// BIRSM gather resolution: half (one pixel per 2 × 2 block, then a depth- and normal-aware
+    /// upsample) or full [default: half; thesis preset: full].
+    #[arg(long, value_parser = parse_setting::<GatherResolution>)]
+    birsm_gather: Option<GatherResolution>,
     /// BIRSM directional transfer: on (the slices carry the moments of where their light came
     /// from; the gather weights by the cosines towards it) or off [default: on; thesis: off].
     #[arg(long, value_name = "on|off", value_parser = parse_on_off)]
@@ -395,6 +399,7 @@ impl SettingsArgs {
         set(&mut b.injection, args.injection);
         set(&mut b.receiver, args.receiver);
         set(&mut b.filter, args.birsm_filter);
+        set(&mut b.gather, args.birsm_gather);
         set(&mut b.directional, args.birsm_directional);
         set(&mut b.occlusion, args.birsm_occlusion);
         set(&mut b.rsm_block, args.birsm_rsm_block);

@@ -5,7 +5,7 @@ use crate::camera::{CameraController, CameraMode};
 use crate::light::LightControl;
 use birsm::ranges;
 use birsm::settings::IndirectOn;
-use birsm::techniques::birsm::{Injection, Preset, Receiver, VolumeFilter};
+use birsm::techniques::birsm::{GatherResolution, Injection, Preset, Receiver, VolumeFilter};
 use birsm::{RenderSettings, Technique, Tonemap};
 use egui::{Color32, ComboBox, DragValue, Slider};
 use std::collections::VecDeque;
@@ -374,6 +374,10 @@ impl PanelState {
             },
         );
         filter_combo(ui, "volume filter", &mut b.filter);
+        ComboBox::from_label("gather resolution").selected_text(b.gather.to_string()).show_ui(ui, |ui| {
+            ui.selectable_value(&mut b.gather, GatherResolution::Half, "half (upsampled)");
+            ui.selectable_value(&mut b.gather, GatherResolution::Full, "full");
+        });
         ui.checkbox(&mut b.directional, "directional (where the light came from)");
         ui.checkbox(&mut b.occlusion, "occlusion of propagated light");
         ui.add(

@@ -634,7 +634,10 @@ impl Gi {
         match &self.resources {
             Resources::Direct => {}
             Resources::Rsm(r) => r.write_params(&self.queue, camera.position, camera.fov_y, size, shadowed),
-            Resources::Birsm(b) => b.write_gather_params(&self.queue, flux_scale, shadowed),
+            Resources::Birsm(b) => {
+                let pixel_angle = 2.0 * (0.5 * camera.fov_y).tan() / size.1 as f32;
+                b.write_gather_params(&self.queue, flux_scale, shadowed, camera.position, pixel_angle)
+            }
             Resources::Lpv(l) => {
                 l.write_params(&self.queue, camera.position, camera.fov_y, size, flux_scale, shadowed)
             }
@@ -671,6 +674,7 @@ impl Gi {
     pub fn encode_indirect(&mut self, rec: &mut Recorder<'_>, out: &wgpu::TextureView) {
         let cached = self.light_cached();
         let filter = (self.settings.birsm.filter, self.settings.lpv.filter);
+        let resolution = self.settings.birsm.gather;
         match &self.resources {
             Resources::Direct => rec.untimed(|e| crate::passes::clear(e, "birsm_gi_clear", out)),
             Resources::Rsm(r) => rec.pass("rsm_gather", |e| r.encode_gather(e, &self.rsm_gather, out)),
@@ -685,7 +689,7 @@ impl Gi {
                     }
                 }
                 // Gather from the light volume (or the ambient cube).
-                rec.pass("birsm_gather", |e| b.encode_gather(e, &self.birsm, out, filter.0));
+                rec.pass("birsm_gather", |e| b.encode_gather(e, &self.birsm, out, filter.0, resolution));
             }
             Resources::Lpv(l) => {
                 // Injection (and the geometry volume) → propagation.
@@ -921,7 +925,7 @@ mod tests {
             mirror!(
                 "BirsmGatherParams",
                 BirsmGatherParams,
-                [volume_min, volume_inv_size, family_scale, shadowed, hemisphere, cube_pad, unused]
+                [volume_min, volume_inv_size, family_scale, shadowed, hemisphere, cube_pad, unused, camera]
             ),
             mirror!("LpvParams", LpvParams, [grid, cells, rsm_resolution, stride, occlusion, scales, camera]),
             mirror!("LpvGatherParams", LpvGatherParams, [grid, cells, shadowed, damping, unused, scale]),

@@ -3,7 +3,7 @@
 
 use crate::error::{Error, Result};
 pub use crate::ranges;
-use crate::techniques::birsm::{BirsmSettings, Injection, Preset, Receiver, VolumeFilter};
+use crate::techniques::birsm::{BirsmSettings, GatherResolution, Injection, Preset, Receiver, VolumeFilter};
 use crate::techniques::direct::DirectSettings;
 use crate::techniques::lpv::LpvSettings;
 use crate::techniques::rsm::RsmSettings;
@@ -181,6 +181,7 @@ impl RenderSettings {
                     directional: false,
                     occlusion: false,
                     rsm_block: 1,
+                    gather: GatherResolution::Full,
                 };
                 self.indirect_on = IndirectOn::Shadowed;
                 self.rsm.resolution = 512;

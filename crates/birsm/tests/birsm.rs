@@ -8,7 +8,7 @@ use birsm::settings::IndirectOn;
 use birsm::techniques::birsm::opacity::Opacity;
 use birsm::techniques::birsm::reference::{self, FamilyVolume};
 use birsm::techniques::birsm::{
-    transfer_groups, BirsmSettings, Injection, Preset, SceneVolume, VolumeFilter,
+    transfer_groups, BirsmSettings, GatherResolution, Injection, Preset, SceneVolume, VolumeFilter,
 };
 use birsm::techniques::rsm::RsmSettings;
 use birsm::{HdrImage, Offscreen, RenderSettings, Technique};
@@ -50,8 +50,11 @@ fn injection_conserves_the_rsm_flux() {
 fn gpu_matches_the_golden_model() {
     let gpu = gpu();
     let scene = Scene::builtin("cornell").unwrap();
-    // All 16 transfers: two coarse transfer groups.
-    let settings = birsm_settings(BirsmSettings { transfers: 16, ..small() }, 64);
+    // All 16 transfers: two coarse transfer groups. The model gathers at every pixel (the
+    // half-resolution upsample is held to this full gather by
+    // `the_half_resolution_gather_matches_the_full_one`).
+    let settings =
+        birsm_settings(BirsmSettings { transfers: 16, gather: GatherResolution::Full, ..small() }, 64);
     assert!(settings.birsm.directional && settings.birsm.occlusion);
     let frame = render(&gpu, scene.clone(), settings.clone(), (48, 48));
     let vpls = frame.read_rsm_vpls().unwrap();
@@ -179,6 +182,66 @@ fn gpu_matches_the_golden_model() {
 /// No visible slice bands: on `cornell`'s back wall (the window where the thesis' trilinear
 /// reconstruction shows them), the kink ratio of the indirect light's profiles down and across
 /// stays ≤ 6 with the cubic filter; with trilinear the same measure sees the bands.
+/// The default half-resolution gather against the full one: the same light (rel. RMSE and a
+/// high percentile of the per-pixel difference bounded), and no leak across depth edges (the
+/// pixels whose 3 × 3 neighbourhood spans an edge are bounded alike). Measured at 256²:
+/// cornell 0.0064 / room 0.0084 rel. RMSE; the bounds leave room for drivers.
+#[test]
+fn the_half_resolution_gather_matches_the_full_one() {
+    let gpu = gpu();
+    for name in ["cornell", "room"] {
+        let render_with = |gather| {
+            let mut s = RenderSettings { technique: Technique::Birsm, ..Default::default() };
+            s.birsm.gather = gather;
+            let frame = render(&gpu, Scene::builtin(name).unwrap(), s, (256, 256));
+            (frame.read_indirect().unwrap(), frame.read_positions().unwrap())
+        };
+        let ((half, positions), (full, _)) =
+            (render_with(GatherResolution::Half), render_with(GatherResolution::Full));
+        let e = half.relative_rmse(&full);
+        let mean =
+            full.pixels.iter().map(|p| (p[0] + p[1] + p[2]) / 3.0).sum::<f32>() / full.pixels.len() as f32;
+        // Pixels next to a depth edge: a neighbour's position more than 5 % of the scene away.
+        let size = positions.width as i32;
+        let extent = {
+            let b = Scene::builtin(name).unwrap().bounds();
+            b.size().max_element()
+        };
+        let at =
+            |x: i32, y: i32| positions.pixels[(y.clamp(0, size - 1) * size + x.clamp(0, size - 1)) as usize];
+        let mut edge = Vec::new();
+        let mut all = Vec::new();
+        for (i, (h, f)) in half.pixels.iter().zip(&full.pixels).enumerate() {
+            let (x, y) = (i as i32 % size, i as i32 / size);
+            let d = (0..3).map(|c| (h[c] - f[c]).abs()).fold(0.0f32, f32::max) / mean;
+            let p = at(x, y);
+            let near_edge = (-1..=1).flat_map(|dy| (-1..=1).map(move |dx| (dx, dy))).any(|(dx, dy)| {
+                let q = at(x + dx, y + dy);
+                p[3] > 0.0
+                    && q[3] > 0.0
+                    && (0..3).map(|c| (p[c] - q[c]).abs()).fold(0.0, f32::max) > 0.05 * extent
+            });
+            all.push(d);
+            if near_edge {
+                edge.push(d);
+            }
+        }
+        let p99 = |v: &mut Vec<f32>| {
+            v.sort_by(f32::total_cmp);
+            v[(v.len() as f32 * 0.99) as usize]
+        };
+        let (all99, edge99) = (p99(&mut all), p99(&mut edge));
+        println!("{name}: rel RMSE {e:.4}, 99th percentile {all99:.4} of the mean, at edges {edge99:.4} ({} pixels)", edge.len());
+        assert!(e <= 0.08, "{name}: half vs full rel. RMSE {e}");
+        assert!(all99 <= 0.3, "{name}: 99th percentile difference {all99} of the mean");
+        assert!(
+            edge.len() > 100 && edge99 <= 3.0,
+            "{name}: at {} edge pixels, 99th percentile {edge99}",
+            edge.len()
+        );
+    }
+}
+
 #[test]
 fn the_cubic_filter_leaves_no_slice_bands_on_the_back_wall() {
     use birsm::compare::{kink_ratio, window_profiles, CORNELL_BACK_WALL};

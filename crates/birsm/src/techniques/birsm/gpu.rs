@@ -6,13 +6,13 @@ use super::opacity::Opacity;
 use super::reference::{family_irradiance_scale, fixed_point_scale, transfer_lods};
 use super::{merge_cells, transfer_groups};
 use super::{
-    moment_aspect, moment_unit, BirsmSettings, Injection, Receiver, SceneVolume, VolumeFilter,
-    MOMENT_SCALE_DIVISOR,
+    moment_aspect, moment_unit, BirsmSettings, GatherResolution, Injection, Receiver, SceneVolume,
+    VolumeFilter, MOMENT_SCALE_DIVISOR,
 };
 use crate::passes::gbuffer::GBufferViews;
 use crate::passes::rsm::RsmViews;
 use crate::techniques::birsm::birsm_cube::{AmbientCube, AmbientCubePass, CubeParams, CUBE_PAD};
-use crate::techniques::birsm::birsm_gather::{BirsmGatherParams, BirsmGatherPass};
+use crate::techniques::birsm::birsm_gather::{BirsmGatherParams, BirsmGatherPass, HalfTargets};
 use crate::techniques::birsm::inject::{
     InjectParams, InjectPass, MergeGroups, MergedRsm, ReduceParams, ResolveParams, SliceImages,
 };
@@ -82,6 +82,10 @@ pub struct BirsmResources {
     propagate_groups: [wgpu::BindGroup; 6],
     gather_volume_group: wgpu::BindGroup,
     gather_frame_group: wgpu::BindGroup,
+    /// The half-resolution irradiance ([`GatherResolution::Half`]) and the upsample's group;
+    /// allocated either way (a sixteenth of the frame's targets), since the gather resolution can
+    /// change without reallocating the light volume.
+    half: (HalfTargets, wgpu::BindGroup),
     // Kept alive for the bind groups.
     _buffers: Vec<wgpu::Buffer>,
 }
@@ -235,6 +239,7 @@ impl BirsmResources {
             None => passes.gather.bind_volume(device, &light.views),
         };
         let gather_frame_group = passes.gather.bind_frame(device, gbuffer, direct, &gather_params);
+        let half = half_target(device, passes, gbuffer.size);
         buffers.extend([inject_buffer, lods_buffer]);
         buffers.extend(resolve_buffers);
         buffers.extend(propagate_buffers);
@@ -257,6 +262,7 @@ impl BirsmResources {
             propagate_groups,
             gather_volume_group,
             gather_frame_group,
+            half,
             _buffers: buffers,
         }
     }
@@ -270,11 +276,22 @@ impl BirsmResources {
         direct: &wgpu::TextureView,
     ) {
         self.gather_frame_group = passes.gather.bind_frame(device, gbuffer, direct, &self.gather_params);
+        self.half = half_target(device, passes, gbuffer.size);
     }
 
     /// Writes the gather's (and the ambient cube's) per-frame parameters: the RSM's flux scale
     /// depends on the light.
-    pub fn write_gather_params(&self, queue: &wgpu::Queue, flux_scale: f32, shadowed: bool) {
+    ///
+    /// `camera` is the eye's position and `pixel_angle` a pixel's footprint per unit of distance,
+    /// 2·tan(fov_y/2) / height (the half-resolution upsample's tolerance).
+    pub fn write_gather_params(
+        &self,
+        queue: &wgpu::Queue,
+        flux_scale: f32,
+        shadowed: bool,
+        camera: glam::Vec3,
+        pixel_angle: f32,
+    ) {
         let scale = |a| family_irradiance_scale(&self.volume, &self.settings, a, flux_scale);
         let family_scale = [scale(0), scale(1), scale(2), 0.0];
         let hemisphere = (self.settings.receiver == Receiver::Hemisphere) as u32;
@@ -286,6 +303,7 @@ impl BirsmResources {
             hemisphere,
             cube_pad: CUBE_PAD,
             unused: 0,
+            camera: camera.extend(pixel_angle).to_array(),
         };
         queue.write_buffer(&self.gather_params, 0, bytemuck::bytes_of(&p));
         if let Some((buffers, _)) = &self.cube_work {
@@ -351,9 +369,22 @@ impl BirsmResources {
         passes: &BirsmPasses,
         out: &wgpu::TextureView,
         filter: VolumeFilter,
+        resolution: GatherResolution,
     ) {
         let cubic = filter == VolumeFilter::Cubic;
         let (frame, volume) = (&self.gather_frame_group, &self.gather_volume_group);
-        passes.gather.encode(encoder, out, frame, volume, cubic, self.cube.is_some());
+        let half = (resolution == GatherResolution::Half).then_some((&self.half.0, &self.half.1));
+        passes.gather.encode(encoder, out, frame, volume, cubic, self.cube.is_some(), half);
     }
+}
+
+/// The half-resolution targets, ⌈size/2⌉, and their upsample group.
+fn half_target(
+    device: &wgpu::Device,
+    passes: &BirsmPasses,
+    size: (u32, u32),
+) -> (HalfTargets, wgpu::BindGroup) {
+    let targets = HalfTargets::new(device, size);
+    let group = passes.gather.bind_half(device, &targets);
+    (targets, group)
 }

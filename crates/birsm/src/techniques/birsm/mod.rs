@@ -106,6 +106,31 @@ impl std::fmt::Display for VolumeFilter {
     }
 }
 
+/// At what resolution the gather reads the light volume.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GatherResolution {
+    /// Every pixel (the thesis).
+    Full,
+    /// One pixel of every 2 × 2 block, then a depth- and normal-aware upsample at every pixel
+    /// (`birsm_gather.wgsl` `fs_upsample`): the indirect light is smooth, so a quarter of the
+    /// reads give nearly the same image; surfaces are kept apart by the plane and normal of each
+    /// sample, and the albedo is applied at full resolution. The default.
+    #[default]
+    Half,
+}
+
+crate::ranges::serde_from_str!(GatherResolution, "gather resolution");
+
+impl std::fmt::Display for GatherResolution {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            GatherResolution::Full => "full",
+            GatherResolution::Half => "half",
+        })
+    }
+}
+
 /// Named settings bundles (docs/birsm.md, "Where we differ from the thesis").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -165,6 +190,9 @@ pub struct BirsmSettings {
     /// Default 2 (measured against 1 in
     /// docs/birsm.md); 1 (texel by texel) or 2; the thesis preset uses 1.
     pub rsm_block: u32,
+    /// The gather's resolution. Default [`GatherResolution::Half`]; the thesis preset uses
+    /// [`GatherResolution::Full`].
+    pub gather: GatherResolution,
 }
 
 impl Default for BirsmSettings {
@@ -180,15 +208,17 @@ impl Default for BirsmSettings {
             directional: true,
             occlusion: true,
             rsm_block: 2,
+            gather: GatherResolution::Half,
         }
     }
 }
 
 impl BirsmSettings {
-    /// The settings the light volume depends on: all but the gather's [`VolumeFilter`], so that
-    /// switching the filter keeps the volume (and the static-light cache).
+    /// The settings the light volume depends on: all but the gather's [`VolumeFilter`] and
+    /// [`GatherResolution`], so that switching them keeps the volume (and the static-light
+    /// cache).
     pub fn light_part(&self) -> BirsmSettings {
-        BirsmSettings { filter: VolumeFilter::default(), ..self.clone() }
+        BirsmSettings { filter: VolumeFilter::default(), gather: GatherResolution::default(), ..self.clone() }
     }
 
     /// The light volume's in-plane resolution: one texel per slice thickness, N (the transfer

@@ -26,6 +26,9 @@ struct BirsmGatherParams {
     hemisphere: u32,
     cube_pad: u32,
     unused: u32,
+    // xyz: the camera's position; w: a pixel's footprint per unit of distance, 2·tan(fov_y/2) /
+    // height (the half-resolution upsample's plane tolerance).
+    camera: vec4<f32>,
 };
 
 @group(0) @binding(0) var gbuffer_position: texture_2d<f32>;
@@ -118,29 +121,64 @@ fn cube_axis(p: vec3<f32>, a: u32, na: f32, cubic: bool) -> vec3<f32> {
 
 // Each entry point passes constants, which the compiler folds: no pipeline carries another's
 // reads. The family and cube entry points bind different group-1 resources, so each calls its
-// own shading function.
+// own shading function. The `_half` ones shade one pixel of each 2 × 2 block (its top-left)
+// into a half-resolution target, writing irradiance E (alpha 1 on geometry) for `fs_upsample`.
 @fragment
 fn fs_trilinear(in: FullscreenOut) -> @location(0) vec4<f32> {
-    return shade_families(in, false);
+    return shade_families(in, false, false);
 }
 
 @fragment
 fn fs_cubic(in: FullscreenOut) -> @location(0) vec4<f32> {
-    return shade_families(in, true);
+    return shade_families(in, true, false);
 }
 
 @fragment
 fn fs_cube_trilinear(in: FullscreenOut) -> @location(0) vec4<f32> {
-    return shade_cube(in, false);
+    return shade_cube(in, false, false);
 }
 
 @fragment
 fn fs_cube_cubic(in: FullscreenOut) -> @location(0) vec4<f32> {
-    return shade_cube(in, true);
+    return shade_cube(in, true, false);
+}
+
+@fragment
+fn fs_half_trilinear(in: FullscreenOut) -> HalfOut {
+    return HalfOut(shade_families(in, false, true), sample_plane(in));
+}
+
+@fragment
+fn fs_half_cubic(in: FullscreenOut) -> HalfOut {
+    return HalfOut(shade_families(in, true, true), sample_plane(in));
+}
+
+@fragment
+fn fs_cube_half_trilinear(in: FullscreenOut) -> HalfOut {
+    return HalfOut(shade_cube(in, false, true), sample_plane(in));
+}
+
+@fragment
+fn fs_cube_half_cubic(in: FullscreenOut) -> HalfOut {
+    return HalfOut(shade_cube(in, true, true), sample_plane(in));
+}
+
+// What a half-resolution sample writes: irradiance E (alpha 1 on geometry) and the plane of its
+// surface, unit normal n_s and n_s·x_s, which the upsample tests every pixel against.
+struct HalfOut {
+    @location(0) irradiance: vec4<f32>,
+    @location(1) plane: vec4<f32>,
+};
+
+fn sample_plane(in: FullscreenOut) -> vec4<f32> {
+    let pixel = min(2 * vec2<i32>(in.clip.xy), vec2<i32>(textureDimensions(gbuffer_position)) - 1);
+    let n = textureLoad(gbuffer_normal, pixel, 0).xyz;
+    return vec4<f32>(n, dot(n, textureLoad(gbuffer_position, pixel, 0).xyz));
 }
 
 // The pixel's G-buffer: normalized volume position p, normal n, and albedo/π times the shadow
-// mask (zero where nothing is to be lit).
+// mask (zero where nothing is to be lit). At half resolution (`half`) the block's top-left
+// pixel, unmasked and without albedo: the upsample applies both at every pixel.
 struct Receiver {
     p: vec3<f32>,
     n: vec3<f32>,
@@ -148,12 +186,15 @@ struct Receiver {
     lit: bool,
 };
 
-fn receiver(in: FullscreenOut) -> Receiver {
-    let pixel = vec2<i32>(in.clip.xy);
+fn receiver(in: FullscreenOut, half: bool) -> Receiver {
+    var pixel = vec2<i32>(in.clip.xy);
+    if half {
+        pixel = min(2 * pixel, vec2<i32>(textureDimensions(gbuffer_position)) - 1);
+    }
     let position = textureLoad(gbuffer_position, pixel, 0);
     var r: Receiver;
     var mask = 1.0;
-    if params.shadowed == 1u {
+    if params.shadowed == 1u && !half {
         mask = 1.0 - textureLoad(direct, pixel, 0).a;
     }
     r.lit = position.w != 0.0 && mask > 0.0;
@@ -161,13 +202,16 @@ fn receiver(in: FullscreenOut) -> Receiver {
         return r;
     }
     r.n = textureLoad(gbuffer_normal, pixel, 0).xyz;
-    r.reflectance = textureLoad(gbuffer_albedo, pixel, 0).rgb * INV_PI * mask;
+    r.reflectance = vec3<f32>(1.0);
+    if !half {
+        r.reflectance = textureLoad(gbuffer_albedo, pixel, 0).rgb * INV_PI * mask;
+    }
     r.p = (position.xyz - params.volume_min.xyz) * params.volume_inv_size.xyz;
     return r;
 }
 
-fn shade_cube(in: FullscreenOut, cubic: bool) -> vec4<f32> {
-    let r = receiver(in);
+fn shade_cube(in: FullscreenOut, cubic: bool, half: bool) -> vec4<f32> {
+    let r = receiver(in, half);
     if !r.lit {
         return vec4<f32>(0.0);
     }
@@ -175,8 +219,8 @@ fn shade_cube(in: FullscreenOut, cubic: bool) -> vec4<f32> {
     return vec4<f32>(r.reflectance * e, 1.0);
 }
 
-fn shade_families(in: FullscreenOut, cubic: bool) -> vec4<f32> {
-    let r = receiver(in);
+fn shade_families(in: FullscreenOut, cubic: bool, half: bool) -> vec4<f32> {
+    let r = receiver(in, half);
     if !r.lit {
         return vec4<f32>(0.0);
     }
@@ -196,4 +240,63 @@ fn shade_families(in: FullscreenOut, cubic: bool) -> vec4<f32> {
     e += params.family_scale.y * axis_light(volume_py, volume_ny, cy, wp.y, wn.y, cubic);
     e += params.family_scale.z * axis_light(volume_pz, volume_nz, cz, wp.z, wn.z, cubic);
     return vec4<f32>(r.reflectance * e, 1.0);
+}
+
+// The half-resolution samples (`fs_*_half`): texel (i, j) was shaded at pixel (2i, 2j).
+@group(1) @binding(8) var half_irradiance: texture_2d<f32>;
+@group(1) @binding(9) var half_plane: texture_2d<f32>;
+
+// Half-resolution upsample: each pixel takes the half-resolution samples around it with the
+// weights of a quadratic B-spline over the sample grid (3 × 3 taps; per axis (1/8, 3/4, 1/8) on
+// a sample's own pixel, (1/2, 1/2, 0) between two: the result has a continuous first
+// derivative, so the 2-pixel grid leaves no kinks, where bilinear weights would), each times how
+// surely the sample lies on the pixel's surface — the pixel's distance from the sample's plane
+// against the pixel footprint there (exactly 0 on a common plane, at any angle) and the
+// agreement of the normals, cos⁸ — and applies its own albedo and shadow mask. A small floor on
+// the weight of every sample on geometry keeps a pixel whose surface none of the nine hit from
+// going black. Golden model: none; tests/birsm.rs compares it against the full-resolution
+// gather.
+const UPSAMPLE_FLOOR: f32 = 1e-4;
+
+@fragment
+fn fs_upsample(in: FullscreenOut) -> @location(0) vec4<f32> {
+    let pixel = vec2<i32>(in.clip.xy);
+    let position = textureLoad(gbuffer_position, pixel, 0);
+    var mask = 1.0;
+    if params.shadowed == 1u {
+        mask = 1.0 - textureLoad(direct, pixel, 0).a;
+    }
+    if position.w == 0.0 || mask <= 0.0 {
+        return vec4<f32>(0.0);
+    }
+    let x = position.xyz;
+    let n = textureLoad(gbuffer_normal, pixel, 0).xyz;
+    let inv_footprint = 1.0 / max(params.camera.w * distance(params.camera.xyz, x), 1e-6);
+    let low = vec2<i32>(textureDimensions(half_irradiance));
+    // Per axis: an even pixel 2i sits on sample i (taps i - 1, i, i + 1), an odd one 2i + 1
+    // halfway between i and i + 1 (taps i, i + 1, i + 2, the last of weight 0).
+    let odd = (pixel & vec2<i32>(1)) == vec2<i32>(1);
+    let first = pixel / 2 - select(vec2<i32>(1), vec2<i32>(0), odd);
+    let w0 = select(vec2<f32>(0.125), vec2<f32>(0.5), odd);
+    let w1 = select(vec2<f32>(0.75), vec2<f32>(0.5), odd);
+    let w2 = select(vec2<f32>(0.125), vec2<f32>(0.0), odd);
+    var sum = vec3<f32>(0.0);
+    var weight = 0.0;
+    for (var k = 0; k < 9; k++) {
+        let o = vec2<i32>(k % 3, k / 3);
+        let s = clamp(first + o, vec2<i32>(0), low - 1);
+        let wx = select(select(w2.x, w1.x, o.x == 1), w0.x, o.x == 0);
+        let wy = select(select(w2.y, w1.y, o.y == 1), w0.y, o.y == 0);
+        let e = textureLoad(half_irradiance, s, 0);
+        let plane = textureLoad(half_plane, s, 0);
+        let d = (dot(plane.xyz, x) - plane.w) * inv_footprint;
+        let c = max(dot(n, plane.xyz), 0.0);
+        let c2 = c * c;
+        let c4 = c2 * c2;
+        let w = wx * wy * e.a * (exp(-d * d) * c4 * c4 + UPSAMPLE_FLOOR);
+        sum += w * e.rgb;
+        weight += w;
+    }
+    let albedo = textureLoad(gbuffer_albedo, pixel, 0).rgb;
+    return vec4<f32>(albedo * INV_PI * mask * sum / max(weight, 1e-20), 1.0);
 }

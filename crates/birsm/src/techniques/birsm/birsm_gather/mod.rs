@@ -29,16 +29,49 @@ pub struct BirsmGatherParams {
     pub cube_pad: u32,
     /// Unused.
     pub unused: u32,
+    /// Camera position; w: a pixel's footprint per unit of distance, 2·tan(fov_y/2) / height.
+    pub camera: [f32; 4],
+}
+
+/// Format of the half-resolution samples' planes (normal, n·x).
+pub const HALF_PLANE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+
+/// The half-resolution samples ([`super::GatherResolution::Half`]): irradiance and surface plane
+/// at ⌈size/2⌉.
+#[derive(Debug)]
+pub struct HalfTargets {
+    /// Irradiance E (rgb), alpha 1 on geometry.
+    pub irradiance: crate::passes::Target,
+    /// Unit normal (xyz) and n·x (w) of the sample's surface.
+    pub plane: crate::passes::Target,
+}
+
+impl HalfTargets {
+    /// Allocates the targets for a `size` frame.
+    pub fn new(device: &wgpu::Device, size: (u32, u32)) -> Self {
+        let low = (size.0.div_ceil(2), size.1.div_ceil(2));
+        let t = |label, format| {
+            crate::passes::Target::new(device, label, low, format, crate::passes::READABLE_TARGET)
+        };
+        Self {
+            irradiance: t("birsm_gather_half_irradiance", crate::passes::rsm_gather::INDIRECT_FORMAT),
+            plane: t("birsm_gather_half_plane", HALF_PLANE_FORMAT),
+        }
+    }
 }
 
 /// The gather pipeline.
 #[derive(Debug)]
 pub struct BirsmGatherPass {
-    /// `[cube][cubic]`: trilinear (`fs_trilinear`) and tricubic (`fs_cubic`) reconstruction
+    /// `[half][cube][cubic]`: at full or half resolution (`fs_*_half`), trilinear (`fs_trilinear`) and tricubic (`fs_cubic`) reconstruction
     /// of the family volumes, and of the ambient cube (`fs_cube_*`, with directional
     /// transfer), each its own pipeline, so that none pays for another's code (a CPU rasteriser
     /// runs both sides of a branch).
-    pipelines: [[wgpu::RenderPipeline; 2]; 2],
+    pipelines: [[[wgpu::RenderPipeline; 2]; 2]; 2],
+    /// The half-resolution upsample (`fs_upsample`).
+    upsample: wgpu::RenderPipeline,
+    /// Group 1 of the upsample: the half-resolution irradiance.
+    pub half_layout: wgpu::BindGroupLayout,
     /// Group 0: the frame.
     pub frame_layout: wgpu::BindGroupLayout,
     /// Group 1 of the family pipelines: the six family volumes and their trilinear sampler.
@@ -73,24 +106,47 @@ impl BirsmGatherPass {
             ],
         });
         let module = shaders::module(device, "birsm_gather_shader", Self::source());
+        let families = [&frame_layout, &volume_layout];
+        let cubes = [&frame_layout, &cube_layout];
+        let filters = |label: &str, prefix: &str, layouts: &[&wgpu::BindGroupLayout]| {
+            crate::passes::filter_pipelines(device, label, &module, prefix, layouts)
+        };
+        // The half-resolution pipelines write the samples' irradiance and planes.
+        let half = |label: &str, prefix: &str, layouts: &[&wgpu::BindGroupLayout]| {
+            ["trilinear", "cubic"].map(|filter| {
+                crate::passes::fullscreen_pipeline(
+                    device,
+                    &format!("{label}_{filter}_pipeline"),
+                    &module,
+                    &format!("{prefix}_{filter}"),
+                    layouts,
+                    &[crate::passes::rsm_gather::INDIRECT_FORMAT, HALF_PLANE_FORMAT],
+                    &[],
+                )
+            })
+        };
         let pipelines = [
-            crate::passes::filter_pipelines(
-                device,
-                "birsm_gather",
-                &module,
-                "fs",
-                &[&frame_layout, &volume_layout],
-            ),
-            crate::passes::filter_pipelines(
-                device,
-                "birsm_gather_cube",
-                &module,
-                "fs_cube",
-                &[&frame_layout, &cube_layout],
-            ),
+            [filters("birsm_gather", "fs", &families), filters("birsm_gather_cube", "fs_cube", &cubes)],
+            [
+                half("birsm_gather_half", "fs_half", &families),
+                half("birsm_gather_cube_half", "fs_cube_half", &cubes),
+            ],
         ];
+        let half_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("birsm_gather_half_layout"),
+            entries: &[crate::passes::texture_entry(8, fragment), crate::passes::texture_entry(9, fragment)],
+        });
+        let upsample = crate::passes::fullscreen_pipeline(
+            device,
+            "birsm_gather_upsample_pipeline",
+            &module,
+            "fs_upsample",
+            &[&frame_layout, &half_layout],
+            &[crate::passes::rsm_gather::INDIRECT_FORMAT],
+            &[],
+        );
         let sampler = crate::passes::linear_sampler(device, "birsm_gather_volume_sampler");
-        Self { pipelines, frame_layout, volume_layout, cube_layout, sampler }
+        Self { pipelines, upsample, half_layout, frame_layout, volume_layout, cube_layout, sampler }
     }
 
     /// Group 0 over the frame.
@@ -137,8 +193,20 @@ impl BirsmGatherPass {
         })
     }
 
+    /// Group 1 of the upsample over the half-resolution irradiance.
+    pub fn bind_half(&self, device: &wgpu::Device, half: &HalfTargets) -> wgpu::BindGroup {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("birsm_gather_half_bind_group"),
+            layout: &self.half_layout,
+            entries: &[view_entry(8, &half.irradiance.view), view_entry(9, &half.plane.view)],
+        })
+    }
+
     /// Records the gather into `out`, with the tricubic reconstruction when `cubic`, from the
-    /// ambient cube (`volume` from [`Self::bind_cube`]) when `cube`.
+    /// ambient cube (`volume` from [`Self::bind_cube`]) when `cube`; with `half` (the
+    /// half-resolution target and its [`Self::bind_half`] group) at half resolution, then the
+    /// upsample into `out`.
+    #[allow(clippy::too_many_arguments)]
     pub fn encode(
         &self,
         encoder: &mut wgpu::CommandEncoder,
@@ -147,8 +215,34 @@ impl BirsmGatherPass {
         volume: &wgpu::BindGroup,
         cubic: bool,
         cube: bool,
+        half: Option<(&HalfTargets, &wgpu::BindGroup)>,
     ) {
-        let pipeline = &self.pipelines[cube as usize][cubic as usize];
-        crate::passes::draw_fullscreen(encoder, "birsm_gather_pass", pipeline, &[frame, volume], &[out]);
+        let pipeline = &self.pipelines[half.is_some() as usize][cube as usize][cubic as usize];
+        match half {
+            None => crate::passes::draw_fullscreen(
+                encoder,
+                "birsm_gather_pass",
+                pipeline,
+                &[frame, volume],
+                &[out],
+            ),
+            Some((targets, group)) => {
+                let views = [&targets.irradiance.view, &targets.plane.view];
+                crate::passes::draw_fullscreen(
+                    encoder,
+                    "birsm_gather_half_pass",
+                    pipeline,
+                    &[frame, volume],
+                    &views,
+                );
+                crate::passes::draw_fullscreen(
+                    encoder,
+                    "birsm_gather_upsample_pass",
+                    &self.upsample,
+                    &[frame, group],
+                    &[out],
+                );
+            }
+        }
     }
 }
