@@ -533,19 +533,7 @@ impl Viewer {
 
     /// Reads back what the debug view shows and uploads it for egui.
     fn update_debug_image(&mut self) -> Result<()> {
-        use birsm::debug::DebugView;
-        let view = match self.panel.view {
-            View::Final => return Ok(()),
-            View::Indirect => DebugView::Indirect,
-            View::Direct => DebugView::Direct,
-            View::Albedo => DebugView::Albedo,
-            View::Normals => DebugView::Normals,
-            View::RsmFlux => DebugView::RsmFlux,
-            View::RsmNormals => DebugView::RsmNormals,
-            View::Slices => DebugView::Slices,
-            View::Volume => DebugView::Volume,
-            View::LpvGrid => DebugView::Lpv,
-        };
+        let View::Stage(view) = self.panel.view else { return Ok(()) };
         let image = match birsm::debug::debug_image(&self.frame, view) {
             Ok(image) => image,
             // A view the technique has nothing for: say so and go back to the frame.

@@ -3,6 +3,7 @@
 
 use crate::camera::{CameraController, CameraMode};
 use crate::light::LightControl;
+use birsm::debug::DebugView;
 use birsm::ranges;
 use birsm::settings::IndirectOn;
 use birsm::techniques::birsm::{GatherResolution, Injection, Preset, Receiver, VolumeFilter};
@@ -12,59 +13,37 @@ use std::collections::VecDeque;
 use std::ops::RangeInclusive;
 use std::path::PathBuf;
 
-/// What the viewport shows.
+/// What the viewport shows: the final frame, or one of the library's debug views.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum View {
     /// The final tone-mapped frame.
     Final,
-    /// The indirect light alone, at the current exposure.
-    Indirect,
-    /// The direct light alone.
-    Direct,
-    /// G-buffer albedo.
-    Albedo,
-    /// G-buffer normals, mapped from [-1, 1] to [0, 1].
-    Normals,
-    /// The RSM's reflected flux.
-    RsmFlux,
-    /// The RSM's normals.
-    RsmNormals,
-    /// BIRSM's slice images (mip 2), one row per family.
-    Slices,
-    /// A cross-section of each family's BIRSM light volume.
-    Volume,
-    /// LPV's accumulated grid across z and y, and its geometry volume.
-    LpvGrid,
+    /// An intermediate stage ([`DebugView`]).
+    Stage(DebugView),
 }
 
 impl View {
     /// Every view, in the order the panel lists them.
     pub const ALL: [View; 10] = [
         View::Final,
-        View::Indirect,
-        View::Direct,
-        View::Albedo,
-        View::Normals,
-        View::RsmFlux,
-        View::RsmNormals,
-        View::Slices,
-        View::Volume,
-        View::LpvGrid,
+        View::Stage(DebugView::Indirect),
+        View::Stage(DebugView::Direct),
+        View::Stage(DebugView::Albedo),
+        View::Stage(DebugView::Normals),
+        View::Stage(DebugView::RsmFlux),
+        View::Stage(DebugView::RsmNormals),
+        View::Stage(DebugView::Slices),
+        View::Stage(DebugView::Volume),
+        View::Stage(DebugView::Lpv),
     ];
 
-    /// The name scripts use.
+    /// The name scripts use (the debug view's, but `lpv-grid` for LPV's grid, as scripts have
+    /// always said).
     pub fn name(self) -> &'static str {
         match self {
             View::Final => "final",
-            View::Indirect => "indirect",
-            View::Direct => "direct",
-            View::Albedo => "albedo",
-            View::Normals => "normals",
-            View::RsmFlux => "rsm-flux",
-            View::RsmNormals => "rsm-normals",
-            View::Slices => "slices",
-            View::Volume => "volume",
-            View::LpvGrid => "lpv-grid",
+            View::Stage(DebugView::Lpv) => "lpv-grid",
+            View::Stage(d) => d.name(),
         }
     }
 
