@@ -58,6 +58,12 @@ impl GiCamera {
         }
     }
 
+    /// A pixel's footprint per unit of distance in a frame `height` pixels high,
+    /// 2·tan(fov_y/2) / height.
+    pub fn pixel_angle(&self, height: u32) -> f32 {
+        2.0 * (0.5 * self.fov_y).tan() / height as f32
+    }
+
     fn uniform(&self) -> CameraUniform {
         CameraUniform {
             view_proj: self.view_proj.to_cols_array_2d(),
@@ -173,13 +179,7 @@ impl LightView {
     ) -> Result<Self> {
         let geometry = match geometry {
             LightGeometry::Rsm(host) => {
-                let b = host.bounds;
-                if !(b.min.is_finite() && b.max.is_finite() && b.max.cmpgt(b.min).all()) {
-                    return Err(Error::InvalidSettings(format!(
-                        "host RSM: bounds {:?}..{:?} must be finite with max > min on every axis",
-                        b.min, b.max
-                    )));
-                }
+                check_bounds("host RSM", host.bounds)?;
                 return Ok(Self::Host(host));
             }
             LightGeometry::Scene(scene) => Drawn::Scene(scene),
@@ -338,9 +338,16 @@ fn validate_host(host: &HostGeometry) -> Result<()> {
     if let Some(d) = host.draws.iter().find(|d| d.albedo.iter().any(|a| !(0.0..=1.0).contains(a))) {
         return bad(format!("albedo {:?} outside 0..=1", d.albedo));
     }
-    let b = host.bounds;
+    check_bounds("host geometry", host.bounds)
+}
+
+/// A host's scene bounds must be a box: finite, max > min on every axis.
+fn check_bounds(what: &str, b: Aabb) -> Result<()> {
     if !(b.min.is_finite() && b.max.is_finite() && b.max.cmpgt(b.min).all()) {
-        return bad(format!("bounds {:?}..{:?} must be finite with max > min on every axis", b.min, b.max));
+        return Err(Error::InvalidSettings(format!(
+            "{what}: bounds {:?}..{:?} must be finite with max > min on every axis",
+            b.min, b.max
+        )));
     }
     Ok(())
 }
@@ -631,16 +638,12 @@ impl Gi {
         self.last_light = light_uniform;
         let shadowed = s.indirect_on == IndirectOn::Shadowed;
         let (flux_scale, size) = (light_uniform.flux_scale(), self.frame.size);
+        let (eye, pixel_angle) = (camera.position, camera.pixel_angle(size.1));
         match &self.resources {
             Resources::Direct => {}
-            Resources::Rsm(r) => r.write_params(&self.queue, camera.position, camera.fov_y, size, shadowed),
-            Resources::Birsm(b) => {
-                let pixel_angle = 2.0 * (0.5 * camera.fov_y).tan() / size.1 as f32;
-                b.write_gather_params(&self.queue, flux_scale, shadowed, camera.position, pixel_angle)
-            }
-            Resources::Lpv(l) => {
-                l.write_params(&self.queue, camera.position, camera.fov_y, size, flux_scale, shadowed)
-            }
+            Resources::Rsm(r) => r.write_params(&self.queue, eye, pixel_angle, size, shadowed),
+            Resources::Birsm(b) => b.write_gather_params(&self.queue, flux_scale, shadowed, eye, pixel_angle),
+            Resources::Lpv(l) => l.write_params(&self.queue, eye, pixel_angle, size, flux_scale, shadowed),
         }
         let lpv_occlusion = s.technique == Technique::Lpv && s.lpv.occlusion;
         self.key = Some(LightCacheKey {

@@ -197,7 +197,7 @@ impl LpvResources {
         &self,
         queue: &wgpu::Queue,
         camera_position: glam::Vec3,
-        fov_y: f32,
+        pixel_angle: f32,
         size: (u32, u32),
         flux_scale: f32,
         shadowed: bool,
@@ -215,7 +215,7 @@ impl LpvResources {
             scales: [
                 fixed_point_scale(self.rsm_resolution * self.rsm_resolution),
                 geometry_fixed_point_scale(surfels),
-                2.0 * (0.5 * fov_y).tan() / size.1 as f32,
+                pixel_angle,
                 0.0,
             ],
             camera: camera_position.extend(1.0).to_array(),

@@ -57,13 +57,13 @@ impl RsmResources {
         }
     }
 
-    /// Writes the gather's parameters for a frame of `size` seen from `camera_position` with
-    /// vertical field of view `fov_y`.
+    /// Writes the gather's parameters for a frame of `size` seen from `camera_position`, a pixel
+    /// covering `pixel_angle` (2·tan(fov_y/2) / height) per unit of distance.
     pub fn write_params(
         &self,
         queue: &wgpu::Queue,
         camera_position: glam::Vec3,
-        fov_y: f32,
+        pixel_angle: f32,
         size: (u32, u32),
         shadowed: bool,
     ) {
@@ -73,12 +73,7 @@ impl RsmResources {
             brute_force: s.brute_force as u32,
             resolution: s.resolution,
             shadowed: shadowed as u32,
-            lowres: [
-                s.interpolate.max(1) as f32,
-                2.0 * (fov_y * 0.5).tan() / size.1 as f32,
-                size.0 as f32,
-                size.1 as f32,
-            ],
+            lowres: [s.interpolate.max(1) as f32, pixel_angle, size.0 as f32, size.1 as f32],
             camera: camera_position.extend(1.0).to_array(),
         };
         queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&gather));
