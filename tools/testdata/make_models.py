@@ -8,6 +8,8 @@ textured-quad.gltf   a 2 x 2 m quad at z = 0 facing +z, external .bin and a quad
 hierarchy.glb        one cube mesh instanced by nested nodes: parent (translate, scale) ->
                      child (rotate), and a mirrored child (scale -1), plus a floor; no textures
 spot.gltf            a floor lit by a KHR spot light straight down, with a camera; data URIs only
+lamps.gltf           spot.gltf's floor lit by two KHR lights: a point light 2 m above (-1, 0, 0)
+                     and spot.gltf's spot above (1, 0, 0)
 cutout.gltf          textured-quad's quad with alpha MASK: the texture's left half is transparent
 box.obj (+ .mtl)     an OBJ quad with a map_Kd texture (quadrants.png), v up the image
 """
@@ -196,6 +198,32 @@ def spot():
     write_gltf("spot.gltf", doc, buf)
 
 
+def lamps():
+    buf = Buffer()
+    floor = [(-4, 0, -4), (4, 0, -4), (4, 0, 4), (-4, 0, 4)]
+    attrs, idx = mesh_accessors(buf, floor, [(0, 1, 0)] * 4, None, [0, 2, 1, 0, 3, 2])
+    doc = {
+        "extensionsUsed": ["KHR_lights_punctual"],
+        "extensions": {"KHR_lights_punctual": {"lights": [
+            {"type": "point", "intensity": 8.0, "color": [1, 0.8, 0.6], "range": 5.0},
+            {"type": "spot", "intensity": 20.0, "color": [1, 0.9, 0.8],
+             "spot": {"innerConeAngle": 0.2, "outerConeAngle": 0.35}}]}},
+        "scene": 0,
+        "scenes": [{"nodes": [0, 1, 2, 3]}],
+        "nodes": [
+            {"name": "floor", "mesh": 0},
+            {"name": "lamp", "translation": [-1, 2, 0], "extensions": {"KHR_lights_punctual": {"light": 0}}},
+            {"name": "spot", "translation": [1, 3, 0], "rotation": [-math.sqrt(0.5), 0, 0, math.sqrt(0.5)],
+             "extensions": {"KHR_lights_punctual": {"light": 1}}},
+            {"name": "camera", "camera": 0, "translation": [0, 6, 0], "rotation": [-math.sqrt(0.5), 0, 0, math.sqrt(0.5)]},
+        ],
+        "cameras": [{"type": "perspective", "perspective": {"yfov": 1.2, "aspectRatio": 1.0, "znear": 0.1}}],
+        "meshes": [{"name": "floor", "primitives": [{"attributes": attrs, "indices": idx, "material": 0}]}],
+        "materials": [{"name": "grey", "pbrMetallicRoughness": {"baseColorFactor": [0.6, 0.6, 0.6, 1]}}],
+    }
+    write_gltf("lamps.gltf", doc, buf)
+
+
 def obj():
     with open(os.path.join(OUT, "box.mtl"), "w") as f:
         f.write("newmtl quadrants\nKd 0.9 0.9 0.9\nmap_Kd quadrants.png\n")
@@ -214,6 +242,7 @@ if __name__ == "__main__":
     textured_quad("cutout.gltf", cutout=True)
     hierarchy()
     spot()
+    lamps()
     obj()
     for name in sorted(os.listdir(OUT)):
         print(name, os.path.getsize(os.path.join(OUT, name)), "bytes")

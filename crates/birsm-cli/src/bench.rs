@@ -7,7 +7,6 @@
 //! them (lavapipe does); otherwise only the CPU wall time per frame is reported.
 
 use anyhow::{Context, Result};
-use birsm::scene::Light;
 use birsm::techniques::birsm::{BirsmSettings, GatherResolution, Preset, VolumeFilter};
 use birsm::techniques::lpv::LpvSettings;
 use birsm::{GpuContext, Offscreen, RenderSettings, Scene, Technique};
@@ -97,13 +96,6 @@ struct Report {
     rows: Vec<Row>,
 }
 
-fn turn(light: &mut Light, degrees: f32) {
-    let q = glam::Quat::from_rotation_y(degrees.to_radians());
-    match light {
-        Light::Directional(d) => d.direction = q * d.direction,
-        Light::Spot(s) => s.direction = q * s.direction,
-    }
-}
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
     let i = ((sorted.len() - 1) as f64 * p).round() as usize;
@@ -198,7 +190,9 @@ fn measure(
     for i in 0..frames + 2 {
         for ((_, _, moving), (frame, m)) in rows.iter().zip(state.iter_mut()) {
             if *moving {
-                turn(&mut frame.scene.light, if i % 2 == 0 { 0.1 } else { -0.1 });
+                // Every light moves: the worst case for the per-light RSM cache.
+                let (bounds, degrees) = (frame.scene.bounds(), if i % 2 == 0 { 0.1 } else { -0.1 });
+                frame.scene.lights.iter_mut().for_each(|l| *l = l.turned(degrees, &bounds));
             }
             let start = Instant::now();
             frame.render()?;

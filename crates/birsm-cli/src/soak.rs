@@ -66,6 +66,11 @@ fn turn(light: &mut Light, degrees: f32, frame: u64) {
             let sign = if phase < 20.0 { 1.0 } else { -1.0 };
             s.direction = glam::Quat::from_rotation_y(sign * degrees.to_radians()) * s.direction;
         }
+        Light::Point(p) => {
+            // Back and forth along x by a millimetre-scale step (its own units).
+            let phase = (frame as f32 * degrees).rem_euclid(40.0);
+            p.position.x += if phase < 20.0 { degrees } else { -degrees };
+        }
     }
 }
 
@@ -151,7 +156,7 @@ pub fn run(args: SoakArgs) -> Result<()> {
         if elapsed >= total || args.frames.is_some_and(|f| frames >= f) {
             break;
         }
-        turn(&mut frame.scene.light, args.turn, frames);
+        frame.scene.lights.iter_mut().for_each(|l| turn(l, args.turn, frames));
         frame.render().context("rendering")?;
         if args.timing {
             frame.renderer.last_frame_pass_times()?;

@@ -3,7 +3,7 @@
 //! beside the side panel, and presents through a wgpu surface.
 
 use crate::camera::{CameraController, CameraMode};
-use crate::light::LightControl;
+use crate::light::{LightControl, Lights};
 use crate::panel::{Action, FrameTimes, PanelState, View, HISTORY};
 use crate::script::{set_setting, Command, Script};
 use anyhow::{bail, Context, Result};
@@ -118,7 +118,7 @@ struct Viewer {
     gpu: GpuContext,
     frame: Offscreen,
     camera: CameraController,
-    light: LightControl,
+    lights: Lights,
     panel: PanelState,
     egui_ctx: egui::Context,
     egui_state: egui_winit::State,
@@ -239,7 +239,7 @@ impl Viewer {
         };
         Ok(Viewer {
             camera: CameraController::new(scene.camera, bounds.size().length()),
-            light: LightControl::new(&scene.light),
+            lights: Lights::new(&scene.lights),
             window,
             surface,
             config,
@@ -313,11 +313,11 @@ impl Viewer {
             }
         };
         let bounds = self.frame.scene.bounds();
-        let (panel, camera, light) = (&mut self.panel, &mut self.camera, &mut self.light);
+        let (panel, camera, lights) = (&mut self.panel, &mut self.camera, &mut self.lights);
         let ctx = self.egui_ctx.clone();
         let output = ctx.run_ui(raw, |ui| {
             egui::Panel::left("birsm_panel").exact_size(PANEL_WIDTH).show(ui, |ui| {
-                panel.show(ui, camera, light, bounds, &mut actions);
+                panel.show(ui, camera, lights, bounds, &mut actions);
             });
             egui::CentralPanel::no_frame().show(ui, |ui| {
                 let rect = ui.available_rect_before_wrap();
@@ -366,16 +366,16 @@ impl Viewer {
                 );
             }
         }
-        self.light.update(dt as f32);
+        self.lights.update(dt as f32);
         if self.panel.timing != self.timing_on {
             self.apply_timing();
         }
 
         // 3. The frame recipe, into the offscreen display image.
-        let (camera, light) = (self.camera.camera(), self.light.light());
+        let (camera, lights) = (self.camera.camera(), self.lights.lights());
         self.frame.scene.camera = camera;
-        self.frame.scene.light = light;
-        self.frame.submit(&camera, &light);
+        self.frame.submit(&camera, &lights)?;
+        self.frame.scene.lights = lights;
         let passes = if self.panel.timing {
             self.frame.renderer.last_frame_pass_times()?.unwrap_or_default()
         } else {
@@ -619,7 +619,7 @@ impl Viewer {
         self.panel.settings = settings;
         self.panel.scene = scene.name.clone();
         self.camera = CameraController::new(scene.camera, scene.bounds().size().length());
-        self.light = LightControl::new(&scene.light);
+        self.lights = Lights::new(&scene.lights);
         self.window.set_title(&format!("birsm-viewer — {}", scene.name));
         Ok(format!("loaded {} ({} triangles)", scene.name, scene.triangle_count()))
     }
@@ -637,7 +637,8 @@ impl Viewer {
             scene: Some(scene),
             settings: self.frame.renderer.settings().clone(),
             camera: Some(CameraDesc::from_camera(&self.camera.camera())),
-            light: Some(LightDesc::from_light(&self.light.light())),
+            light: None,
+            lights: self.lights.lights().iter().map(LightDesc::from_light).collect(),
         }
     }
 
@@ -671,15 +672,13 @@ impl Viewer {
         fn spot(light: &mut LightControl) -> Result<&mut crate::light::Spot> {
             match light {
                 LightControl::Spot(s) => Ok(s),
-                LightControl::Sun(_) => Err(anyhow::anyhow!("this scene's light is a sun, not a spot light")),
+                other => Err(anyhow::anyhow!("the edited light is a {}, not a spot light", other.kind())),
             }
         }
         fn sun(light: &mut LightControl) -> Result<&mut crate::light::Sun> {
             match light {
                 LightControl::Sun(s) => Ok(s),
-                LightControl::Spot(_) => {
-                    Err(anyhow::anyhow!("this scene's light is a spot light, not a sun"))
-                }
+                other => Err(anyhow::anyhow!("the edited light is a {}, not a sun", other.kind())),
             }
         }
         match command {
@@ -694,15 +693,27 @@ impl Viewer {
                 self.panel.settings = s;
             }
             Command::Debug(v) => self.panel.view = v,
-            Command::Time(t) => sun(&mut self.light)?.time_h = t.rem_euclid(24.0),
-            Command::Animate(on) => sun(&mut self.light)?.animate = on,
-            Command::LightStrength(s) => match &mut self.light {
+            Command::Time(t) => sun(self.lights.selected_mut())?.time_h = t.rem_euclid(24.0),
+            Command::Animate(on) => sun(self.lights.selected_mut())?.animate = on,
+            Command::SelectLight(n) => {
+                if n >= self.lights.controls.len() {
+                    bail!("`light {}`: the scene has {} lights", n + 1, self.lights.controls.len());
+                }
+                self.lights.selected = n;
+            }
+            Command::LightStrength(s) => match self.lights.selected_mut() {
                 LightControl::Sun(l) => l.strength = s,
                 LightControl::Spot(l) => l.strength = s,
+                LightControl::Point(l) => l.strength = s,
             },
-            Command::SpotPosition(p) => spot(&mut self.light)?.position = glam::Vec3::from(p),
+            Command::SpotPosition(p) => spot(self.lights.selected_mut())?.position = glam::Vec3::from(p),
+            Command::LightPosition(p) => match self.lights.selected_mut() {
+                LightControl::Spot(l) => l.position = glam::Vec3::from(p),
+                LightControl::Point(l) => l.position = glam::Vec3::from(p),
+                LightControl::Sun(_) => bail!("the edited light is a sun: it has no position"),
+            },
             Command::SpotAim { azimuth_deg, elevation_deg } => {
-                let s = spot(&mut self.light)?;
+                let s = spot(self.lights.selected_mut())?;
                 s.azimuth_deg = azimuth_deg;
                 s.elevation_deg = elevation_deg;
             }

@@ -1,7 +1,8 @@
 //! Light control: the sun follows a time of day (the thesis' day-night cycle), a spot light is
-//! placed and aimed with sliders. Both keep the scene light's strength and colour, scaled.
+//! placed and aimed with sliders, a point light placed. All keep the scene light's strength and
+//! colour, scaled. A scene with several lights has one control each; the panel edits one.
 
-use birsm::scene::{DirectionalLight, SpotLight};
+use birsm::scene::{DirectionalLight, PointLight, SpotLight};
 use birsm::Light;
 use glam::Vec3;
 
@@ -52,13 +53,58 @@ pub struct Spot {
     base: f32,
 }
 
-/// The light the viewer renders with.
+/// A point light placed by position.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Point {
+    /// Position, scene units.
+    pub position: Vec3,
+    /// Intensity scale against the scene's, default 1.
+    pub strength: f32,
+    /// Colour, max channel 1.
+    pub colour: [f32; 3],
+    base: f32,
+}
+
+/// One light the viewer renders with.
 #[derive(Debug, Clone, PartialEq)]
 pub enum LightControl {
     /// A directional light.
     Sun(Sun),
     /// A spot light.
     Spot(Spot),
+    /// A point light.
+    Point(Point),
+}
+
+/// Every light of the scene, and the one the panel and the script's light commands edit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Lights {
+    /// One control per light, in the scene's order.
+    pub controls: Vec<LightControl>,
+    /// Index of the edited light.
+    pub selected: usize,
+}
+
+impl Lights {
+    /// Controls that start at `lights`, the first selected.
+    pub fn new(lights: &[Light]) -> Self {
+        Self { controls: lights.iter().map(LightControl::new).collect(), selected: 0 }
+    }
+
+    /// The edited light.
+    pub fn selected_mut(&mut self) -> &mut LightControl {
+        &mut self.controls[self.selected]
+    }
+
+    /// Advances animated suns by `dt` seconds.
+    pub fn update(&mut self, dt: f32) {
+        self.controls.iter_mut().for_each(|c| c.update(dt));
+    }
+
+    /// The lights to render with.
+    pub fn lights(&self) -> Vec<Light> {
+        self.controls.iter().map(LightControl::light).collect()
+    }
 }
 
 fn split(c: Vec3) -> (f32, [f32; 3]) {
@@ -121,6 +167,19 @@ impl LightControl {
                     base,
                 })
             }
+            Light::Point(p) => {
+                let (base, colour) = split(p.intensity);
+                LightControl::Point(Point { position: p.position, strength: 1.0, colour, base })
+            }
+        }
+    }
+
+    /// What kind of light it is, for the panel.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            LightControl::Sun(_) => "sun",
+            LightControl::Spot(_) => "spot",
+            LightControl::Point(_) => "point",
         }
     }
 
@@ -154,6 +213,10 @@ impl LightControl {
                 cutoff_deg: s.cutoff_deg,
                 beam_width_deg: s.cutoff_deg * s.beam_fraction,
             }),
+            LightControl::Point(p) => Light::Point(PointLight {
+                position: p.position,
+                intensity: Vec3::from(p.colour) * p.base * p.strength,
+            }),
         }
     }
 }
@@ -170,8 +233,8 @@ mod tests {
     fn noon_and_a_fresh_spot_reproduce_the_scene_light() {
         for name in ["room", "cornell"] {
             let scene = birsm::Scene::builtin(name).unwrap();
-            let back = LightControl::new(&scene.light).light();
-            match (back, scene.light) {
+            let back = LightControl::new(&scene.lights[0]).light();
+            match (back, scene.lights[0]) {
                 (Light::Directional(a), Light::Directional(b)) => {
                     assert!(
                         close(a.direction, b.direction) && close(a.irradiance, b.irradiance),
@@ -193,7 +256,7 @@ mod tests {
     #[test]
     fn the_sun_rises_in_the_morning_sets_at_night_and_turns_15_degrees_an_hour() {
         let scene = birsm::Scene::builtin("room").unwrap();
-        let LightControl::Sun(mut sun) = LightControl::new(&scene.light) else { panic!("room has a sun") };
+        let LightControl::Sun(mut sun) = LightControl::new(&scene.lights[0]) else { panic!("room has a sun") };
         let (e12, a12) = sun.angles();
         sun.time_h = 9.0;
         let (e9, a9) = sun.angles();
@@ -208,7 +271,7 @@ mod tests {
     #[test]
     fn animation_wraps_around_midnight() {
         let scene = birsm::Scene::builtin("room").unwrap();
-        let mut c = LightControl::new(&scene.light);
+        let mut c = LightControl::new(&scene.lights[0]);
         if let LightControl::Sun(s) = &mut c {
             s.animate = true;
             s.hours_per_second = 2.0;

@@ -2,7 +2,7 @@
 //! camera controls, debug views, view files, and a live per-pass time graph.
 
 use crate::camera::{CameraController, CameraMode};
-use crate::light::LightControl;
+use crate::light::{LightControl, Lights};
 use birsm::debug::DebugView;
 use birsm::ranges;
 use birsm::settings::IndirectOn;
@@ -153,7 +153,7 @@ impl PanelState {
         &mut self,
         ui: &mut egui::Ui,
         camera: &mut CameraController,
-        light: &mut LightControl,
+        lights: &mut Lights,
         bounds: birsm::scene::Aabb,
         actions: &mut Vec<Action>,
     ) {
@@ -162,7 +162,7 @@ impl PanelState {
             ui.separator();
             self.scene_section(ui, actions);
             egui::CollapsingHeader::new("Technique").default_open(true).show(ui, |ui| self.technique(ui));
-            egui::CollapsingHeader::new("Light").default_open(true).show(ui, |ui| light_section(ui, light, bounds));
+            egui::CollapsingHeader::new("Light").default_open(true).show(ui, |ui| lights_section(ui, lights, bounds));
             egui::CollapsingHeader::new("Camera").default_open(false).show(ui, |ui| camera_section(ui, camera));
             if self.settings.technique.uses_rsm() {
                 egui::CollapsingHeader::new("RSM").default_open(self.settings.technique == Technique::Rsm).show(ui, |ui| self.rsm(ui));
@@ -394,6 +394,22 @@ fn filter_combo(ui: &mut egui::Ui, label: &str, filter: &mut VolumeFilter) {
     });
 }
 
+/// With several lights, a choice of the one to edit, then its controls.
+fn lights_section(ui: &mut egui::Ui, lights: &mut Lights, bounds: birsm::scene::Aabb) {
+    if lights.controls.len() > 1 {
+        let label = |i: usize, c: &LightControl| format!("light {} ({})", i + 1, c.kind());
+        egui::ComboBox::from_label("edit")
+            .selected_text(label(lights.selected, &lights.controls[lights.selected]))
+            .show_ui(ui, |ui| {
+                for i in 0..lights.controls.len() {
+                    let text = label(i, &lights.controls[i]);
+                    ui.selectable_value(&mut lights.selected, i, text);
+                }
+            });
+    }
+    light_section(ui, lights.selected_mut(), bounds);
+}
+
 fn light_section(ui: &mut egui::Ui, light: &mut LightControl, bounds: birsm::scene::Aabb) {
     match light {
         LightControl::Sun(s) => {
@@ -418,6 +434,15 @@ fn light_section(ui: &mut egui::Ui, light: &mut LightControl, bounds: birsm::sce
             ui.add(Slider::new(&mut s.cutoff_deg, 1.0..=85.0).text("cone half-angle (°)"));
             ui.add(Slider::new(&mut s.strength, 0.01..=100.0).logarithmic(true).text("strength"));
             colour_row(ui, "colour", &mut s.colour);
+        }
+        LightControl::Point(p) => {
+            let size = bounds.size().max_element();
+            let (lo, hi) = (bounds.min - 0.25 * size, bounds.max + 0.25 * size);
+            ui.add(Slider::new(&mut p.position.x, lo.x..=hi.x).text("x"));
+            ui.add(Slider::new(&mut p.position.y, lo.y..=hi.y).text("y"));
+            ui.add(Slider::new(&mut p.position.z, lo.z..=hi.z).text("z"));
+            ui.add(Slider::new(&mut p.strength, 0.01..=100.0).logarithmic(true).text("strength"));
+            colour_row(ui, "colour", &mut p.colour);
         }
     }
 }

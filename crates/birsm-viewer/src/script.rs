@@ -8,8 +8,10 @@
 //! | `preset default\|thesis` | a BIRSM preset |
 //! | `debug VIEW` | the view shown: final, indirect, direct, albedo, normals, rsm-flux, rsm-normals, slices, volume, lpv-grid |
 //! | `time HOURS` / `animate on\|off` | the sun's time of day, its animation |
+//! | `light N` | edit light N (1-based) of a scene with several; the light commands act on it |
 //! | `light-strength S` | light strength relative to the scene's |
 //! | `spot-position X Y Z` / `spot-aim AZIMUTH ELEVATION` | place and aim a spot light (degrees) |
+//! | `light-position X Y Z` | place a spot or point light |
 //! | `orbit DX DY` / `camera-reset` | turn the camera as by a drag of DX, DY pixels; back to the scene's |
 //! | `resize W H` | resize the window (waits until the window has that size) |
 //! | `frames N` | render N frames |
@@ -36,8 +38,12 @@ pub enum Command {
     Time(f32),
     /// Switch the sun's animation.
     Animate(bool),
+    /// Pick the light the light commands edit (0-based).
+    SelectLight(usize),
     /// Scale the light.
     LightStrength(f32),
+    /// Place a spot or point light.
+    LightPosition([f32; 3]),
     /// Move the spot light.
     SpotPosition([f32; 3]),
     /// Aim the spot light.
@@ -131,6 +137,14 @@ fn parse_line(line: &str) -> Result<Option<Command>> {
         "stats" => Command::Stats,
         "memory" => Command::Memory,
         "light-strength" => Command::LightStrength(numbers::<1>(args)?[0]),
+        "light-position" => Command::LightPosition(numbers::<3>(args)?),
+        "light" => {
+            let n = numbers::<1>(args)?[0];
+            if !(n >= 1.0 && n.fract() == 0.0) {
+                bail!("`light N` takes a light number 1, 2, …, not {n}");
+            }
+            Command::SelectLight(n as usize - 1)
+        }
         "spot-position" => Command::SpotPosition(numbers::<3>(args)?),
         "spot-aim" => {
             let [azimuth_deg, elevation_deg] = numbers::<2>(args)?;

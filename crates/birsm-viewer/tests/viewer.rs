@@ -138,7 +138,8 @@ fn a_scripted_session_switches_technique_moves_the_light_resizes_and_takes_scree
     let view = birsm::view::ViewFile::load(&dir.join("view.toml")).unwrap();
     assert_eq!(view.settings.technique, birsm::Technique::Direct);
     assert_eq!(view.scene.as_deref(), Some("cornell"));
-    let light = view.light.unwrap().to_light().unwrap();
+    assert_eq!(view.lights.len(), 1, "the view file holds every light");
+    let light = view.lights[0].to_light().unwrap();
     let birsm::Light::Spot(spot) = light else { panic!("cornell's light is a spot light") };
     assert_eq!(spot.position, glam::Vec3::new(470.0, 548.0, 280.0));
 }

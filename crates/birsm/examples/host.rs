@@ -169,6 +169,7 @@ fn frame_uniform(camera: &GiCamera, gi: &Gi, light: &Light) -> FrameUniform {
         Light::Directional(d) => {
             ((-d.direction).extend(0.0), d.direction.extend(0.0), d.irradiance.extend(0.0))
         }
+        Light::Point(_) => (glam::Vec4::ZERO, glam::Vec4::ZERO, glam::Vec4::ZERO), // refused in render_host
     };
     FrameUniform {
         view_proj: camera.view_proj.to_cols_array_2d(),
@@ -186,6 +187,11 @@ pub fn render_host(
     settings: &RenderSettings,
     size: (u32, u32),
 ) -> birsm::Result<HostImages> {
+    if scene.lights.len() != 1 || matches!(scene.lights[0], Light::Point(_)) {
+        return Err(birsm::Error::InvalidSettings(
+            "this example host shades one directional or spot light".into(),
+        ));
+    }
     let (device, queue) = (&gpu.device, &gpu.queue);
     // The host's geometry, one draw per mesh.
     let (mut vertices, mut indices, mut draws) = (Vec::new(), Vec::new(), Vec::new());
@@ -331,7 +337,7 @@ pub fn render_host(
             wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&indirect_v) },
             wgpu::BindGroupEntry {
                 binding: 4,
-                resource: wgpu::BindingResource::TextureView(&shadow_map.depth.view),
+                resource: wgpu::BindingResource::TextureView(&shadow_map.depth.layers[0]),
             },
             wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::Sampler(&shadow_sampler) },
         ],
@@ -340,8 +346,8 @@ pub fn render_host(
     // One frame: the GI's parameters, the light's view, the host's G-buffer, the GI's indirect
     // light, the host's composite.
     let camera = GiCamera::new(&scene.camera, size, &scene.bounds());
-    gi.prepare(&camera, &scene.light);
-    queue.write_buffer(&frame_buffer, 0, bytemuck::bytes_of(&frame_uniform(&camera, &gi, &scene.light)));
+    gi.prepare(&camera, &scene.lights)?;
+    queue.write_buffer(&frame_buffer, 0, bytemuck::bytes_of(&frame_uniform(&camera, &gi, &scene.lights[0])));
     let mut encoder =
         device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("host_frame") });
     let mut rec = Recorder::new(device, queue, &mut encoder, None);

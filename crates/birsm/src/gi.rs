@@ -27,7 +27,7 @@ use crate::techniques::lpv::{LpvGrid, LpvSettings};
 use crate::techniques::rsm::gpu::RsmResources;
 use crate::techniques::rsm::RsmSettings;
 use crate::timing::{PassTimer, Recorder, TimingMode};
-use crate::uniforms::{CameraUniform, LightUniform};
+use crate::uniforms::{CameraUniform, LightUniform, LIGHT_VIEW_STRIDE, MAX_LIGHT_VIEWS};
 use glam::{Mat4, Vec3};
 use std::sync::Arc;
 use wgpu::util::DeviceExt;
@@ -114,6 +114,8 @@ pub const MAX_HOST_DRAWS: usize = 4096;
 /// power the texel's surface reflects, Φ_p = albedo · E⊥ · A⊥ (directional) or
 /// albedo · I · falloff · ω_p (spot), times [`Gi::rsm_flux_scale`], with the texel's world area
 /// in alpha.
+/// The views are `D2Array` views of one layer (one light view: a single directional or spot
+/// light; a 2D texture's view with `dimension: Some(D2Array)` will do).
 #[derive(Debug, Clone)]
 pub struct HostRsm {
     /// World position (xyz), w = 1 on geometry; float-sampled (birsm's: `Rgba32Float`).
@@ -159,7 +161,16 @@ pub struct GiFrame<'a> {
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug)]
 enum LightView {
-    Drawn { geometry: Drawn, pass: RsmPass, group: wgpu::BindGroup, rsm: RsmTargets },
+    /// `groups[v]` binds light view v (all [`MAX_LIGHT_VIEWS`], built once); `rsm` has a layer
+    /// per view of the current lights, and `drawn[v]` is the view layer v was last drawn with
+    /// (the per-view static-light cache).
+    Drawn {
+        geometry: Drawn,
+        pass: RsmPass,
+        groups: Vec<wgpu::BindGroup>,
+        rsm: RsmTargets,
+        drawn: Vec<Option<LightUniform>>,
+    },
     Host(HostRsm),
 }
 
@@ -185,11 +196,11 @@ impl LightView {
             LightGeometry::Scene(scene) => Drawn::Scene(scene),
             LightGeometry::Host(host) => Drawn::Host(host),
         };
-        let (pass, group) = match &geometry {
+        let (pass, groups) = match &geometry {
             Drawn::Scene(scene) => {
                 let pass = RsmPass::new(device, scene.features);
-                let group = pass.bind(device, light, scene);
-                (pass, group)
+                let groups = pass.bind(device, light, MAX_LIGHT_VIEWS, scene);
+                (pass, groups)
             }
             Drawn::Host(host) => {
                 validate_host(host)?;
@@ -224,26 +235,31 @@ impl LightView {
                     ..Default::default()
                 });
                 let sampler = crate::passes::linear_sampler(device, "birsm_gi_host_sampler");
-                let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("birsm_gi_host_rsm_bind_group"),
-                    layout: &pass.layout,
-                    entries: &[
-                        wgpu::BindGroupEntry { binding: 0, resource: light.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 1, resource: materials.as_entire_binding() },
-                        wgpu::BindGroupEntry {
-                            binding: 2,
-                            resource: wgpu::BindingResource::TextureView(&white_view),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 3,
-                            resource: wgpu::BindingResource::Sampler(&sampler),
-                        },
-                    ],
-                });
-                (pass, group)
+                let groups = (0..MAX_LIGHT_VIEWS)
+                    .map(|v| {
+                        device.create_bind_group(&wgpu::BindGroupDescriptor {
+                            label: Some(&format!("birsm_gi_host_rsm_bind_group{v}")),
+                            layout: &pass.layout,
+                            entries: &[
+                                crate::passes::light_view_entry(0, light, v),
+                                wgpu::BindGroupEntry { binding: 1, resource: materials.as_entire_binding() },
+                                wgpu::BindGroupEntry {
+                                    binding: 2,
+                                    resource: wgpu::BindingResource::TextureView(&white_view),
+                                },
+                                wgpu::BindGroupEntry {
+                                    binding: 3,
+                                    resource: wgpu::BindingResource::Sampler(&sampler),
+                                },
+                            ],
+                        })
+                    })
+                    .collect();
+                (pass, groups)
             }
         };
-        Ok(Self::Drawn { geometry, pass, group, rsm: RsmTargets::new(device, resolution) })
+        let rsm = RsmTargets::new(device, resolution, 1);
+        Ok(Self::Drawn { geometry, pass, groups, rsm, drawn: vec![None] })
     }
 
     fn bounds(&self) -> Aabb {
@@ -266,9 +282,13 @@ impl LightView {
     fn views(&self) -> RsmViews<'_> {
         match self {
             Self::Drawn { rsm, .. } => rsm.views(),
-            Self::Host(r) => {
-                RsmViews { position: &r.position, normal: &r.normal, flux: &r.flux, resolution: r.resolution }
-            }
+            Self::Host(r) => RsmViews {
+                position: &r.position,
+                normal: &r.normal,
+                flux: &r.flux,
+                resolution: r.resolution,
+                layers: 1,
+            },
         }
     }
 
@@ -291,20 +311,45 @@ impl LightView {
         }
     }
 
-    /// Reallocates the GI's own RSM for `resolution` (nothing for a host RSM).
-    fn resize(&mut self, device: &wgpu::Device, resolution: u32) {
-        if let Self::Drawn { rsm, .. } = self {
-            if rsm.resolution != resolution {
-                *rsm = RsmTargets::new(device, resolution);
+    /// Reallocates the GI's own RSM for `resolution` and `views` layers (nothing for a host
+    /// RSM); returns whether it did.
+    fn resize(&mut self, device: &wgpu::Device, resolution: u32, views: usize) -> bool {
+        if let Self::Drawn { rsm, drawn, .. } = self {
+            if rsm.resolution != resolution || rsm.layer_count() as usize != views {
+                *rsm = RsmTargets::new(device, resolution, views as u32);
+                *drawn = vec![None; views];
+                return true;
             }
+        }
+        false
+    }
+
+    /// The views whose layer does not hold `views[v]`: what [`LightView::encode`] draws.
+    fn stale(&self, views: &[LightUniform]) -> Vec<bool> {
+        match self {
+            Self::Drawn { drawn, .. } => views.iter().zip(drawn).map(|(v, d)| d.as_ref() != Some(v)).collect(),
+            Self::Host(_) => vec![false; views.len()],
         }
     }
 
-    /// Draws the RSM (nothing for a host RSM).
-    fn encode(&self, encoder: &mut wgpu::CommandEncoder) {
-        let Self::Drawn { geometry, pass, group, rsm } = self else { return };
+    /// Forgets what the layers hold (the geometry moved).
+    fn forget(&mut self) {
+        if let Self::Drawn { drawn, .. } = self {
+            drawn.iter_mut().for_each(|d| *d = None);
+        }
+    }
+
+    /// Draws the RSM layers of the views `redraw` marks (nothing for a host RSM) and records
+    /// that they hold `views`.
+    fn encode(&mut self, encoder: &mut wgpu::CommandEncoder, views: &[LightUniform], redraw: &[bool]) {
+        let Self::Drawn { geometry, pass, groups, rsm, drawn } = self else { return };
+        for (v, view) in views.iter().enumerate().filter(|(v, _)| redraw[*v]) {
+            drawn[v] = Some(*view);
+        }
+        let groups = &groups[..views.len()];
+        let redraw = |v: usize| redraw[v];
         match geometry {
-            Drawn::Scene(scene) => pass.encode(encoder, |p| scene.draw(p), rsm, group),
+            Drawn::Scene(scene) => pass.encode(encoder, |p| scene.draw(p), rsm, groups, redraw),
             Drawn::Host(host) => {
                 let draw = |p: &mut wgpu::RenderPass<'_>| {
                     p.set_vertex_buffer(0, host.vertices.slice(..));
@@ -314,7 +359,7 @@ impl LightView {
                         p.draw_indexed(d.indices.clone(), d.base_vertex, i..i + 1);
                     }
                 };
-                pass.encode(encoder, draw, rsm, group)
+                pass.encode(encoder, draw, rsm, groups, redraw)
             }
         }
     }
@@ -369,7 +414,7 @@ enum Resources {
 #[derive(Debug, Clone, PartialEq)]
 struct LightCacheKey {
     technique: Technique,
-    light: LightUniform,
+    lights: Vec<LightUniform>,
     rsm: RsmSettings,
     birsm: BirsmSettings,
     lpv: LpvSettings,
@@ -423,9 +468,12 @@ pub struct Gi {
     rsm_gather: RsmGatherPass,
     birsm: BirsmPasses,
     lpv: LpvPasses,
-    /// The light's parameter block ([`LightUniform`]).
+    /// The light views' parameter blocks ([`LightUniform`], [`LIGHT_VIEW_STRIDE`] apart).
     light: wgpu::Buffer,
-    last_light: LightUniform,
+    last_lights: Vec<LightUniform>,
+    /// Which RSM layers this frame redraws (set by `prepare`), and how many the last frame drew.
+    rsm_redraw: Vec<bool>,
+    rsm_views_drawn: usize,
     resources: Resources,
     frame: FrameViews,
     /// The scene's opacity for BIRSM's occlusion, for the grid it was built on (N slices of
@@ -468,7 +516,7 @@ impl Gi {
     ) -> Result<Self> {
         let light = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("birsm_light_uniform"),
-            size: std::mem::size_of::<LightUniform>() as u64,
+            size: MAX_LIGHT_VIEWS as u64 * LIGHT_VIEW_STRIDE,
             usage: crate::passes::PARAMS_USAGE,
             mapped_at_creation: false,
         });
@@ -483,7 +531,9 @@ impl Gi {
             birsm: BirsmPasses::new(device),
             lpv: LpvPasses::new(device),
             light,
-            last_light: bytemuck::Zeroable::zeroed(),
+            last_lights: vec![bytemuck::Zeroable::zeroed()],
+            rsm_redraw: vec![true],
+            rsm_views_drawn: 0,
             resources: Resources::Direct,
             frame: FrameViews::new(device, &frame),
             opacity_cache: None,
@@ -520,9 +570,8 @@ impl Gi {
     }
 
     fn apply_settings(&mut self, settings: &RenderSettings) {
-        let rsm_changed = settings.rsm.resolution != self.settings.rsm.resolution;
         self.settings = settings.clone();
-        self.light_view.resize(&self.device, settings.rsm.resolution);
+        let rsm_changed = self.light_view.resize(&self.device, settings.rsm.resolution, self.last_lights.len());
         self.ensure_resources(rsm_changed);
     }
 
@@ -558,6 +607,7 @@ impl Gi {
     /// Forgets the static-light cache: call when the geometry moved (the GI cannot see that).
     pub fn invalidate_light(&mut self) {
         self.light_cache = None;
+        self.light_view.forget();
     }
 
     /// Allocates the technique's resources when they do not match the settings (or the RSM was
@@ -628,16 +678,41 @@ impl Gi {
         };
     }
 
-    /// Writes this frame's parameters (the light's, the technique's) and decides whether the
-    /// static-light cache holds. Call once a frame before the `encode_*` calls.
-    pub fn prepare(&mut self, camera: &GiCamera, light: &Light) {
-        let s = &self.settings;
+    /// Writes this frame's parameters (the lights', the technique's) and decides whether the
+    /// static-light cache holds. Call once a frame before the `encode_*` calls. `lights`: 1..=
+    /// [`crate::scene::MAX_LIGHTS`] (with a host RSM, one light of one view). A new number of
+    /// light views reallocates the RSM and rebinds the technique; an error leaves the last
+    /// frame's lights in place.
+    pub fn prepare(&mut self, camera: &GiCamera, lights: &[Light]) -> Result<()> {
         let bounds = self.light_view.bounds();
-        let light_uniform = LightUniform::new(light, &bounds, s.shadow_map_resolution(), &s.shadow);
-        self.queue.write_buffer(&self.light, 0, bytemuck::bytes_of(&light_uniform));
-        self.last_light = light_uniform;
+        let count = crate::uniforms::view_count(lights);
+        if lights.is_empty() || lights.len() > crate::scene::MAX_LIGHTS {
+            return Err(Error::InvalidSettings(format!(
+                "{} lights; 1..={} are supported",
+                lights.len(),
+                crate::scene::MAX_LIGHTS
+            )));
+        }
+        if let LightView::Host(_) = self.light_view {
+            if count != 1 {
+                return Err(Error::InvalidSettings(format!(
+                    "a host RSM holds one light view; these lights have {count} (a point light has six)"
+                )));
+            }
+        }
+        if count != self.last_lights.len() {
+            let device = self.device.clone();
+            crate::gpu::creating(&device, "the RSM's layers for these lights", || {
+                let changed = self.light_view.resize(&self.device, self.settings.rsm.resolution, count);
+                self.last_lights = vec![bytemuck::Zeroable::zeroed(); count];
+                self.ensure_resources(changed);
+            })?;
+        }
+        let s = &self.settings;
+        let views = LightUniform::views(lights, &bounds, s.shadow_map_resolution(), &s.shadow);
+        self.queue.write_buffer(&self.light, 0, bytemuck::cast_slice(&views));
         let shadowed = s.indirect_on == IndirectOn::Shadowed;
-        let (flux_scale, size) = (light_uniform.flux_scale(), self.frame.size);
+        let (flux_scale, size) = (views[0].flux_scale(), self.frame.size);
         let (eye, pixel_angle) = (camera.position, camera.pixel_angle(size.1));
         match &self.resources {
             Resources::Direct => {}
@@ -648,12 +723,15 @@ impl Gi {
         let lpv_occlusion = s.technique == Technique::Lpv && s.lpv.occlusion;
         self.key = Some(LightCacheKey {
             technique: s.technique,
-            light: light_uniform,
+            lights: views.clone(),
             rsm: s.rsm.clone(),
             birsm: s.birsm.light_part(),
             lpv: s.lpv.light_part(),
             camera: lpv_occlusion.then(|| camera.uniform()),
         });
+        self.rsm_redraw = self.light_view.stale(&views);
+        self.last_lights = views;
+        Ok(())
     }
 
     /// Whether this frame (after [`Gi::prepare`]) reuses the light-dependent work of the last.
@@ -661,14 +739,24 @@ impl Gi {
         self.settings.technique.uses_rsm() && self.key.is_some() && self.light_cache == self.key
     }
 
-    /// Records the light's view: the reflective shadow map, unless the technique needs none or
-    /// the static-light cache holds it. Its depth ([`Gi::rsm`]) can then shadow the host's direct
-    /// light.
-    pub fn encode_rsm(&self, rec: &mut Recorder<'_>) {
+    /// Records the light's views: the reflective shadow map's layers whose light moved (all of
+    /// them after a settings or geometry change), unless the technique needs none. Its depth
+    /// ([`Gi::rsm`]) can then shadow the host's direct light.
+    pub fn encode_rsm(&mut self, rec: &mut Recorder<'_>) {
+        self.rsm_views_drawn = 0;
         let drawn = self.light_view.targets().is_some();
-        if drawn && self.settings.technique.uses_rsm() && !self.light_cached() {
-            rec.pass("rsm", |e| self.light_view.encode(e));
+        if drawn && self.settings.technique.uses_rsm() && self.rsm_redraw.contains(&true) {
+            let (views, redraw) = (&self.last_lights, &self.rsm_redraw);
+            let light_view = &mut self.light_view;
+            rec.pass("rsm", |e| light_view.encode(e, views, redraw));
+            self.rsm_views_drawn = redraw.iter().filter(|r| **r).count();
         }
+    }
+
+    /// How many RSM layers (light views) the last [`Gi::encode_rsm`] drew: 0 when the lights
+    /// stood still, one light's views when only it moved.
+    pub fn rsm_views_drawn(&self) -> usize {
+        self.rsm_views_drawn
     }
 
     /// Records the technique's light-dependent passes (unless cached) and its gather into `out`
@@ -715,10 +803,10 @@ impl Gi {
         &mut self,
         encoder: &mut wgpu::CommandEncoder,
         camera: &GiCamera,
-        light: &Light,
+        lights: &[Light],
         out: &wgpu::TextureView,
-    ) {
-        self.prepare(camera, light);
+    ) -> Result<()> {
+        self.prepare(camera, lights)?;
         let (device, queue) = (self.device.clone(), self.queue.clone());
         let mut timer = self.timer.take();
         let mut rec = Recorder::new(&device, &queue, encoder, timer.as_mut());
@@ -726,6 +814,7 @@ impl Gi {
         self.encode_indirect(&mut rec, out);
         self.last_passes = rec.finish();
         self.timer = timer;
+        Ok(())
     }
 
     /// Turns per-pass timing of [`Gi::encode`] on (in `mode`) or off; returns whether it is on.
@@ -755,21 +844,28 @@ impl Gi {
         self.light_view.targets()
     }
 
-    /// The light's parameter block (`shaders/light.wgsl` `Light`), written by [`Gi::prepare`].
+    /// The light views' parameter blocks (`shaders/light.wgsl` `array<Light>`, one per
+    /// [`LIGHT_VIEW_STRIDE`] bytes), written by [`Gi::prepare`].
     pub fn light_buffer(&self) -> &wgpu::Buffer {
         &self.light
     }
 
-    /// World to the light's clip space of the last [`Gi::prepare`]: the projection of the RSM's
-    /// depth, for a host that shadows its direct light with it (compare the fragment's
-    /// `z`; no depth bias is applied).
-    pub fn light_view_proj(&self) -> Mat4 {
-        Mat4::from_cols_array_2d(&self.last_light.view_proj)
+    /// The light views of the last [`Gi::prepare`], in the order of the RSM's layers.
+    pub fn light_views(&self) -> &[LightUniform] {
+        &self.last_lights
     }
 
-    /// The factor the last frame's RSM stored flux with (stored = physical × factor).
+    /// World to the first light view's clip space of the last [`Gi::prepare`]: the projection
+    /// of the RSM's depth, for a host that shadows its direct light with it (compare the
+    /// fragment's `z`; no depth bias is applied) or draws its own RSM.
+    pub fn light_view_proj(&self) -> Mat4 {
+        Mat4::from_cols_array_2d(&self.last_lights[0].view_proj)
+    }
+
+    /// The factor the last frame's RSM stored flux with (stored = physical × factor), the same
+    /// for every light view.
     pub fn rsm_flux_scale(&self) -> f32 {
-        self.last_light.flux_scale()
+        self.last_lights[0].flux_scale()
     }
 
     /// The world bounds the light and the volumes are fitted to.
@@ -899,7 +995,7 @@ mod tests {
         }
         let mirrors = [
             mirror!("Camera", CameraUniform, [view_proj, position]),
-            mirror!("Light", LightUniform, [view_proj, position, direction, color, spot, shadow, shadow2]),
+            mirror!("Light", LightUniform, [view_proj, position, direction, color, spot, shadow, shadow2, view, pad]),
             mirror!("Material", GpuMaterial, [albedo, texture]),
             mirror!("LightingParams", LightingParams, [ambient]),
             mirror!(

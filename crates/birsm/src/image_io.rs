@@ -148,23 +148,34 @@ pub fn read_rgba16f_level(
     Ok(halves.chunks(4).map(|c| [c[0].to_f32(), c[1].to_f32(), c[2].to_f32(), c[3].to_f32()]).collect())
 }
 
-/// Reads an `Rgba32Float` texture.
+/// Array layers of a 2D texture (1 for other dimensions' mip 0 reads of one slice).
+fn layers_2d(texture: &wgpu::Texture) -> u32 {
+    match texture.dimension() {
+        wgpu::TextureDimension::D2 => texture.depth_or_array_layers(),
+        _ => 1,
+    }
+}
+
+/// Reads an `Rgba32Float` 2D texture; the layers of an array texture one below the other (an
+/// image `layers` times as tall).
 pub fn read_hdr(device: &wgpu::Device, queue: &wgpu::Queue, texture: &wgpu::Texture) -> Result<HdrImage> {
     if texture.format() != wgpu::TextureFormat::Rgba32Float {
         return Err(Error::Readback(format!("read_hdr needs Rgba32Float, not {:?}", texture.format())));
     }
-    let bytes = read_texture(device, queue, texture)?;
+    let layers = layers_2d(texture);
+    let bytes = read_texture_level(device, queue, texture, 0, layers)?;
     Ok(HdrImage {
         width: texture.width(),
-        height: texture.height(),
+        height: texture.height() * layers,
         pixels: bytemuck::pod_collect_to_vec(&bytes),
     })
 }
 
-/// Reads an `Rgba16Float` texture, widened to `f32`.
+/// Reads an `Rgba16Float` 2D texture, widened to `f32`; layers as [`read_hdr`].
 pub fn read_hdr16(device: &wgpu::Device, queue: &wgpu::Queue, texture: &wgpu::Texture) -> Result<HdrImage> {
-    let pixels = read_rgba16f_level(device, queue, texture, 0, 1)?;
-    Ok(HdrImage { width: texture.width(), height: texture.height(), pixels })
+    let layers = layers_2d(texture);
+    let pixels = read_rgba16f_level(device, queue, texture, 0, layers)?;
+    Ok(HdrImage { width: texture.width(), height: texture.height() * layers, pixels })
 }
 
 /// Reads an 8-bit RGBA texture (`Rgba8Unorm` or `Rgba8UnormSrgb`).

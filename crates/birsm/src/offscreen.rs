@@ -28,7 +28,7 @@ pub struct LpvReadback {
 #[derive(Debug)]
 pub struct Offscreen {
     gpu: GpuContext,
-    /// The scene, whose camera and light [`Offscreen::render`] uses.
+    /// The scene, whose camera and lights [`Offscreen::render`] uses.
     pub scene: Scene,
     /// The renderer.
     pub renderer: Renderer,
@@ -44,10 +44,10 @@ impl Offscreen {
         Ok(Self { gpu: gpu.clone(), scene, renderer, display })
     }
 
-    /// Renders a frame with the scene's camera and light and waits for it.
+    /// Renders a frame with the scene's camera and lights and waits for it.
     pub fn render(&mut self) -> Result<()> {
-        let (camera, light) = (self.scene.camera, self.scene.light);
-        self.renderer.render(&self.display.view, &camera, &light);
+        let camera = self.scene.camera;
+        self.renderer.render(&self.display.view, &camera, &self.scene.lights)?;
         self.gpu
             .device
             .poll(wgpu::PollType::wait_indefinitely())
@@ -55,10 +55,10 @@ impl Offscreen {
         Ok(())
     }
 
-    /// Renders a frame seen by `camera`, lit by `light` (not the scene's), and submits it
+    /// Renders a frame seen by `camera`, lit by `lights` (not the scene's), and submits it
     /// without waiting: the viewer's per-frame call.
-    pub fn submit(&mut self, camera: &crate::scene::Camera, light: &crate::scene::Light) {
-        self.renderer.render(&self.display.view, camera, light);
+    pub fn submit(&mut self, camera: &crate::scene::Camera, lights: &[crate::scene::Light]) -> Result<()> {
+        self.renderer.render(&self.display.view, camera, lights)
     }
 
     /// Changes the frame size (display image and every frame target); a no-op when unchanged.

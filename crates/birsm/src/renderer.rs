@@ -79,7 +79,8 @@ struct Uniforms {
 /// Bind groups, rebuilt when the views they hold change.
 #[derive(Debug)]
 struct BindGroups {
-    shadow: wgpu::BindGroup,
+    /// One per light view (all [`crate::uniforms::MAX_LIGHT_VIEWS`], built once).
+    shadow: Vec<wgpu::BindGroup>,
     gbuffer: wgpu::BindGroup,
     lighting: wgpu::BindGroup,
     composite: wgpu::BindGroup,
@@ -151,7 +152,7 @@ impl Renderer {
             composite: CompositePass::new(&device, display_format),
         };
         let (shadow, targets) = crate::gpu::creating(&device, "the frame's targets", || {
-            (ShadowTargets::new(&device, settings.shadow.resolution), FrameTargets::new(&device, size))
+            (ShadowTargets::new(&device, settings.shadow.resolution, 1), FrameTargets::new(&device, size))
         })?;
         let gi = Gi::new(
             &device,
@@ -161,7 +162,7 @@ impl Renderer {
             GiFrame { gbuffer: targets.gbuffer.views(), shadow_mask: Some(&targets.direct.view) },
         )?;
         let bind_groups = BindGroups {
-            shadow: passes.shadow.bind(&device, gi.light_buffer(), &scene),
+            shadow: passes.shadow.bind(&device, gi.light_buffer(), crate::uniforms::MAX_LIGHT_VIEWS, &scene),
             gbuffer: passes.gbuffer.bind(&device, &uniforms.camera, &scene),
             lighting: bind_lighting(&device, &passes, &settings, &targets, &shadow, &gi, &uniforms),
             composite: passes.composite.bind(
@@ -261,9 +262,9 @@ impl Renderer {
         self.gi.set_settings(&settings)?;
         let old = std::mem::replace(&mut self.settings, settings);
         if self.settings.shadow.resolution != old.shadow.resolution {
-            let resolution = self.settings.shadow.resolution;
-            self.shadow = crate::gpu::creating(&self.device, "the shadow map", || {
-                ShadowTargets::new(&self.device, resolution)
+            let (resolution, views) = (self.settings.shadow.resolution, self.shadow.depth.layers.len() as u32);
+            self.shadow = crate::gpu::creating(&self.device, "the shadow maps", || {
+                ShadowTargets::new(&self.device, resolution, views)
             })?;
         }
         self.rebind();
@@ -308,11 +309,26 @@ impl Renderer {
         write(&self.uniforms.composite, bytemuck::bytes_of(&composite));
     }
 
-    /// Renders one frame seen by `camera` and lit by `light` into `display`, a view of a
-    /// texture of the frame's size in the format given to [`Renderer::new`]. Submits the work.
-    pub fn render(&mut self, display: &wgpu::TextureView, camera: &Camera, light: &Light) {
+    /// Renders one frame seen by `camera` and lit by `lights` (1..=[`crate::scene::MAX_LIGHTS`])
+    /// into `display`, a view of a texture of the frame's size in the format given to
+    /// [`Renderer::new`]. Submits the work. A new number of light views reallocates the shadow
+    /// maps and the RSM (an error when the GPU cannot hold them; nothing is rendered then).
+    pub fn render(&mut self, display: &wgpu::TextureView, camera: &Camera, lights: &[Light]) -> Result<()> {
         self.write_uniforms(camera);
-        self.gi.prepare(&GiCamera::new(camera, self.targets.size, &self.scene.bounds), light);
+        let before = self.gi.rsm().map(|r| r.depth.texture.clone());
+        self.gi.prepare(&GiCamera::new(camera, self.targets.size, &self.scene.bounds), lights)?;
+        let views = crate::uniforms::view_count(lights) as u32;
+        let mut rebind = before != self.gi.rsm().map(|r| r.depth.texture.clone());
+        if self.shadow.depth.layers.len() as u32 != views {
+            let resolution = self.settings.shadow.resolution;
+            self.shadow = crate::gpu::creating(&self.device, "the shadow maps", || {
+                ShadowTargets::new(&self.device, resolution, views)
+            })?;
+            rebind = true;
+        }
+        if rebind {
+            self.rebind();
+        }
         let (p, t, bg) = (&self.passes, &self.targets, &self.bind_groups);
         let mut encoder = self
             .device
@@ -324,7 +340,8 @@ impl Renderer {
         if self.settings.technique.uses_rsm() {
             self.gi.encode_rsm(&mut rec);
         } else {
-            rec.pass("shadow", |e| p.shadow.encode(e, &self.scene, &self.shadow, &bg.shadow));
+            let groups = &bg.shadow[..views as usize];
+            rec.pass("shadow", |e| p.shadow.encode(e, &self.scene, &self.shadow, groups));
         }
         // 2. G-buffer: position, normal, albedo per camera pixel.
         rec.pass("gbuffer", |e| p.gbuffer.encode(e, &self.scene, &t.gbuffer, &bg.gbuffer));
@@ -338,6 +355,7 @@ impl Renderer {
 
         self.last_passes = rec.finish();
         self.queue.submit([encoder.finish()]);
+        Ok(())
     }
 }
 

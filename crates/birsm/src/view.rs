@@ -1,4 +1,4 @@
-//! View files: settings, and optionally the scene, camera and light, in one TOML file that both
+//! View files: settings, and optionally the scene, camera and lights, in one TOML file that both
 //! `birsm render --settings FILE` and `birsm-viewer --settings FILE` read and the viewer writes,
 //! so that a view found interactively can be rendered again from the command line.
 //!
@@ -16,8 +16,8 @@
 //! target = [278, 273, 0]
 //! fov = 39.3
 //!
-//! [light]                    # optional: replaces the scene's light (scene-file syntax)
-//! type = "spot"
+//! [[lights]]                 # optional: replace the scene's lights (scene-file syntax;
+//! type = "spot"              # `[light]` for one light also works)
 //! position = [278, 548, 280]
 //! direction = [0, -1, 0]
 //! intensity = 4e5
@@ -46,9 +46,12 @@ pub struct ViewFile {
     /// A camera replacing the scene's.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub camera: Option<CameraDesc>,
-    /// A light replacing the scene's.
+    /// One light replacing the scene's (give this or `lights`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub light: Option<LightDesc>,
+    /// Lights replacing the scene's, 1..=8 (what the viewer writes).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub lights: Vec<LightDesc>,
 }
 
 impl PartialEq for CameraDesc {
@@ -104,15 +107,19 @@ impl ViewFile {
             .map_err(|e| Error::WriteImage { path: path.to_path_buf(), message: e.to_string() })
     }
 
-    /// Replaces `scene`'s camera and light by the file's, where it has them, and validates.
+    /// Replaces `scene`'s camera and lights by the file's, where it has them, and validates.
     pub fn apply_to(&self, scene: &mut Scene) -> Result<()> {
         let invalid =
             |message: String| Error::from(SceneError::Invalid { scene: scene.name.clone(), message });
         if let Some(camera) = &self.camera {
             scene.camera = camera.to_camera();
         }
-        if let Some(light) = &self.light {
-            scene.light = light.to_light().map_err(invalid)?;
+        let lights: Vec<&LightDesc> = self.light.iter().chain(&self.lights).collect();
+        if self.light.is_some() && !self.lights.is_empty() {
+            return Err(invalid("the view file gives both `[light]` and `[[lights]]`".into()));
+        }
+        if !lights.is_empty() {
+            scene.lights = lights.iter().map(|l| l.to_light()).collect::<std::result::Result<_, _>>().map_err(invalid)?;
         }
         scene.validate()?;
         Ok(())
@@ -132,7 +139,8 @@ mod tests {
             scene: Some("cornell".into()),
             settings,
             camera: Some(CameraDesc::from_camera(&scene.camera)),
-            light: Some(LightDesc::from_light(&scene.light)),
+            light: None,
+            lights: scene.lights.iter().map(LightDesc::from_light).collect(),
         };
         let back = ViewFile::parse(&view.to_toml(), Path::new("t.toml")).unwrap();
         assert_eq!(back, view);
@@ -140,7 +148,7 @@ mod tests {
         other.camera.position.x += 100.0;
         back.apply_to(&mut other).unwrap();
         assert_eq!(other.camera, scene.camera);
-        assert_eq!(other.light, scene.light);
+        assert_eq!(other.lights, scene.lights);
     }
 
     #[test]

@@ -292,7 +292,7 @@ fn a_static_light_skips_injection_and_propagation() {
     frame.render().unwrap();
     assert!(frame.renderer.last_frame_passes().contains(&"propagate"));
     // Moving the light invalidates the cache.
-    if let Light::Spot(s) = &mut frame.scene.light {
+    if let Light::Spot(s) = &mut frame.scene.lights[0] {
         s.position.x += 5.0;
     }
     frame.render().unwrap();
@@ -379,7 +379,7 @@ fn a_small_light_move_changes_the_indirect_light_smoothly() {
         let settings = birsm_settings(BirsmSettings { filter, ..Default::default() }, 512);
         let rotated = |degrees: f32| {
             let mut s = scene.clone();
-            let Light::Directional(d) = &mut s.light else { panic!() };
+            let Light::Directional(d) = &mut s.lights[0] else { panic!() };
             d.direction = glam::Quat::from_rotation_y(degrees.to_radians()) * d.direction;
             render(&gpu, s, settings.clone(), (128, 96)).read_indirect().unwrap()
         };
@@ -425,4 +425,77 @@ fn presets_render_both_scenes_cleanly() {
             assert!(indirect.pixels.iter().any(|p| p[1] > 0.0), "{preset:?} {name}: no indirect light");
         }
     }
+}
+
+/// Several lights: each has its own RSM layers, all go into one light volume (so the indirect
+/// light of two is the sum of each alone, for BIRSM, LPV and RSM), and a light that stands
+/// still keeps its layers: moving one light redraws only its views.
+#[test]
+fn lights_add_in_one_volume_and_are_cached_one_by_one() {
+    let gpu = gpu();
+    let both = Scene::builtin("cornell-lamp").unwrap();
+    let small_birsm = small();
+    let small = |technique| RenderSettings {
+        technique,
+        birsm: small_birsm.clone(),
+        rsm: RsmSettings { resolution: 128, samples: 64, ..Default::default() },
+        ..Default::default()
+    };
+    // Directional transfer weights by the mean direction the light came from, which for two
+    // lights is not each one's: linear only without it (with it, within a few per cent).
+    let plain = RenderSettings {
+        birsm: BirsmSettings { directional: false, ..small_birsm.clone() },
+        ..small(Technique::Birsm)
+    };
+    let cases = [
+        (small(Technique::Birsm), 0.05),
+        (plain, 0.01),
+        (small(Technique::Lpv), 0.01),
+        (small(Technique::Rsm), 0.01),
+    ];
+    for (settings, bound) in cases {
+        let technique = settings.technique;
+        let indirect = |lights: Vec<Light>| {
+            let scene = Scene { lights, ..both.clone() };
+            render(&gpu, scene, settings.clone(), (48, 48)).read_indirect().unwrap()
+        };
+        let ab = indirect(both.lights.clone());
+        let (a, b) = (indirect(vec![both.lights[0]]), indirect(vec![both.lights[1]]));
+        let sum = HdrImage {
+            pixels: a.pixels.iter().zip(&b.pixels).map(|(p, q)| std::array::from_fn(|c| p[c] + q[c])).collect(),
+            ..a.clone()
+        };
+        // Fixed-point sums (BIRSM, LPV) round at another scale with more texels.
+        let e = sum.relative_rmse(&ab);
+        assert!(e < bound, "{technique}: sum of each alone vs both: {e}, bound {bound}");
+        assert!(b.relative_rmse(&ab) > 0.1, "{technique}: the point light's share matters");
+    }
+    let mut frame = Offscreen::new(&gpu, both.clone(), small(Technique::Birsm), (48, 48)).unwrap();
+    frame.render().unwrap();
+    assert_eq!(frame.renderer.gi().rsm_views_drawn(), 7, "a spot (one view) and a point light (six)");
+    assert_eq!(frame.renderer.rsm_targets().unwrap().layer_count(), 7);
+    frame.render().unwrap();
+    assert_eq!(frame.renderer.gi().rsm_views_drawn(), 0);
+    assert!(!frame.renderer.last_frame_passes().contains(&"inject"));
+    let Light::Point(p) = &mut frame.scene.lights[1] else { panic!() };
+    p.position.x += 10.0;
+    frame.render().unwrap();
+    assert_eq!(frame.renderer.gi().rsm_views_drawn(), 6, "only the point light's faces");
+    assert!(frame.renderer.last_frame_passes().contains(&"inject"), "the volume sums every light again");
+    let Light::Spot(s) = &mut frame.scene.lights[0] else { panic!() };
+    s.position.x += 10.0;
+    frame.render().unwrap();
+    assert_eq!(frame.renderer.gi().rsm_views_drawn(), 1, "only the spot's view");
+    // Fewer lights: the RSM shrinks to their views, the frame equals a fresh render.
+    frame.scene.lights.truncate(1);
+    frame.render().unwrap();
+    assert_eq!(frame.renderer.rsm_targets().unwrap().layer_count(), 1);
+    let fresh = render(&gpu, frame.scene.clone(), small(Technique::Birsm), (48, 48));
+    assert_eq!(frame.read_linear().unwrap(), fresh.read_linear().unwrap());
+    // More than the maximum is an error, not a panic; the renderer keeps working.
+    frame.scene.lights = vec![both.lights[0]; birsm::scene::MAX_LIGHTS + 1];
+    let e = frame.render().unwrap_err().to_string();
+    assert!(e.contains("lights"), "{e}");
+    frame.scene.lights.truncate(2);
+    frame.render().unwrap();
 }

@@ -2,7 +2,7 @@
 
 mod common;
 
-use birsm::scene::{DirectionalLight, Light, Scene, SpotLight};
+use birsm::scene::{DirectionalLight, Light, PointLight, Scene, SpotLight};
 use birsm::{HdrImage, RenderSettings};
 use common::*;
 use glam::Vec3;
@@ -131,7 +131,7 @@ fn cornell(settings: RenderSettings, size: u32) -> (Scene, HdrImage, HdrImage, b
 #[test]
 fn cornell_red_wall_is_red_and_block_shadow_is_dark() {
     let (scene, img, pos, _) = cornell(RenderSettings::default(), 256);
-    let Light::Spot(spot) = scene.light else { panic!("cornell has a spot light") };
+    let Light::Spot(spot) = scene.lights[0] else { panic!("cornell has a spot light") };
     let occluders = || scene.meshes.iter();
     let wall = scene.meshes.iter().find(|m| m.name == "red_wall").unwrap();
     let on_red_wall = |w: Vec3| {
@@ -247,4 +247,59 @@ fn a_validation_error_fails_the_test() {
         usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::STORAGE,
         mapped_at_creation: false,
     });
+}
+
+/// A point light 1 above the floor: E = I cosθ / d² everywhere, also far off the vertical
+/// (θ up to ~75°), where the floor is seen by the point light's side faces, and with no seam
+/// between its cube faces.
+#[test]
+fn point_light_follows_inverse_square_through_every_cube_face() {
+    let gpu = gpu();
+    let point = PointLight { position: Vec3::new(0.3, 1.0, -0.2), intensity: Vec3::new(10.0, 20.0, 5.0) };
+    let floor = [
+        Vec3::new(-4.0, 0.0, -4.0),
+        Vec3::new(-4.0, 0.0, 4.0),
+        Vec3::new(4.0, 0.0, 4.0),
+        Vec3::new(4.0, 0.0, -4.0),
+    ];
+    let cam = camera(Vec3::new(0.0, 2.5, 0.0), Vec3::ZERO, Vec3::Z, 110.0);
+    let scene = quad_scene(floor, Vec3::splat(0.6), cam, Light::Point(point));
+    let frame = render(&gpu, scene, RenderSettings::default(), (128, 128));
+    let (img, pos) = (frame.read_linear().unwrap(), frame.read_positions().unwrap());
+    let (mut worst, mut far) = (0.0f32, 0);
+    for (x, y, p) in pixels(&pos) {
+        if p[3] == 0.0 {
+            continue;
+        }
+        let world = Vec3::new(p[0], p[1], p[2]);
+        let expected = Vec3::splat(0.6) / PI * point.irradiance_at(world, Vec3::Y);
+        let got = img.get(x, y);
+        for c in 0..3 {
+            worst = worst.max(rel(got[c], expected[c]));
+        }
+        far += ((world - point.position).normalize().dot(Vec3::NEG_Y) < 45f32.to_radians().cos()) as usize;
+    }
+    assert!(far > 1000, "the side faces light {far} pixels");
+    assert!(worst < 0.01, "worst relative error {worst}");
+}
+
+/// Light adds: the direct image of `cornell-lamp` (a spot and a point light) is the sum of
+/// the images of each light alone, and each alone differs from the pair.
+#[test]
+fn two_lights_light_the_sum_of_each_alone() {
+    let gpu = gpu();
+    let both = Scene::builtin("cornell-lamp").unwrap();
+    assert_eq!(both.lights.len(), 2);
+    assert!(matches!(both.lights[1], Light::Point(_)), "cornell-lamp adds a point light");
+    let image = |lights: Vec<Light>| {
+        let scene = Scene { lights, ..both.clone() };
+        render(&gpu, scene, RenderSettings::default(), (64, 64)).read_linear().unwrap()
+    };
+    let (ab, a, b) = (image(both.lights.clone()), image(vec![both.lights[0]]), image(vec![both.lights[1]]));
+    let sum = HdrImage {
+        pixels: a.pixels.iter().zip(&b.pixels).map(|(p, q)| std::array::from_fn(|c| p[c] + q[c])).collect(),
+        ..a.clone()
+    };
+    assert!(sum.relative_rmse(&ab) < 1e-4, "sum of each alone vs both: {}", sum.relative_rmse(&ab));
+    assert!(a.relative_rmse(&ab) > 0.1 && b.relative_rmse(&ab) > 0.1, "each light matters");
 }

@@ -138,7 +138,7 @@ fn bad_host_input_is_an_error() {
     let out = targets(birsm::gi::OUTPUT_FORMAT);
     for frame in 0..2 {
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
-        gi.encode(&mut encoder, &camera, &scene.light, &out);
+        gi.encode(&mut encoder, &camera, &scene.lights, &out).unwrap();
         gpu.queue.submit([encoder.finish()]);
         let expected: &[&str] = if frame == 0 {
             &["rsm", "inject", "mips", "propagate", "birsm_cube", "birsm_gather"]
@@ -149,7 +149,7 @@ fn bad_host_input_is_an_error() {
     }
     gi.invalidate_light();
     let mut encoder = gpu.device.create_command_encoder(&Default::default());
-    gi.encode(&mut encoder, &camera, &scene.light, &out);
+    gi.encode(&mut encoder, &camera, &scene.lights, &out).unwrap();
     gpu.queue.submit([encoder.finish()]);
     assert_eq!(gi.last_passes()[0], "rsm", "invalidate_light forgets the cache");
     assert!(gi.set_settings(&RenderSettings { indirect_on: IndirectOn::Shadowed, ..settings }).is_err());
@@ -166,7 +166,7 @@ fn a_host_rsm_gives_the_indirect_light_of_the_rsm_it_holds() {
     for technique in [Technique::Rsm, Technique::Birsm, Technique::Lpv] {
         let scene = Scene::builtin("cornell").unwrap();
         let (bounds, triangles, camera, light) =
-            (scene.bounds(), scene.triangles(), scene.camera, scene.light);
+            (scene.bounds(), scene.triangles(), scene.camera, scene.lights.clone());
         let settings = RenderSettings { technique, ..Default::default() };
         let frame = render(&gpu, scene, settings.clone(), size);
         let expected = frame.read_indirect().unwrap();
@@ -187,7 +187,7 @@ fn a_host_rsm_gives_the_indirect_light_of_the_rsm_it_holds() {
         assert!(gi.rsm().is_none(), "the GI draws no RSM of its own");
         let out = Target::new(&gpu.device, "test_out", size, birsm::gi::OUTPUT_FORMAT, READABLE_TARGET);
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
-        gi.encode(&mut encoder, &GiCamera::new(&camera, size, &bounds), &light, &out.view);
+        gi.encode(&mut encoder, &GiCamera::new(&camera, size, &bounds), &light, &out.view).unwrap();
         gpu.queue.submit([encoder.finish()]);
         assert!(!gi.last_passes().contains(&"rsm"), "{technique}: {:?}", gi.last_passes());
         let got = birsm::image_io::read_hdr(&gpu.device, &gpu.queue, &out.texture).unwrap();

@@ -27,6 +27,7 @@ fn turn(light: &mut Light, i: u32) {
     match light {
         Light::Directional(d) => d.direction = q * d.direction,
         Light::Spot(s) => s.direction = q * s.direction,
+        Light::Point(p) => p.position = q * p.position,
     }
 }
 
@@ -51,7 +52,7 @@ fn frames_give_back_what_they_take(gpu: &GpuContext) {
                 objects = Some(LiveObjects::of(&gpu.device));
                 resident = resident_bytes();
             }
-            turn(&mut frame.scene.light, i);
+            turn(&mut frame.scene.lights[0], i);
             frame.render().unwrap();
         }
         let (before, after) = (objects.unwrap(), LiveObjects::of(&gpu.device));
@@ -90,7 +91,7 @@ fn switch_round(frame: &mut Offscreen, round: u32) {
     ];
     for s in steps {
         frame.renderer.set_settings(s).unwrap();
-        turn(&mut frame.scene.light, round);
+        turn(&mut frame.scene.lights[0], round);
         frame.render().unwrap();
     }
     // The thesis preset allocates its 256² slices; switching to it and away must free them.

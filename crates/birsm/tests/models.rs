@@ -52,7 +52,7 @@ fn a_textured_gltf_quad_shows_its_quadrants_where_they_belong_and_the_rsm_flux_c
     let gpu = common::gpu();
     let scene = load("textured-quad.gltf");
     assert_eq!(scene.textures.len(), 1);
-    assert!(matches!(scene.light, birsm::Light::Directional(_)), "the file's sun is used");
+    assert!(matches!(scene.lights[0], birsm::Light::Directional(_)), "the file's sun is used");
     assert!((scene.camera.position - Vec3::new(0.0, 0.0, 3.0)).length() < 1e-5, "the file's camera is used");
     assert_eq!((scene.film.width, scene.film.height), (540, 540), "the camera's aspect ratio sets the film");
     let frame = common::render(&gpu, scene, settings(Technique::Direct), (96, 96));
@@ -152,11 +152,38 @@ fn node_transforms_compose_and_a_mirrored_node_keeps_its_faces_outward() {
     assert!(img.bytes.chunks(4).filter(|p| p[0] > 40).count() > 100, "the render is not black");
 }
 
+/// Every punctual light of a file is used, point lights too (their `range` ignored): the
+/// floor under the lamp gets I/d² from it plus the spot's light far off its cone (none).
+#[test]
+fn every_khr_light_is_used_and_a_point_light_lights_like_one() {
+    let gpu = common::gpu();
+    let scene = load("lamps.gltf");
+    assert_eq!(scene.lights.len(), 2, "{:?}", scene.lights);
+    let birsm::Light::Point(lamp) = scene.lights[0] else { panic!("the first light is the point lamp") };
+    assert!((lamp.position - Vec3::new(-1.0, 2.0, 0.0)).length() < 1e-5);
+    assert!((lamp.intensity - Vec3::new(8.0, 6.4, 4.8)).length() < 1e-4);
+    assert!(matches!(scene.lights[1], birsm::Light::Spot(_)));
+    let frame = common::render(&gpu, scene, settings(Technique::Direct), (64, 64));
+    let (direct, positions) = (frame.read_direct().unwrap(), frame.read_positions().unwrap());
+    let mut checked = 0;
+    for (i, p) in direct.pixels.iter().enumerate() {
+        let q = positions.pixels[i];
+        let x = Vec3::new(q[0], q[1], q[2]);
+        // Outside the spot's cone (radius ~1.1 m around (1, 0, 0)): the lamp's light alone.
+        if q[3] > 0.0 && Vec3::new(q[0] - 1.0, 0.0, q[2]).length() > 1.5 {
+            let expected = 0.6 / std::f32::consts::PI * lamp.irradiance_at(x, Vec3::Y).x;
+            assert!((p[0] - expected).abs() <= 0.01 * expected, "at {x}: {} vs {expected}", p[0]);
+            checked += 1;
+        }
+    }
+    assert!(checked > 500, "{checked} pixels checked");
+}
+
 #[test]
 fn a_khr_spot_light_lights_the_floor_under_itself() {
     let gpu = common::gpu();
     let scene = load("spot.gltf");
-    let birsm::Light::Spot(spot) = scene.light else { panic!("the file's spot light is used") };
+    let birsm::Light::Spot(spot) = scene.lights[0] else { panic!("the file's spot light is used") };
     assert!((spot.position - Vec3::new(1.0, 3.0, 0.0)).length() < 1e-5 && spot.direction.y < -0.999);
     assert!(
         (spot.cutoff_deg - 0.35f32.to_degrees()).abs() < 1e-3

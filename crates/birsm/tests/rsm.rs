@@ -225,7 +225,7 @@ fn indirect_light_is_linear_in_intensity_even_beyond_half_float_range() {
     let mut scene = Scene::builtin("cornell").unwrap();
     let small =
         render(&gpu, scene.clone(), rsm_settings(RsmSettings::default()), (48, 48)).read_indirect().unwrap();
-    let Light::Spot(spot) = &mut scene.light else { panic!() };
+    let Light::Spot(spot) = &mut scene.lights[0] else { panic!() };
     spot.intensity *= 1e9;
     let big = render(&gpu, scene, rsm_settings(RsmSettings::default()), (48, 48)).read_indirect().unwrap();
     let mut checked = 0;
@@ -239,4 +239,45 @@ fn indirect_light_is_linear_in_intensity_even_beyond_half_float_range() {
         }
     }
     assert!(checked > 1000);
+}
+
+/// A point light inside a closed box of inward faces: all its 4π·I reaches the walls, so its
+/// six-face RSM's flux sums to albedo · 4π · I — each direction counted once, whatever face
+/// holds it.
+#[test]
+fn rsm_flux_sums_to_reflected_power_under_a_point_light() {
+    let gpu = gpu();
+    let scene = birsm::scene::SceneFile::parse(
+        r#"
+name = "closed-box"
+[camera]
+position = [0.0, 0.0, 0.8]
+target = [0.0, 0.0, 0.0]
+fov = 90
+[[lights]]
+type = "point"
+position = [0.2, 0.3, -0.1]
+intensity = [10.0, 20.0, 30.0]
+[materials.m]
+albedo = [0.6, 0.4, 0.2]
+[[shapes]]
+type = "box"
+material = "m"
+center = [0.0, 0.0, 0.0]
+size = [2.0, 2.0, 2.0]
+inward = true
+"#,
+        std::path::Path::new("closed-box.toml"),
+    )
+    .unwrap()
+    .build(None)
+    .unwrap();
+    let frame = render(&gpu, scene, rsm_settings(RsmSettings::default()), (32, 32));
+    let flux = frame.read_rsm_flux().unwrap();
+    assert_eq!(flux.height, 6 * flux.width, "six faces, one layer each");
+    let sum = flux_sum(&flux);
+    let exact = Vec3::new(0.6, 0.4, 0.2) * Vec3::new(10.0, 20.0, 30.0) * 4.0 * PI;
+    for c in 0..3 {
+        assert!(rel(sum[c], exact[c]) < 0.02, "channel {c}: {} vs {}", sum[c], exact[c]);
+    }
 }

@@ -115,7 +115,18 @@ pub fn export(scene: &Scene, options: &MitsubaExport, dir: &Path) -> Result<Path
             mesh.name, mesh.material
         );
     }
-    match &scene.light {
+    for light in &scene.lights {
+        write_emitter(&mut xml, light);
+    }
+    let _ = writeln!(xml, "</scene>");
+    let path = dir.join("scene.xml");
+    std::fs::write(&path, xml).map_err(|e| io_error(&path, e))?;
+    Ok(path)
+}
+
+/// One `<emitter>`: Mitsuba 3's `directional`, `spot` or `point`.
+fn write_emitter(xml: &mut String, light: &Light) {
+    match light {
         Light::Directional(d) => {
             let _ = writeln!(
                 xml,
@@ -145,11 +156,15 @@ pub fn export(scene: &Scene, options: &MitsubaExport, dir: &Path) -> Result<Path
                 s.beam_width_deg
             );
         }
+        Light::Point(p) => {
+            let _ = writeln!(
+                xml,
+                "    <emitter type=\"point\">\n        <point name=\"position\" value=\"{}\"/>\n        <rgb name=\"intensity\" value=\"{}\"/>\n    </emitter>",
+                v3(p.position),
+                v3(p.intensity)
+            );
+        }
     }
-    let _ = writeln!(xml, "</scene>");
-    let path = dir.join("scene.xml");
-    std::fs::write(&path, xml).map_err(|e| io_error(&path, e))?;
-    Ok(path)
 }
 
 /// A binary little-endian PLY with positions, normals and triangles.

@@ -48,6 +48,71 @@ impl Target {
     }
 }
 
+/// A single-mip 2D array texture, one layer per light view (shadow maps, RSMs).
+#[derive(Debug)]
+pub struct LayeredTarget {
+    /// The texture.
+    pub texture: wgpu::Texture,
+    /// A `D2Array` view of every layer, for the passes that read it.
+    pub view: wgpu::TextureView,
+    /// A `D2` view of each layer, to render into.
+    pub layers: Vec<wgpu::TextureView>,
+}
+
+impl LayeredTarget {
+    /// `layers` layers of `width × height`.
+    pub fn new(
+        device: &wgpu::Device,
+        label: &str,
+        (width, height): (u32, u32),
+        layers: u32,
+        format: wgpu::TextureFormat,
+        usage: wgpu::TextureUsages,
+    ) -> Self {
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d { width, height, depth_or_array_layers: layers },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor {
+            label: Some(&format!("{label}_view")),
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        });
+        let layers = (0..layers)
+            .map(|i| {
+                texture.create_view(&wgpu::TextureViewDescriptor {
+                    label: Some(&format!("{label}_layer{i}")),
+                    dimension: Some(wgpu::TextureViewDimension::D2),
+                    base_array_layer: i,
+                    array_layer_count: Some(1),
+                    ..Default::default()
+                })
+            })
+            .collect();
+        Self { texture, view, layers }
+    }
+}
+
+/// The light buffer's view `view` alone (`shaders/light.wgsl` `Light`), for the passes that
+/// draw one light view.
+pub(crate) fn light_view_entry(binding: u32, lights: &wgpu::Buffer, view: usize) -> wgpu::BindGroupEntry<'_> {
+    let stride = crate::uniforms::LIGHT_VIEW_STRIDE;
+    wgpu::BindGroupEntry {
+        binding,
+        resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+            buffer: lights,
+            offset: view as u64 * stride,
+            size: wgpu::BufferSize::new(stride),
+        }),
+    }
+}
+
 /// Usage of a render target that later passes read and tests copy back.
 pub const READABLE_TARGET: wgpu::TextureUsages = wgpu::TextureUsages::RENDER_ATTACHMENT
     .union(wgpu::TextureUsages::TEXTURE_BINDING)
@@ -56,6 +121,11 @@ pub const READABLE_TARGET: wgpu::TextureUsages = wgpu::TextureUsages::RENDER_ATT
 /// Bind-group-layout entry of an unfilterable 2D float texture read with `textureLoad`.
 pub(crate) fn texture_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
     texture_entry_dim(binding, visibility, wgpu::TextureViewDimension::D2, false)
+}
+
+/// An unfilterable float `texture_2d_array` (the RSM's layers, one per light view).
+pub(crate) fn layers_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+    texture_entry_dim(binding, visibility, wgpu::TextureViewDimension::D2Array, false)
 }
 
 /// Bind-group-layout entry of a pass's parameter block (camera, light, settings): a read-only

@@ -7,7 +7,10 @@
 //! [`super::model`] with its limits and safety rules).
 
 use super::model::ModelLimits;
-use super::{shapes, Aabb, Camera, DirectionalLight, Film, FovAxis, Light, Material, Mesh, Scene, SpotLight};
+use super::{
+    shapes, Aabb, Camera, DirectionalLight, Film, FovAxis, Light, Material, Mesh, PointLight, Scene, SpotLight,
+    MAX_LIGHTS,
+};
 use crate::error::SceneError;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
@@ -92,7 +95,7 @@ fn default_up() -> [f32; 3] {
     [0.0, 1.0, 0.0]
 }
 
-/// `[light]`, tagged by `type = "directional" | "spot"`.
+/// `[light]` or one `[[lights]]` entry, tagged by `type = "directional" | "spot" | "point"`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
 pub enum LightDesc {
@@ -119,6 +122,13 @@ pub enum LightDesc {
         /// Fully lit half-angle in degrees, default ¾ of `cutoff` (Mitsuba's default).
         beam_width: Option<f32>,
     },
+    /// Mitsuba `point`.
+    Point {
+        /// Position.
+        position: [f32; 3],
+        /// Intensity in every direction, W/sr.
+        intensity: Rgb,
+    },
 }
 
 impl LightDesc {
@@ -144,6 +154,9 @@ impl LightDesc {
                     beam_width_deg: beam_width.unwrap_or(0.75 * cutoff),
                 })
             }
+            LightDesc::Point { position, intensity } => {
+                Light::Point(PointLight { position: v(*position), intensity: intensity.vec3() })
+            }
         })
     }
 
@@ -162,6 +175,9 @@ impl LightDesc {
                 cutoff: s.cutoff_deg,
                 beam_width: Some(s.beam_width_deg),
             },
+            Light::Point(p) => {
+                LightDesc::Point { position: p.position.to_array(), intensity: Rgb::Rgb(p.intensity.to_array()) }
+            }
         }
     }
 }
@@ -257,6 +273,11 @@ fn default_segments() -> u32 {
 pub struct SceneFile {
     /// Scene name.
     pub name: String,
+    /// A built-in scene this file adds to (`extends = "cornell"`): its shapes come first, its
+    /// materials are kept unless redefined, its unit is kept (this file may only repeat it),
+    /// and its film, camera and lights are used unless this file gives its own.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub extends: Option<String>,
     /// Length unit of every coordinate, e.g. `"mm"` or `"m"`; default `"m"`.
     #[serde(default = "default_unit")]
     pub unit: String,
@@ -264,8 +285,12 @@ pub struct SceneFile {
     pub film: Option<FilmDesc>,
     /// The camera (default: a model's, else one framing the scene's box).
     pub camera: Option<CameraDesc>,
-    /// The light (default: a model's, else a sun from above).
+    /// The light, for a scene with one (give this or `lights`; default: the models' lights,
+    /// else a sun from above).
     pub light: Option<LightDesc>,
+    /// The lights, 1..=8 (`[[lights]]`; give this or `light`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub lights: Vec<LightDesc>,
     /// Materials by name.
     #[serde(default)]
     pub materials: BTreeMap<String, MaterialDesc>,
@@ -293,8 +318,36 @@ impl SceneFile {
         SceneFile::parse(&text, path)
     }
 
-    /// Parses scene-file text; `path` only names the source in error messages.
+    /// Parses scene-file text (and the built-in scene it `extends`); `path` only names the
+    /// source in error messages.
     pub fn parse(text: &str, path: &Path) -> Result<SceneFile, SceneError> {
+        let file = Self::parse_one(text, path)?;
+        let Some(base_name) = file.extends.clone() else { return Ok(file) };
+        let bad = |message: String| SceneError::Invalid { scene: file.name.clone(), message };
+        let (_, _, src) = super::BUILTIN_SCENES
+            .iter()
+            .find(|(n, _, _)| *n == base_name)
+            .ok_or_else(|| bad(format!("`extends = \"{base_name}\"` names no built-in scene")))?;
+        let mut base = Self::parse_one(src, Path::new(&format!("<built-in {base_name}>")))?;
+        if base.extends.is_some() {
+            return Err(bad(format!("the built-in scene {base_name} extends another; extend that one")));
+        }
+        let gives_unit = text.parse::<toml::Table>().is_ok_and(|t| t.contains_key("unit"));
+        if gives_unit && file.unit != base.unit {
+            return Err(bad(format!("unit '{}' differs from {base_name}'s '{}'", file.unit, base.unit)));
+        }
+        base.name = file.name;
+        base.film = file.film.or(base.film);
+        base.camera = file.camera.or(base.camera);
+        if file.light.is_some() || !file.lights.is_empty() {
+            (base.light, base.lights) = (file.light, file.lights);
+        }
+        base.materials.extend(file.materials);
+        base.shapes.extend(file.shapes);
+        Ok(base)
+    }
+
+    fn parse_one(text: &str, path: &Path) -> Result<SceneFile, SceneError> {
         toml::from_str(text).map_err(|e| {
             let at = e
                 .span()
@@ -325,7 +378,8 @@ impl SceneFile {
         let mut meshes = Vec::with_capacity(self.shapes.len());
         let mut materials = materials;
         let mut textures = Vec::new();
-        let (mut model_camera, mut model_light, mut model_aspect) = (None, None, None);
+        let (mut model_camera, mut model_aspect) = (None, None);
+        let mut model_lights: Vec<Light> = Vec::new();
         for shape in &self.shapes {
             let ShapeDesc::Model { path, scale, rotation, translate, material: over } = shape else {
                 continue;
@@ -378,19 +432,7 @@ impl SceneFile {
                 });
                 model_aspect = model.aspect;
             }
-            if model_light.is_none() {
-                model_light = model.light.map(|l| match l {
-                    Light::Directional(mut d) => {
-                        d.direction = m.transform_vector3(d.direction).normalize();
-                        Light::Directional(d)
-                    }
-                    Light::Spot(mut s) => {
-                        s.position = m.transform_point3(s.position);
-                        s.direction = m.transform_vector3(s.direction).normalize();
-                        Light::Spot(s)
-                    }
-                });
-            }
+            model_lights.extend(model.lights.into_iter().map(|l| l.transformed(&m)));
         }
         let material = |name: &str| {
             materials.iter().position(|m| m.name == name).ok_or_else(|| {
@@ -426,9 +468,22 @@ impl SceneFile {
             return Err(bad("the scene has no geometry".into()));
         }
         let bounds = super::bounds_of(&meshes);
-        let light = match &self.light {
-            Some(l) => l.to_light().map_err(&bad)?,
-            None => model_light.unwrap_or_else(|| default_light(&bounds)),
+        let lights = match (&self.light, self.lights.as_slice()) {
+            (Some(_), [_, ..]) => return Err(bad("give either `[light]` or `[[lights]]`, not both".into())),
+            (Some(l), []) => vec![l.to_light().map_err(&bad)?],
+            (None, []) if model_lights.is_empty() => vec![default_light(&bounds)],
+            (None, []) => {
+                if model_lights.len() > MAX_LIGHTS {
+                    log::warn!(
+                        "{}: the models have {} lights; the first {MAX_LIGHTS} are used",
+                        self.name,
+                        model_lights.len()
+                    );
+                    model_lights.truncate(MAX_LIGHTS);
+                }
+                model_lights
+            }
+            (None, descs) => descs.iter().map(|l| l.to_light().map_err(&bad)).collect::<Result<_, _>>()?,
         };
         let camera = match &self.camera {
             Some(c) => c.to_camera(),
@@ -448,7 +503,7 @@ impl SceneFile {
             materials,
             textures,
             meshes,
-            light,
+            lights,
             camera,
             film,
         };

@@ -1,5 +1,5 @@
-//! The scene model: triangle meshes with per-vertex normals, diffuse materials, one light and a
-//! perspective camera.
+//! The scene model: triangle meshes with per-vertex normals, diffuse materials, up to
+//! [`MAX_LIGHTS`] lights and a perspective camera.
 //!
 //! # Units and conventions
 //! - **Length** is in the scene's own unit ([`Scene::unit`]: `mm` for `cornell`, `m` for `room`).
@@ -15,7 +15,7 @@
 //!   default, is horizontal); the view is `look_at(position, target, up)`; image right is
 //!   `normalize(forward × up)`, row 0 is the top row, pixel `(i, j)` has its centre at
 //!   `((i + 0.5)/W, (j + 0.5)/H)`.
-//! - **Lights** follow Mitsuba 3's `directional` and `spot` emitters, see [`Light`].
+//! - **Lights** follow Mitsuba 3's `directional`, `spot` and `point` emitters, see [`Light`].
 
 pub mod file;
 pub mod model;
@@ -169,13 +169,135 @@ impl SpotLight {
     }
 }
 
-/// The scene's single light source.
+/// A point light (Mitsuba 3 `point`): the same intensity in every direction. A surface point at
+/// distance `d` whose normal makes angle `θ` with the direction to the light receives
+/// `E = I · cosθ / d²`; the light emits `4π · I` in all.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointLight {
+    /// Position in world space.
+    pub position: Vec3,
+    /// Radiant intensity, linear RGB, W/sr.
+    pub intensity: Vec3,
+}
+
+impl PointLight {
+    /// Irradiance (linear RGB) at point `x` with unit normal `n`, ignoring shadows.
+    pub fn irradiance_at(&self, x: Vec3, n: Vec3) -> Vec3 {
+        let to_light = self.position - x;
+        let d2 = to_light.length_squared();
+        self.intensity * n.dot(to_light / d2.sqrt()).max(0.0) / d2
+    }
+}
+
+/// One of the scene's light sources (a scene has 1..=[`MAX_LIGHTS`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Light {
     /// Sun-like parallel light.
     Directional(DirectionalLight),
     /// Cone-limited point light.
     Spot(SpotLight),
+    /// Omnidirectional point light (a ceiling lamp).
+    Point(PointLight),
+}
+
+/// The most lights a scene may have. Each light has its own shadow map and RSM (a point light
+/// six, one per cube face: docs/scene-format.md), so memory and the light's-view passes grow
+/// with the count; the light volumes of BIRSM and LPV do not.
+pub const MAX_LIGHTS: usize = 8;
+
+impl Light {
+    /// The light moved by the affine transform `m` (positions transformed, directions rotated).
+    pub fn transformed(self, m: &Mat4) -> Self {
+        match self {
+            Light::Directional(mut d) => {
+                d.direction = m.transform_vector3(d.direction).normalize();
+                Light::Directional(d)
+            }
+            Light::Spot(mut s) => {
+                s.position = m.transform_point3(s.position);
+                s.direction = m.transform_vector3(s.direction).normalize();
+                Light::Spot(s)
+            }
+            Light::Point(mut p) => {
+                p.position = m.transform_point3(p.position);
+                Light::Point(p)
+            }
+        }
+    }
+
+    /// The light turned by `degrees` about the vertical (y): a sun's travel direction or a
+    /// spot's axis; a point light's position about the vertical axis a tenth of the scene's
+    /// diagonal beside the centre of `bounds` (so a lamp on the centre line moves too). What
+    /// `birsm bench` and the soak test do to move a light.
+    pub fn turned(self, degrees: f32, bounds: &Aabb) -> Self {
+        let q = glam::Quat::from_rotation_y(degrees.to_radians());
+        match self {
+            Light::Directional(mut d) => {
+                d.direction = q * d.direction;
+                Light::Directional(d)
+            }
+            Light::Spot(mut s) => {
+                s.direction = q * s.direction;
+                Light::Spot(s)
+            }
+            Light::Point(mut p) => {
+                let pivot = bounds.center() + Vec3::X * (0.1 * bounds.size().length());
+                p.position = pivot + q * (p.position - pivot);
+                Light::Point(p)
+            }
+        }
+    }
+
+    /// Irradiance (linear RGB) at point `x` with unit normal `n`, ignoring shadows.
+    pub fn irradiance_at(&self, x: Vec3, n: Vec3) -> Vec3 {
+        match self {
+            Light::Directional(d) => d.irradiance * n.dot(-d.direction).max(0.0),
+            Light::Spot(s) => s.irradiance_at(x, n),
+            Light::Point(p) => p.irradiance_at(x, n),
+        }
+    }
+
+    /// Whether the light's parameters are usable (finite, unit directions, non-negative
+    /// colour, cone angles in range), or why not.
+    pub fn check(&self) -> std::result::Result<(), String> {
+        let finite = |v: Vec3| v.is_finite();
+        match self {
+            Light::Directional(d) => {
+                if !finite(d.direction) || (d.direction.length() - 1.0).abs() > 1e-3 {
+                    return Err("the directional light's direction must be a finite, non-zero vector".into());
+                }
+                if !finite(d.irradiance) || d.irradiance.min_element() < 0.0 {
+                    return Err("the directional light's irradiance must be finite and non-negative".into());
+                }
+            }
+            Light::Spot(s) => {
+                if !finite(s.position) || !finite(s.direction) || (s.direction.length() - 1.0).abs() > 1e-3 {
+                    return Err("the spot light needs a finite position and a non-zero direction".into());
+                }
+                if !finite(s.intensity) || s.intensity.min_element() < 0.0 {
+                    return Err("the spot light's intensity must be finite and non-negative".into());
+                }
+                if !(s.cutoff_deg > 0.0 && s.cutoff_deg <= 85.0) {
+                    return Err(format!("spot cutoff {}° is not in (0, 85]", s.cutoff_deg));
+                }
+                if !(s.beam_width_deg > 0.0 && s.beam_width_deg <= s.cutoff_deg) {
+                    return Err(format!(
+                        "spot beam_width {}° is not in (0, cutoff = {}°]",
+                        s.beam_width_deg, s.cutoff_deg
+                    ));
+                }
+            }
+            Light::Point(p) => {
+                if !finite(p.position) {
+                    return Err("the point light needs a finite position".into());
+                }
+                if !finite(p.intensity) || p.intensity.min_element() < 0.0 {
+                    return Err("the point light's intensity must be finite and non-negative".into());
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Which image axis the camera's field of view spans.
@@ -272,8 +394,8 @@ pub struct Scene {
     pub textures: Vec<Texture>,
     /// Meshes.
     pub meshes: Vec<Mesh>,
-    /// The light.
-    pub light: Light,
+    /// The lights, 1..=[`MAX_LIGHTS`].
+    pub lights: Vec<Light>,
     /// The camera.
     pub camera: Camera,
     /// Default image size.
@@ -286,6 +408,11 @@ pub const BUILTIN_SCENES: &[(&str, &str, &str)] = &[
         "cornell",
         "Cornell box (published geometry, mm) lit by a spot light; the tall block casts shadows",
         include_str!("../../scenes/cornell.toml"),
+    ),
+    (
+        "cornell-lamp",
+        "`cornell` with a warm point lamp added near the ceiling: two lights of two kinds (mm)",
+        include_str!("../../scenes/cornell-lamp.toml"),
     ),
     (
         "room",
@@ -361,10 +488,12 @@ impl Scene {
                 path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "model".into());
             let file = SceneFile {
                 name,
+                extends: None,
                 unit: "m".into(),
                 film: None,
                 camera: None,
                 light: None,
+                lights: Vec::new(),
                 materials: Default::default(),
                 shapes: vec![ShapeDesc::Model {
                     path: path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
@@ -490,38 +619,11 @@ impl Scene {
         if !(c.fov_deg > 0.0 && c.fov_deg < 180.0) {
             return Err(bad(format!("camera fov {} is not in (0, 180) degrees", c.fov_deg)));
         }
-        match &self.light {
-            Light::Directional(d) => {
-                if !finite(d.direction) || (d.direction.length() - 1.0).abs() > 1e-3 {
-                    return Err(bad(
-                        "the directional light's direction must be a finite, non-zero vector".into()
-                    ));
-                }
-                if !finite(d.irradiance) || d.irradiance.min_element() < 0.0 {
-                    return Err(bad(
-                        "the directional light's irradiance must be finite and non-negative".into()
-                    ));
-                }
-            }
-            Light::Spot(s) => {
-                if !finite(s.position) || !finite(s.direction) || (s.direction.length() - 1.0).abs() > 1e-3 {
-                    return Err(
-                        bad("the spot light needs a finite position and a non-zero direction".into()),
-                    );
-                }
-                if !finite(s.intensity) || s.intensity.min_element() < 0.0 {
-                    return Err(bad("the spot light's intensity must be finite and non-negative".into()));
-                }
-                if !(s.cutoff_deg > 0.0 && s.cutoff_deg <= 85.0) {
-                    return Err(bad(format!("spot cutoff {}° is not in (0, 85]", s.cutoff_deg)));
-                }
-                if !(s.beam_width_deg > 0.0 && s.beam_width_deg <= s.cutoff_deg) {
-                    return Err(bad(format!(
-                        "spot beam_width {}° is not in (0, cutoff = {}°]",
-                        s.beam_width_deg, s.cutoff_deg
-                    )));
-                }
-            }
+        if self.lights.is_empty() || self.lights.len() > MAX_LIGHTS {
+            return Err(bad(format!("the scene has {} lights; 1..={MAX_LIGHTS} are supported", self.lights.len())));
+        }
+        for (i, light) in self.lights.iter().enumerate() {
+            light.check().map_err(|m| bad(if self.lights.len() > 1 { format!("light {}: {m}", i + 1) } else { m }))?;
         }
         if self.film.width == 0 || self.film.height == 0 {
             return Err(bad("the film size must be positive".into()));
@@ -586,6 +688,20 @@ mod tests {
         assert!(left.x < 50.0 && top.y < 50.0);
     }
 
+    /// `extends` keeps the base's geometry, materials and unit and takes the file's lights.
+    #[test]
+    fn a_scene_extends_a_builtin_and_lists_its_lights() {
+        let (base, lamp) = (Scene::builtin("cornell").unwrap(), Scene::builtin("cornell-lamp").unwrap());
+        assert_eq!((lamp.name.as_str(), lamp.unit.as_str()), ("cornell-lamp", "mm"));
+        assert_eq!((lamp.meshes.clone(), lamp.camera, lamp.film), (base.meshes.clone(), base.camera, base.film));
+        assert_eq!(lamp.lights[0], base.lights[0], "the spot is kept as it was");
+        let Light::Point(p) = lamp.lights[1] else { panic!("a point lamp") };
+        assert_eq!(p.position, Vec3::new(170.0, 330.0, 20.0));
+        let text = "extends = \"cornell\"\nname = \"dark\"\n[[lights]]\ntype = \"point\"\nposition = [1, 2, 3]\nintensity = 2\n";
+        let s = SceneFile::parse(text, Path::new("x.toml")).unwrap().build(None).unwrap();
+        assert_eq!(s.lights, vec![Light::Point(PointLight { position: Vec3::new(1.0, 2.0, 3.0), intensity: Vec3::splat(2.0) })]);
+    }
+
     #[test]
     fn spot_falloff_is_mitsubas() {
         let s = SpotLight {
@@ -616,7 +732,18 @@ mod tests {
             (&src.replace("albedo = [0.63, 0.065, 0.05]", "albedo = [1.5, 0.065, 0.05]"), "albedo"),
             (&src.replace("target = [278.0, 273.0, 0.0]", "target = [278.0, 273.0, -800.0]"), "camera"),
         ];
-        for (text, needle) in cases {
+        let lamp = "\n[[lights]]\ntype = \"point\"\nposition = [1.0, 2.0, 3.0]\nintensity = 5.0\n";
+        let many = format!("extends = \"cornell\"\nname = \"x\"\n{}", lamp.repeat(MAX_LIGHTS + 1));
+        let both = format!("{src}{lamp}");
+        let negative = format!("extends = \"cornell\"\nname = \"x\"\n{}", lamp.replace("5.0", "-5.0"));
+        let more_cases = [
+            (both.as_str(), "not both"),
+            (&many, "9 lights"),
+            (&negative, "point light's intensity"),
+            ("extends = \"nosuch\"\nname = \"x\"", "names no built-in"),
+            ("extends = \"cornell\"\nname = \"x\"\nunit = \"m\"", "differs from cornell's 'mm'"),
+        ];
+        for (text, needle) in cases.into_iter().chain(more_cases) {
             let err = SceneFile::parse(text, Path::new("x.toml"))
                 .and_then(|f| f.build(None))
                 .unwrap_err()

@@ -12,11 +12,12 @@
 //! - an OBJ whose `.mtl` file is missing, or a material without a colour → albedo 0.5 grey.
 //!
 //! Conventions: glTF is +Y up, metres, its `KHR_lights_punctual` intensities (lux, candela) are
-//! taken as the renderer's irradiance and intensity unscaled. Point lights and orthographic
-//! cameras are not supported and are skipped (with a repair note). OBJ texture `v` runs up the
+//! taken as the renderer's irradiance and intensity unscaled (a point light's `range` is
+//! ignored: its light falls off as 1/d² everywhere, as Mitsuba's does). Orthographic cameras
+//! are not supported and are skipped (with a repair note). OBJ texture `v` runs up the
 //! image and is flipped.
 
-use super::{Camera, DirectionalLight, FovAxis, Light, Material, Mesh, SpotLight, Texture};
+use super::{Camera, DirectionalLight, FovAxis, Light, Material, Mesh, PointLight, SpotLight, Texture};
 use crate::error::SceneError;
 use glam::{Mat3, Mat4, Vec2, Vec3};
 use std::path::{Component, Path, PathBuf};
@@ -68,8 +69,8 @@ pub struct Model {
     pub textures: Vec<Texture>,
     /// The first camera, if the file has one.
     pub camera: Option<Camera>,
-    /// The first directional or spot light, if the file has one.
-    pub light: Option<Light>,
+    /// The file's punctual lights, in node order.
+    pub lights: Vec<Light>,
     /// Aspect ratio (width / height) of the camera, if given.
     pub aspect: Option<f32>,
     /// What was repaired, one line each (see the module docs).
@@ -316,7 +317,10 @@ fn load_gltf(bytes: &[u8], base: &Path, limits: &ModelLimits, budget: &mut Budge
 
     let scene = doc.default_scene().or_else(|| doc.scenes().next()).ok_or("the file has no scene")?;
     let mut visited = 0usize;
+    // Depth first in document order (roots and children pushed in reverse): the first camera
+    // and the lights' order are the file's.
     let mut stack: Vec<(gltf::Node, Mat4, usize)> = scene.nodes().map(|n| (n, Mat4::IDENTITY, 0)).collect();
+    stack.reverse();
     while let Some((node, parent, depth)) = stack.pop() {
         visited += 1;
         if visited > limits.max_nodes {
@@ -368,32 +372,28 @@ fn load_gltf(bytes: &[u8], base: &Path, limits: &ModelLimits, budget: &mut Budge
                 }
             }
         }
-        if model.light.is_none() {
-            if let Some(light) = node.light() {
-                let colour = Vec3::from(light.color()) * light.intensity();
-                let position = world.transform_point3(Vec3::ZERO);
-                let direction = world.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
-                use gltf::khr_lights_punctual::Kind;
-                match light.kind() {
-                    Kind::Directional => {
-                        model.light =
-                            Some(Light::Directional(DirectionalLight { direction, irradiance: colour }))
-                    }
-                    Kind::Spot { inner_cone_angle, outer_cone_angle } => {
-                        let cutoff = outer_cone_angle.to_degrees().clamp(0.1, 85.0);
-                        model.light = Some(Light::Spot(SpotLight {
-                            position,
-                            direction,
-                            intensity: colour,
-                            cutoff_deg: cutoff,
-                            beam_width_deg: inner_cone_angle.to_degrees().clamp(0.05, cutoff),
-                        }));
-                    }
-                    Kind::Point => model.repairs.push("a point light was skipped (not supported)".into()),
+        if let Some(light) = node.light() {
+            let colour = Vec3::from(light.color()) * light.intensity();
+            let position = world.transform_point3(Vec3::ZERO);
+            let direction = world.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
+            use gltf::khr_lights_punctual::Kind;
+            model.lights.push(match light.kind() {
+                Kind::Directional => Light::Directional(DirectionalLight { direction, irradiance: colour }),
+                Kind::Spot { inner_cone_angle, outer_cone_angle } => {
+                    let cutoff = outer_cone_angle.to_degrees().clamp(0.1, 85.0);
+                    Light::Spot(SpotLight {
+                        position,
+                        direction,
+                        intensity: colour,
+                        cutoff_deg: cutoff,
+                        beam_width_deg: inner_cone_angle.to_degrees().clamp(0.05, cutoff),
+                    })
                 }
-            }
+                Kind::Point => Light::Point(PointLight { position, intensity: colour }),
+            });
         }
-        for child in node.children() {
+        let children: Vec<_> = node.children().collect();
+        for child in children.into_iter().rev() {
             stack.push((child, world, depth + 1));
         }
     }
@@ -734,20 +734,13 @@ fn finish(model: &mut Model, limits: &ModelLimits) -> Result<(), String> {
             return Err(format!("material '{}' refers to a missing image", m.name));
         }
     }
-    let light_ok = match &model.light {
-        Some(Light::Directional(d)) => {
-            d.direction.length() > 0.5 && d.irradiance.is_finite() && d.irradiance.min_element() >= 0.0
-        }
-        Some(Light::Spot(s)) => {
-            s.direction.length() > 0.5 && s.intensity.is_finite() && s.intensity.min_element() >= 0.0
-        }
-        None => true,
-    };
-    if !light_ok {
-        model
-            .repairs
-            .push("the file's light was unusable (zero direction or negative colour) and was skipped".into());
-        model.light = None;
+    let before = model.lights.len();
+    model.lights.retain(|l| l.check().is_ok());
+    if model.lights.len() < before {
+        model.repairs.push(format!(
+            "{} of the file's lights were unusable (zero direction, negative colour or a bad cone) and were skipped",
+            before - model.lights.len()
+        ));
     }
     if let Some(c) = &model.camera {
         if !(c.fov_deg > 0.0 && c.fov_deg < 180.0)

@@ -1,4 +1,8 @@
-// The scene's light: Mitsuba 3's `directional` and `spot` emitters, and shadow-map lookup.
+// The scene's lights: Mitsuba 3's `directional`, `spot` and `point` emitters, and shadow-map
+// lookup. A `Light` is one light *view*, one map drawn from a light: the light itself for a
+// directional or spot light, one of the six 90° cube faces of a point light (a spot whose
+// "cone" is the face's frustum: falloff 1 inside, and the face counts only the points inside
+// it, so the six faces together light every point once). The lights' views are one array.
 //
 // Spot profile (Mitsuba 3 `spot`, src/emitters/spot.cpp): full intensity within `beam_width`
 // of the axis, then linear in *angle* down to zero at `cutoff_angle`. Irradiance at a point x
@@ -8,26 +12,37 @@
 // comparisons, with a normal offset of a few shadow texels against acne.
 
 struct Light {
-    // Light's view-projection (orthographic for directional, perspective for spot).
+    // The view's view-projection (orthographic for directional, perspective for spot and point).
     view_proj: mat4x4<f32>,
-    // xyz: spot position; w: 0 = directional, 1 = spot.
+    // xyz: spot or point position; w: 0 = directional, 1 = spot, 2 = a point light's cube face.
     position: vec4<f32>,
-    // xyz: direction light travels (directional) or spot axis (unit).
+    // xyz: direction light travels (directional) or spot axis (unit); 0 for point faces.
     direction: vec4<f32>,
-    // rgb: irradiance (directional, W/unit²) or intensity (spot, W/sr).
+    // rgb: irradiance (directional, W/unit²) or intensity (spot, point: W/sr).
     color: vec4<f32>,
-    // cos(cutoff), cos(beam_width), cutoff in radians, 1/(cutoff - beam_width) or 0 for a hard edge.
+    // cos(cutoff), cos(beam_width), cutoff in radians, 1/(cutoff - beam_width) or 0 for a hard
+    // edge; (-2, -2, 0, 0) for point faces (falloff 1 everywhere).
     spot: vec4<f32>,
     // World size of one shadow texel at distance d is x + y*d; z: normal offset in texels;
     // w: PCF radius r in texels.
     shadow: vec4<f32>,
     // x: 1 / shadow-map resolution; y: depth bias in NDC; z: RSM flux scale (stored flux =
-    // physical flux × z, keeping half floats in range); w: unused.
+    // physical flux × z, keeping half floats in range; one scale for every view); w: unused.
     shadow2: vec4<f32>,
+    // x: number of views in the frame (the same in every view); y: the light's index in the
+    // scene; z: the cube face 0..6 of a point light; w: unused.
+    view: vec4<f32>,
+    // Padding to 256 bytes, so that each view can be bound alone at its offset.
+    pad: array<vec4<f32>, 5>,
 };
 
+// Spot lights and point faces: light from a position (falloff by `spot`, 1/d²).
 fn light_is_spot(light: Light) -> bool {
     return light.position.w > 0.5;
+}
+
+fn light_is_point_face(light: Light) -> bool {
+    return light.position.w > 1.5;
 }
 
 // Mitsuba's spot falloff for a direction with cosine `cos_theta` to the axis.
@@ -61,14 +76,18 @@ fn light_irradiance(light: Light, x: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     return light.color.rgb * max(dot(n, -light.direction.xyz), 0.0);
 }
 
-// Fraction of the light that reaches x (1 = lit, 0 = shadowed), PCF-filtered.
+// Fraction of the view's light that reaches x (1 = lit, 0 = shadowed), PCF-filtered, from layer
+// `layer` of the shadow maps. Outside the map: 1 (the light's cone or the scene's box ends
+// there), but 0 for a point light's face, whose neighbour holds that point.
 fn shadow_visibility(
     light: Light,
-    shadow_map: texture_depth_2d,
+    shadow_map: texture_depth_2d_array,
+    layer: u32,
     shadow_sampler: sampler_comparison,
     x: vec3<f32>,
     n: vec3<f32>,
 ) -> f32 {
+    let outside = select(1.0, 0.0, light_is_point_face(light));
     var dist = 0.0;
     if light_is_spot(light) {
         dist = length(light.position.xyz - x);
@@ -77,12 +96,12 @@ fn shadow_visibility(
     let p = x + n * (texel_world * light.shadow.z);
     let clip = light.view_proj * vec4<f32>(p, 1.0);
     if clip.w <= 0.0 {
-        return 1.0;
+        return outside;
     }
     let ndc = clip.xyz / clip.w;
     let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
-    if any(uv < vec2<f32>(0.0)) || any(uv > vec2<f32>(1.0)) || ndc.z > 1.0 {
-        return 1.0;
+    if any(uv < vec2<f32>(0.0)) || any(uv >= vec2<f32>(1.0)) || ndc.z > 1.0 {
+        return outside;
     }
     let depth = ndc.z - light.shadow2.y;
     let r = i32(light.shadow.w);
@@ -90,7 +109,7 @@ fn shadow_visibility(
     for (var dy = -r; dy <= r; dy++) {
         for (var dx = -r; dx <= r; dx++) {
             let offset = vec2<f32>(f32(dx), f32(dy)) * light.shadow2.x;
-            sum += textureSampleCompareLevel(shadow_map, shadow_sampler, uv + offset, depth);
+            sum += textureSampleCompareLevel(shadow_map, shadow_sampler, uv + offset, layer, depth);
         }
     }
     let taps = f32((2 * r + 1) * (2 * r + 1));

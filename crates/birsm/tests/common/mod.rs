@@ -35,7 +35,7 @@ pub fn quad_scene(corners: [Vec3; 4], albedo: Vec3, camera: Camera, light: Light
             indices: vec![0, 1, 2, 0, 2, 3],
             material: 0,
         }],
-        light,
+        lights: vec![light],
         camera,
         film: birsm::scene::Film { width: 64, height: 64 },
     }

@@ -1,8 +1,9 @@
-// Direct lighting: Lambertian reflection of the scene's light with shadow-map visibility,
+// Direct lighting: Lambertian reflection of the scene's lights with shadow-map visibility,
 // plus the `direct` technique's constant ambient term (the thesis' baseline, its Fig. 2.4):
-//     L_direct(x) = albedo/π · (V(x) · E_light(x) + E_ambient)
-// Writes linear radiance; alpha holds how directly lit x is (V(x), times the spot falloff,
-// 0 facing away), the shadow mask that later gathers read.
+//     L_direct(x) = albedo/π · (Σ_v V_v(x) · E_v(x) + E_ambient)
+// over the light views v (a point light's six faces count the points inside each). Writes
+// linear radiance; alpha holds how directly lit x is — V(x) times the spot falloff, 0 facing
+// away, the largest over the views — the shadow mask that later gathers read.
 // Prepended: shaders/fullscreen.wgsl, shaders/light.wgsl.
 
 struct LightingParams {
@@ -13,9 +14,9 @@ struct LightingParams {
 @group(0) @binding(0) var gbuffer_position: texture_2d<f32>;
 @group(0) @binding(1) var gbuffer_normal: texture_2d<f32>;
 @group(0) @binding(2) var gbuffer_albedo: texture_2d<f32>;
-@group(0) @binding(3) var shadow_map: texture_depth_2d;
+@group(0) @binding(3) var shadow_map: texture_depth_2d_array;
 @group(0) @binding(4) var shadow_sampler: sampler_comparison;
-@group(0) @binding(5) var<storage, read> light: Light;
+@group(0) @binding(5) var<storage, read> lights: array<Light>;
 @group(0) @binding(6) var<storage, read> params: LightingParams;
 
 const INV_PI: f32 = 0.31830988618379067;
@@ -30,19 +31,25 @@ fn fs_main(in: FullscreenOut) -> @location(0) vec4<f32> {
     let x = position.xyz;
     let n = textureLoad(gbuffer_normal, pixel, 0).xyz;
     let albedo = textureLoad(gbuffer_albedo, pixel, 0).rgb;
-    let e = light_irradiance(light, x, n);
-    let l = light_dir_from(light, x);
-    // How directly lit the pixel is, 1 = fully: shadow visibility, times the spot's falloff, 0
-    // where the surface faces away. `indirect-on shadowed` gathers where this is below 1.
-    var visibility = 0.0;
+    var e = vec3<f32>(0.0);
     var lit = 0.0;
-    if dot(n, l) > 0.0 {
-        visibility = shadow_visibility(light, shadow_map, shadow_sampler, x, n);
-        lit = visibility;
-        if light_is_spot(light) {
-            lit *= spot_falloff(light, dot(light.direction.xyz, -l));
+    let views = u32(lights[0].view.x);
+    for (var v = 0u; v < views; v++) {
+        let light = lights[v];
+        let l = light_dir_from(light, x);
+        // How directly lit the pixel is, 1 = fully: shadow visibility, times the spot's
+        // falloff, 0 where the surface faces away. `indirect-on shadowed` gathers where this
+        // is below 1.
+        if dot(n, l) > 0.0 {
+            let visibility = shadow_visibility(light, shadow_map, v, shadow_sampler, x, n);
+            e += light_irradiance(light, x, n) * visibility;
+            var view_lit = visibility;
+            if light_is_spot(light) {
+                view_lit *= spot_falloff(light, dot(light.direction.xyz, -l));
+            }
+            lit = max(lit, view_lit);
         }
     }
-    let radiance = albedo * INV_PI * (e * visibility + params.ambient.rgb);
+    let radiance = albedo * INV_PI * (e + params.ambient.rgb);
     return vec4<f32>(radiance, lit);
 }

@@ -1,9 +1,10 @@
-//! Direct lighting: Lambertian reflection of the scene's light, shadowed by the shadow map with
-//! PCF, plus the `direct` technique's ambient term:
-//! `L = albedo/π · (V·E_light + E_ambient)`. The light model is Mitsuba 3's (`shaders/light.wgsl`).
+//! Direct lighting: Lambertian reflection of the scene's lights, each view shadowed by its
+//! shadow map with PCF, plus the `direct` technique's ambient term:
+//! `L = albedo/π · (Σ_v V_v·E_v + E_ambient)`. The light model is Mitsuba 3's
+//! (`shaders/light.wgsl`).
 //!
-//! Input: [`GBufferTargets`], a light-view depth map (the shadow map or the RSM's depth), the
-//! light uniform, [`LightingParams`].
+//! Input: the G-buffer, the light views' depth maps (one layer each: the shadow maps or the
+//! RSM's depth), the light buffer (every view), [`LightingParams`].
 //! Output: a `Rgba32Float` target of linear radiance with the shadow mask `V` in alpha.
 
 use super::gbuffer::GBufferViews;
@@ -49,7 +50,7 @@ impl LightingPass {
                     visibility: fragment,
                     ty: wgpu::BindingType::Texture {
                         sample_type: wgpu::TextureSampleType::Depth,
-                        view_dimension: wgpu::TextureViewDimension::D2,
+                        view_dimension: wgpu::TextureViewDimension::D2Array,
                         multisampled: false,
                     },
                     count: None,
@@ -76,8 +77,8 @@ impl LightingPass {
         Self { pipeline, layout }
     }
 
-    /// Bind group over the G-buffer, a light-view depth map (shadow map or RSM depth) with its
-    /// comparison sampler, and the uniforms.
+    /// Bind group over the G-buffer, the light views' depth maps (an array view: shadow maps or
+    /// RSM depth) with their comparison sampler, the light buffer and the parameters.
     pub fn bind(
         &self,
         device: &wgpu::Device,

@@ -7,9 +7,11 @@
 // Golden model: techniques/lpv/reference.rs `inject`, `geometry`, `combine_geometry`.
 // Prepended: shaders/lpv.wgsl.
 
-@group(0) @binding(0) var rsm_position: texture_2d<f32>;
-@group(0) @binding(1) var rsm_normal: texture_2d<f32>;
-@group(0) @binding(2) var rsm_flux: texture_2d<f32>;
+// The RSM, a layer per light view: invocation z reads layer z (every view's light goes into
+// one grid; their surfels into the RSM's geometry volume).
+@group(0) @binding(0) var rsm_position: texture_2d_array<f32>;
+@group(0) @binding(1) var rsm_normal: texture_2d_array<f32>;
+@group(0) @binding(2) var rsm_flux: texture_2d_array<f32>;
 @group(0) @binding(3) var gbuffer_position: texture_2d<f32>;
 @group(0) @binding(4) var gbuffer_normal: texture_2d<f32>;
 // [cell][channel][coefficient] and [view][cell][coefficient], i32 fixed point.
@@ -47,12 +49,12 @@ fn cs_inject_light(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let texel = vec2<i32>(id.xy);
-    let flux = textureLoad(rsm_flux, texel, 0).rgb;
+    let flux = textureLoad(rsm_flux, texel, id.z, 0).rgb;
     if max(flux.r, max(flux.g, flux.b)) <= 0.0 {
         return;
     }
-    let n = textureLoad(rsm_normal, texel, 0).xyz;
-    let x = textureLoad(rsm_position, texel, 0).xyz;
+    let n = textureLoad(rsm_normal, texel, id.z, 0).xyz;
+    let x = textureLoad(rsm_position, texel, id.z, 0).xyz;
     let g = floor(grid_coord(x + 0.5 * params.grid.w * n));
     let side = f32(params.cells);
     if any(g < vec3<f32>(0.0)) || any(g >= vec3<f32>(side)) {
@@ -86,16 +88,16 @@ fn cs_inject_geometry_rsm(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let texel = vec2<i32>(id.xy);
-    let position = textureLoad(rsm_position, texel, 0);
+    let position = textureLoad(rsm_position, texel, id.z, 0);
     if position.w == 0.0 {
         return;
     }
     // The RSM's alpha holds the texel's world area (rsm.wgsl), 0 where unlit.
-    let area = textureLoad(rsm_flux, texel, 0).a;
+    let area = textureLoad(rsm_flux, texel, id.z, 0).a;
     if area <= 0.0 {
         return;
     }
-    inject_surfel(0u, position.xyz, textureLoad(rsm_normal, texel, 0).xyz, area);
+    inject_surfel(0u, position.xyz, textureLoad(rsm_normal, texel, id.z, 0).xyz, area);
 }
 
 @compute @workgroup_size(8, 8, 1)

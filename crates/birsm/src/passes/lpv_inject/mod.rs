@@ -7,7 +7,9 @@
 
 use super::gbuffer::GBufferViews;
 use super::rsm::RsmViews;
-use super::{buffer_entry, params_entry, storage_entry_rw, storage_texture_entry, texture_entry, view_entry};
+use super::{
+    buffer_entry, layers_entry, params_entry, storage_entry_rw, storage_texture_entry, texture_entry, view_entry,
+};
 use crate::shaders;
 
 /// Format of every LPV grid.
@@ -60,9 +62,9 @@ impl LpvInjectPass {
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("lpv_inject_bind_group_layout"),
             entries: &[
-                texture_entry(0, c),
-                texture_entry(1, c),
-                texture_entry(2, c),
+                layers_entry(0, c),
+                layers_entry(1, c),
+                layers_entry(2, c),
                 texture_entry(3, c),
                 texture_entry(4, c),
                 storage_entry_rw(5, false),
@@ -151,7 +153,7 @@ impl LpvInjectPass {
         encoder: &mut wgpu::CommandEncoder,
         sums: [&wgpu::Buffer; 2],
         n: u32,
-        rsm_resolution: u32,
+        (rsm_resolution, rsm_layers): (u32, u32),
         camera_samples: (u32, u32),
         occlusion: bool,
         group: &wgpu::BindGroup,
@@ -164,14 +166,14 @@ impl LpvInjectPass {
             encoder,
             "lpv_inject_light_pass",
             &self.light,
-            &[(group, [rsm_groups, rsm_groups, 1])],
+            &[(group, [rsm_groups, rsm_groups, rsm_layers])],
         );
         if occlusion {
             super::dispatch(
                 encoder,
                 "lpv_inject_geometry_rsm_pass",
                 &self.geometry_rsm,
-                &[(group, [rsm_groups, rsm_groups, 1])],
+                &[(group, [rsm_groups, rsm_groups, rsm_layers])],
             );
             let (w, h) = camera_samples;
             super::dispatch(

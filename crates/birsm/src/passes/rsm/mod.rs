@@ -1,12 +1,13 @@
-//! Reflective shadow map (Dachsbacher & Stamminger 2005, §3.1): one render from the light into
-//! depth, world position, world normal and reflected flux. Its depth is also the shadow map of
-//! the direct light for RSM-based techniques; BIRSM and LPV inject its texels.
+//! Reflective shadow map (Dachsbacher & Stamminger 2005, §3.1): one render from each light view
+//! into depth, world position, world normal and reflected flux, a layer per view. Its depth is
+//! also the shadow map of the direct light for RSM-based techniques; BIRSM and LPV inject its
+//! texels, every layer into one volume.
 //!
-//! Input: [`GpuScene`], the light uniform (projection fitted like the shadow map's).
+//! Input: [`GpuScene`], the light buffer (projections fitted like the shadow maps').
 //! Output: [`RsmTargets`]. Flux per texel is derived in `rsm.wgsl` so that the texels' sum is the
-//! power the lit surfaces reflect, for directional and spot lights alike.
+//! power the lit surfaces reflect, for directional, spot and point lights alike.
 
-use super::{Target, READABLE_TARGET};
+use super::{LayeredTarget, READABLE_TARGET};
 use crate::gpu_scene::GpuScene;
 use crate::shaders;
 
@@ -18,43 +19,49 @@ pub const NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 /// 32 bytes per sample that WebGPU guarantees.
 pub const FLUX_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
-/// The RSM's textures, `resolution²` each.
+/// The RSM's textures, `resolution²` each, one layer per light view.
 #[derive(Debug)]
 pub struct RsmTargets {
     /// Width and height in texels.
     pub resolution: u32,
-    /// Depth, also the shadow map.
-    pub depth: Target,
+    /// Depth, also the shadow maps.
+    pub depth: LayeredTarget,
     /// Comparison sampler for shadow lookups into `depth`.
     pub shadow_sampler: wgpu::Sampler,
     /// World position, `w` = 1 on geometry.
-    pub position: Target,
+    pub position: LayeredTarget,
     /// World normal.
-    pub normal: Target,
+    pub normal: LayeredTarget,
     /// Reflected flux Φ_p (rgb) and texel world area A_p (a).
-    pub flux: Target,
+    pub flux: LayeredTarget,
 }
 
 impl RsmTargets {
-    /// Allocates a `resolution²` RSM.
-    pub fn new(device: &wgpu::Device, resolution: u32) -> Self {
+    /// Allocates `views` layers of `resolution²`.
+    pub fn new(device: &wgpu::Device, resolution: u32, views: u32) -> Self {
         let size = (resolution, resolution);
-        let shadow = super::shadow::ShadowTargets::new(device, resolution);
+        let shadow = super::shadow::ShadowTargets::new(device, resolution, views);
+        let target = |label, format| LayeredTarget::new(device, label, size, views, format, READABLE_TARGET);
         Self {
             resolution,
             depth: shadow.depth,
             shadow_sampler: shadow.sampler,
-            position: Target::new(device, "birsm_rsm_position", size, POSITION_FORMAT, READABLE_TARGET),
-            normal: Target::new(device, "birsm_rsm_normal", size, NORMAL_FORMAT, READABLE_TARGET),
-            flux: Target::new(device, "birsm_rsm_flux", size, FLUX_FORMAT, READABLE_TARGET),
+            position: target("birsm_rsm_position", POSITION_FORMAT),
+            normal: target("birsm_rsm_normal", NORMAL_FORMAT),
+            flux: target("birsm_rsm_flux", FLUX_FORMAT),
         }
+    }
+
+    /// How many light views (layers) it holds.
+    pub fn layer_count(&self) -> u32 {
+        self.depth.layers.len() as u32
     }
 }
 
 /// The reflective shadow map as the passes after it read it: views of birsm's own
 /// [`RsmTargets`] ([`RsmTargets::views`]) or of a host renderer's (`crate::gi::HostRsm`).
-/// Read with `textureLoad`; formats as [`POSITION_FORMAT`], [`NORMAL_FORMAT`], [`FLUX_FORMAT`]
-/// (any float-sampled format will do).
+/// `D2Array` views, a layer per light view, read with `textureLoad`; formats as
+/// [`POSITION_FORMAT`], [`NORMAL_FORMAT`], [`FLUX_FORMAT`] (any float-sampled format will do).
 #[derive(Debug, Clone, Copy)]
 pub struct RsmViews<'a> {
     /// World position (xyz), w = 1 where geometry was drawn.
@@ -65,6 +72,8 @@ pub struct RsmViews<'a> {
     pub flux: &'a wgpu::TextureView,
     /// Width and height in texels.
     pub resolution: u32,
+    /// Layers (light views).
+    pub layers: u32,
 }
 
 impl RsmTargets {
@@ -75,6 +84,7 @@ impl RsmTargets {
             normal: &self.normal.view,
             flux: &self.flux.view,
             resolution: self.resolution,
+            layers: self.layer_count(),
         }
     }
 }
@@ -154,32 +164,39 @@ impl RsmPass {
         Self { pipeline, layout: bind_layout }
     }
 
-    /// Bind group for the light uniform and the scene's materials.
-    pub fn bind(&self, device: &wgpu::Device, light: &wgpu::Buffer, scene: &GpuScene) -> wgpu::BindGroup {
-        device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("birsm_rsm_bind_group"),
-            layout: &self.layout,
-            entries: &super::with_materials(super::buffer_entry(0, light), scene),
-        })
+    /// Bind groups for each of `views` light views of the light buffer and the scene's
+    /// materials.
+    pub fn bind(
+        &self,
+        device: &wgpu::Device,
+        lights: &wgpu::Buffer,
+        views: usize,
+        scene: &GpuScene,
+    ) -> Vec<wgpu::BindGroup> {
+        (0..views)
+            .map(|v| {
+                device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some(&format!("birsm_rsm_bind_group{v}")),
+                    layout: &self.layout,
+                    entries: &super::with_materials(super::light_view_entry(0, lights, v), scene),
+                })
+            })
+            .collect()
     }
 
-    /// Records the RSM render; `draw` issues the geometry's draws.
+    /// Records the RSM render of the views `redraw` names (`bind_groups[v]` into layer v);
+    /// `draw` issues the geometry's draws.
     pub fn encode(
         &self,
         encoder: &mut wgpu::CommandEncoder,
-        draw: impl FnOnce(&mut wgpu::RenderPass<'_>),
+        draw: impl Fn(&mut wgpu::RenderPass<'_>),
         out: &RsmTargets,
-        bind_group: &wgpu::BindGroup,
+        bind_groups: &[wgpu::BindGroup],
+        redraw: impl Fn(usize) -> bool,
     ) {
-        let colors = [&out.position.view, &out.normal.view, &out.flux.view];
-        super::draw_scene(
-            encoder,
-            "birsm_rsm_pass",
-            &self.pipeline,
-            bind_group,
-            draw,
-            &colors,
-            &out.depth.view,
-        );
+        for (v, group) in bind_groups.iter().enumerate().filter(|(v, _)| redraw(*v)) {
+            let colors = [&out.position.layers[v], &out.normal.layers[v], &out.flux.layers[v]];
+            super::draw_scene(encoder, "birsm_rsm_pass", &self.pipeline, group, &draw, &colors, &out.depth.layers[v]);
+        }
     }
 }

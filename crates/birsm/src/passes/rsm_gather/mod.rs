@@ -98,9 +98,9 @@ impl RsmGatherPass {
         let rsm_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("birsm_rsm_gather_rsm_layout"),
             entries: &[
-                texture_entry(0, fragment),
-                texture_entry(1, fragment),
-                texture_entry(2, fragment),
+                super::layers_entry(0, fragment),
+                super::layers_entry(1, fragment),
+                super::layers_entry(2, fragment),
                 super::storage_entry(3, fragment),
             ],
         });

@@ -9,7 +9,8 @@
 @group(0) @binding(2) var gbuffer_albedo: texture_2d<f32>;
 // Direct light; alpha is the shadow visibility V.
 @group(0) @binding(3) var direct: texture_2d<f32>;
-@group(0) @binding(4) var<storage, read> light: Light;
+// Every light view (shaders/light.wgsl).
+@group(0) @binding(4) var<storage, read> lights: array<Light>;
 @group(0) @binding(5) var<storage, read> params: RsmGatherParams;
 
 const INV_PI: f32 = 0.31830988618379067;
@@ -32,7 +33,7 @@ fn fs_main(in: FullscreenOut) -> @location(0) vec4<f32> {
     }
     let n = textureLoad(gbuffer_normal, pixel, 0).xyz;
     let albedo = textureLoad(gbuffer_albedo, pixel, 0).rgb;
-    let e = rsm_irradiance(light, params, position.xyz, n);
+    let e = rsm_irradiance(params, position.xyz, n);
     return vec4<f32>(albedo * INV_PI * e * mask, 1.0);
 }
 
@@ -51,5 +52,5 @@ fn fs_lowres(in: FullscreenOut) -> @location(0) vec4<f32> {
         return vec4<f32>(0.0);
     }
     let n = textureLoad(gbuffer_normal, pixel, 0).xyz;
-    return vec4<f32>(rsm_irradiance(light, params, position.xyz, n), 1.0);
+    return vec4<f32>(rsm_irradiance(params, position.xyz, n), 1.0);
 }

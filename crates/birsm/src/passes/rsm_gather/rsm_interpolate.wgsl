@@ -41,7 +41,7 @@ fn fs_interpolate(in: FullscreenOut) -> @location(0) vec4<f32> {
     }
     var recomputed = 0.0;
     if !suitable {
-        e = rsm_irradiance(light, params, x, n);
+        e = rsm_irradiance(params, x, n);
         recomputed = 1.0;
     }
     return vec4<f32>(albedo * INV_PI * e * mask, recomputed);

@@ -4,8 +4,10 @@
 // i.e. Φ_p cosθ_p cosθ_x / (π (d² + A_p/π)): the paper's kernel with the 1/π of a Lambertian
 // emitter and a near-field clamp (the on-axis irradiance of a disc of area A_p). Samples come
 // from a fixed pattern around x's projection into the RSM, weighted by the area they stand for
-// (w_p texels); the brute-force mode visits every texel with w_p = 1.
-// Prepended: shaders/light.wgsl (the light's projection).
+// (w_p texels); the brute-force mode visits every texel with w_p = 1. With several light views
+// (several lights, a point light's six faces) E sums every view's layer of the RSM, each
+// sampled around x's projection into that view.
+// Prepended: shaders/light.wgsl (the views' projections).
 
 struct RsmGatherParams {
     // samples: samples; brute_force: 1 = brute force; resolution: RSM resolution; shadowed: 1 = shadowed pixels only.
@@ -20,35 +22,35 @@ struct RsmGatherParams {
     camera: vec4<f32>,
 };
 
-@group(1) @binding(0) var rsm_position: texture_2d<f32>;
-@group(1) @binding(1) var rsm_normal: texture_2d<f32>;
-@group(1) @binding(2) var rsm_flux: texture_2d<f32>;
+@group(1) @binding(0) var rsm_position: texture_2d_array<f32>;
+@group(1) @binding(1) var rsm_normal: texture_2d_array<f32>;
+@group(1) @binding(2) var rsm_flux: texture_2d_array<f32>;
 // [du, dv, weight, 0] per sample: offset in RSM uv, weight in texels.
 @group(1) @binding(3) var<storage, read> pattern: array<vec4<f32>>;
 
 const PI: f32 = 3.141592653589793;
 
-fn vpl_irradiance(x: vec3<f32>, n: vec3<f32>, texel: vec2<i32>, weight: f32) -> vec3<f32> {
-    let flux = textureLoad(rsm_flux, texel, 0);
+fn vpl_irradiance(x: vec3<f32>, n: vec3<f32>, texel: vec2<i32>, layer: u32, weight: f32) -> vec3<f32> {
+    let flux = textureLoad(rsm_flux, texel, layer, 0);
     if flux.r + flux.g + flux.b <= 0.0 {
         return vec3<f32>(0.0);
     }
-    let xp = textureLoad(rsm_position, texel, 0).xyz;
-    let np = textureLoad(rsm_normal, texel, 0).xyz;
+    let xp = textureLoad(rsm_position, texel, layer, 0).xyz;
+    let np = textureLoad(rsm_normal, texel, layer, 0).xyz;
     let d = x - xp;
     let d2 = max(dot(d, d), 1e-30);
     let cosines = max(dot(np, d), 0.0) * max(-dot(n, d), 0.0) / d2;
     return flux.rgb * (weight * cosines / (PI * d2 + flux.a));
 }
 
-// Physical flux from the RSM's scaled values (see passes/rsm/rsm.wgsl).
+// Physical flux from the RSM's scaled values (see passes/rsm/rsm.wgsl; one scale for all views).
 fn unscale_flux(light: Light, e: vec3<f32>) -> vec3<f32> {
     return e / light.shadow2.z;
 }
 
-// Where x falls in the RSM, in uv (0..1, row 0 at the top): its projection, clamped to the
-// map for points outside the light's frustum, and the map's centre for points behind a spot
-// light (which have no projection).
+// Where x falls in the view's RSM layer, in uv (0..1, row 0 at the top): its projection,
+// clamped to the map for points outside the view's frustum, and the map's centre for points
+// behind a spot light or a point light's face (which have no projection).
 fn rsm_uv(light: Light, x: vec3<f32>) -> vec2<f32> {
     let clip = light.view_proj * vec4<f32>(x, 1.0);
     if clip.w <= 0.0 {
@@ -58,16 +60,17 @@ fn rsm_uv(light: Light, x: vec3<f32>) -> vec2<f32> {
     return clamp(vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5), vec2<f32>(0.0), vec2<f32>(1.0));
 }
 
-fn rsm_irradiance(light: Light, params: RsmGatherParams, x: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+// The irradiance from light view `layer` (scaled flux units).
+fn rsm_view_irradiance(light: Light, layer: u32, params: RsmGatherParams, x: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     let res = i32(params.resolution);
     var e = vec3<f32>(0.0);
     if params.brute_force == 1u {
         for (var ty = 0; ty < res; ty++) {
             for (var tx = 0; tx < res; tx++) {
-                e += vpl_irradiance(x, n, vec2<i32>(tx, ty), 1.0);
+                e += vpl_irradiance(x, n, vec2<i32>(tx, ty), layer, 1.0);
             }
         }
-        return unscale_flux(light, e);
+        return e;
     }
     let uv = rsm_uv(light, x);
     let fres = f32(res);
@@ -77,7 +80,17 @@ fn rsm_irradiance(light: Light, params: RsmGatherParams, x: vec3<f32>, n: vec3<f
         if any(t < vec2<f32>(0.0)) || any(t >= vec2<f32>(fres)) {
             continue;
         }
-        e += vpl_irradiance(x, n, vec2<i32>(t), s.z);
+        e += vpl_irradiance(x, n, vec2<i32>(t), layer, s.z);
     }
-    return unscale_flux(light, e);
+    return e;
+}
+
+// The irradiance at x from every light view's RSM layer.
+fn rsm_irradiance(params: RsmGatherParams, x: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+    var e = vec3<f32>(0.0);
+    let views = u32(lights[0].view.x);
+    for (var v = 0u; v < views; v++) {
+        e += rsm_view_irradiance(lights[v], v, params, x, n);
+    }
+    return unscale_flux(lights[0], e);
 }

@@ -1,9 +1,10 @@
-//! Shadow map: scene depth from the light (Williams 1978), orthographic fitted to the scene for
-//! a directional light, perspective over the cone for a spot light
-//! ([`crate::uniforms::LightProjection`]). The lighting pass reads it with PCF.
+//! Shadow maps: scene depth from each light view (Williams 1978), orthographic fitted to the
+//! scene for a directional light, perspective over the cone for a spot light, six 90° cube
+//! faces for a point light ([`crate::uniforms::LightProjection`]). The lighting pass reads them
+//! with PCF.
 //!
-//! Input: [`GpuScene`], the light uniform. Output: [`ShadowTargets`] (a `Depth32Float` map and
-//! its comparison sampler).
+//! Input: [`GpuScene`], the light buffer (one bind group per view). Output: [`ShadowTargets`]
+//! (a `Depth32Float` array, a layer per view, and its comparison sampler).
 
 use crate::gpu_scene::GpuScene;
 use crate::shaders;
@@ -23,24 +24,25 @@ pub(crate) fn depth_state() -> wgpu::DepthStencilState {
     }
 }
 
-/// The shadow map and the sampler that reads it.
+/// The shadow maps and the sampler that reads them.
 #[derive(Debug)]
 pub struct ShadowTargets {
     /// Width and height in texels.
     pub resolution: u32,
-    /// The depth texture.
-    pub depth: super::Target,
+    /// The depth texture, one layer per light view.
+    pub depth: super::LayeredTarget,
     /// `LessEqual` comparison sampler with bilinear filtering (hardware 2×2 PCF).
     pub sampler: wgpu::Sampler,
 }
 
 impl ShadowTargets {
-    /// Allocates a `resolution²` shadow map.
-    pub fn new(device: &wgpu::Device, resolution: u32) -> Self {
-        let depth = super::Target::new(
+    /// Allocates `views` shadow maps of `resolution²`.
+    pub fn new(device: &wgpu::Device, resolution: u32, views: u32) -> Self {
+        let depth = super::LayeredTarget::new(
             device,
             "birsm_shadow_depth",
             (resolution, resolution),
+            views,
             SHADOW_FORMAT,
             wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
         );
@@ -93,31 +95,36 @@ impl ShadowPass {
         Self { pipeline, layout }
     }
 
-    /// Bind group for the light uniform and the scene's materials (for cut-outs).
-    pub fn bind(&self, device: &wgpu::Device, light: &wgpu::Buffer, scene: &GpuScene) -> wgpu::BindGroup {
-        device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("birsm_shadow_bind_group"),
-            layout: &self.layout,
-            entries: &super::with_materials(super::buffer_entry(0, light), scene),
-        })
+    /// Bind groups for each of `views` light views of the light buffer and the scene's
+    /// materials (for cut-outs).
+    pub fn bind(
+        &self,
+        device: &wgpu::Device,
+        lights: &wgpu::Buffer,
+        views: usize,
+        scene: &GpuScene,
+    ) -> Vec<wgpu::BindGroup> {
+        (0..views)
+            .map(|v| {
+                device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some(&format!("birsm_shadow_bind_group{v}")),
+                    layout: &self.layout,
+                    entries: &super::with_materials(super::light_view_entry(0, lights, v), scene),
+                })
+            })
+            .collect()
     }
 
-    /// Records the depth render from the light.
+    /// Records the depth render from each light view (`bind_groups[v]` into layer v).
     pub fn encode(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         scene: &GpuScene,
         out: &ShadowTargets,
-        bind_group: &wgpu::BindGroup,
+        bind_groups: &[wgpu::BindGroup],
     ) {
-        super::draw_scene(
-            encoder,
-            "birsm_shadow_pass",
-            &self.pipeline,
-            bind_group,
-            |pass| scene.draw(pass),
-            &[],
-            &out.depth.view,
-        );
+        for (group, layer) in bind_groups.iter().zip(&out.depth.layers) {
+            super::draw_scene(encoder, "birsm_shadow_pass", &self.pipeline, group, |pass| scene.draw(pass), &[], layer);
+        }
     }
 }

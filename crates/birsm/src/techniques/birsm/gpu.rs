@@ -58,6 +58,8 @@ pub struct BirsmResources {
     pub settings: BirsmSettings,
     /// RSM resolution they were built for.
     pub rsm_resolution: u32,
+    /// RSM layers (light views) they were built for.
+    pub rsm_layers: u32,
     /// The scene's normalized box.
     pub volume: SceneVolume,
     /// Slice images with mips.
@@ -123,7 +125,7 @@ impl BirsmResources {
         });
         let opacity = OpacityTextures::new(device, queue, scene_opacity);
         let inv = volume.size.recip();
-        let scale = fixed_point_scale(rsm.resolution * rsm.resolution);
+        let scale = fixed_point_scale(rsm.resolution * rsm.resolution * rsm.layers);
         let moment_scale = scale / MOMENT_SCALE_DIVISOR;
         let (aspect, unit) = (moment_aspect(&volume), moment_unit(settings));
         let inject_params = InjectParams {
@@ -182,7 +184,7 @@ impl BirsmResources {
         let rsm_views = [rsm.position, rsm.normal, rsm.flux];
         let mut buffers = vec![];
         let merge = (settings.rsm_block == 2).then(|| {
-            let merged = MergedRsm::new(device, rsm.resolution);
+            let merged = MergedRsm::new(device, rsm.resolution, rsm.layers);
             let p = ReduceParams {
                 volume_min: volume.min.extend(0.0).to_array(),
                 volume_inv_size: inv.extend(0.0).to_array(),
@@ -246,6 +248,7 @@ impl BirsmResources {
         Self {
             settings: settings.clone(),
             rsm_resolution: rsm.resolution,
+            rsm_layers: rsm.layers,
             volume,
             slices,
             light,
@@ -327,7 +330,7 @@ impl BirsmResources {
         passes.inject.encode(
             encoder,
             &self.slices,
-            self.rsm_resolution,
+            (self.rsm_resolution, self.rsm_layers),
             &self.inject_group,
             self.merge.as_ref(),
             &self.resolve_groups,

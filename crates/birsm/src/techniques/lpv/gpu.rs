@@ -72,6 +72,8 @@ pub struct LpvResources {
     pub settings: LpvSettings,
     /// The RSM resolution they were built for.
     pub rsm_resolution: u32,
+    /// The RSM's layers (light views) they were built for.
+    pub rsm_layers: u32,
     /// The grid.
     pub grid: LpvGrid,
     /// Light grids, ping-ponged (3n × n × n: channel ch of cell x at x + ch·n).
@@ -159,6 +161,7 @@ impl LpvResources {
         Self {
             settings: settings.clone(),
             rsm_resolution: rsm.resolution,
+            rsm_layers: rsm.layers,
             grid,
             light,
             accum,
@@ -204,8 +207,8 @@ impl LpvResources {
     ) {
         let g = &self.grid;
         let stride = stride(size.0, size.1);
-        let surfels =
-            (self.rsm_resolution * self.rsm_resolution).max(self.camera_samples.0 * self.camera_samples.1);
+        let texels = self.rsm_resolution * self.rsm_resolution * self.rsm_layers;
+        let surfels = texels.max(self.camera_samples.0 * self.camera_samples.1);
         let mut p = LpvParams {
             grid: g.min.extend(g.cell).to_array(),
             cells: g.n,
@@ -213,7 +216,7 @@ impl LpvResources {
             stride,
             occlusion: self.settings.occlusion as u32,
             scales: [
-                fixed_point_scale(self.rsm_resolution * self.rsm_resolution),
+                fixed_point_scale(texels),
                 geometry_fixed_point_scale(surfels),
                 pixel_angle,
                 0.0,
@@ -240,7 +243,7 @@ impl LpvResources {
             encoder,
             [&self.sums[0], &self.sums[1]],
             self.grid.n,
-            self.rsm_resolution,
+            (self.rsm_resolution, self.rsm_layers),
             self.camera_samples,
             self.settings.occlusion,
             &self.inject_group,

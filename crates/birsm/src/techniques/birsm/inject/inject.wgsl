@@ -30,16 +30,17 @@ struct InjectParams {
     moments: vec4<f32>,
 };
 
-@group(0) @binding(0) var rsm_position: texture_2d<f32>;
-@group(0) @binding(1) var rsm_normal: texture_2d<f32>;
-@group(0) @binding(2) var rsm_flux: texture_2d<f32>;
+// The RSM (or the merged RSM), a layer per light view: invocation z reads layer z.
+@group(0) @binding(0) var rsm_position: texture_2d_array<f32>;
+@group(0) @binding(1) var rsm_normal: texture_2d_array<f32>;
+@group(0) @binding(2) var rsm_flux: texture_2d_array<f32>;
 // One buffer per axis: [sign][slice][v][u][rgb], u32 fixed point.
 @group(0) @binding(3) var<storage, read_write> acc_x: array<atomic<u32>>;
 @group(0) @binding(4) var<storage, read_write> acc_y: array<atomic<u32>>;
 @group(0) @binding(5) var<storage, read_write> acc_z: array<atomic<u32>>;
 @group(0) @binding(6) var<storage, read> params: InjectParams;
 // With FALLBACK: reduce.wgsl's merged positions, α in w.
-@group(0) @binding(7) var merged: texture_2d<f32>;
+@group(0) @binding(7) var merged: texture_2d_array<f32>;
 
 struct Split {
     index: array<u32, 2>,
@@ -81,9 +82,10 @@ fn cs_inject(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let texel = vec2<i32>(id.xy);
-    var flux = textureLoad(rsm_flux, texel, 0).rgb;
+    let layer = id.z;
+    var flux = textureLoad(rsm_flux, texel, layer, 0).rgb;
     if FALLBACK {
-        let alpha = textureLoad(merged, texel / 2, 0).w;
+        let alpha = textureLoad(merged, texel / 2, layer, 0).w;
         if alpha >= 1.0 {
             return;
         }
@@ -92,8 +94,8 @@ fn cs_inject(@builtin(global_invocation_id) id: vec3<u32>) {
     if max(flux.r, max(flux.g, flux.b)) <= 0.0 {
         return;
     }
-    let p = (textureLoad(rsm_position, texel, 0).xyz - params.volume_min.xyz) * params.volume_inv_size.xyz;
-    let n = textureLoad(rsm_normal, texel, 0).xyz;
+    let p = (textureLoad(rsm_position, texel, layer, 0).xyz - params.volume_min.xyz) * params.volume_inv_size.xyz;
+    let n = textureLoad(rsm_normal, texel, layer, 0).xyz;
     let slices = params.slices;
     let r = params.resolution;
     // Ties go to the first axis (the golden model does the same).

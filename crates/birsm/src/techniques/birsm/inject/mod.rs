@@ -11,7 +11,7 @@
 
 use super::BirsmSettings;
 use crate::passes::rsm::RsmViews;
-use crate::passes::{buffer_entry, dispatch, params_entry, texture_entry, view_entry, Target};
+use crate::passes::{buffer_entry, dispatch, layers_entry, params_entry, view_entry, LayeredTarget};
 use crate::shaders;
 
 /// Format of the slice images.
@@ -141,22 +141,22 @@ pub const FAMILY_NAMES: [&str; 6] = ["px", "nx", "py", "ny", "pz", "nz"];
 pub struct MergedRsm {
     /// Texels per side.
     pub resolution: u32,
-    /// Position, α.
-    pub position: Target,
+    /// Position, α (a layer per light view, as the RSM's).
+    pub position: LayeredTarget,
     /// Normal.
-    pub normal: Target,
+    pub normal: LayeredTarget,
     /// Flux.
-    pub flux: Target,
+    pub flux: LayeredTarget,
 }
 
 impl MergedRsm {
-    /// Allocates the reduction of a `rsm_resolution`² RSM.
-    pub fn new(device: &wgpu::Device, rsm_resolution: u32) -> Self {
+    /// Allocates the reduction of a `rsm_resolution`² RSM of `layers` layers.
+    pub fn new(device: &wgpu::Device, rsm_resolution: u32, layers: u32) -> Self {
         let r = rsm_resolution.div_ceil(2);
         let usage = wgpu::TextureUsages::TEXTURE_BINDING
             | wgpu::TextureUsages::STORAGE_BINDING
             | wgpu::TextureUsages::COPY_SRC;
-        let target = |label: &str, format| Target::new(device, label, (r, r), format, usage);
+        let target = |label: &str, format| LayeredTarget::new(device, label, (r, r), layers, format, usage);
         Self {
             resolution: r,
             position: target("birsm_merged_rsm_position", wgpu::TextureFormat::Rgba32Float),
@@ -277,14 +277,14 @@ impl InjectPass {
         let inject_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("birsm_inject_layout"),
             entries: &[
-                texture_entry(0, compute),
-                texture_entry(1, compute),
-                texture_entry(2, compute),
+                layers_entry(0, compute),
+                layers_entry(1, compute),
+                layers_entry(2, compute),
                 crate::passes::storage_entry_rw(3, false),
                 crate::passes::storage_entry_rw(4, false),
                 crate::passes::storage_entry_rw(5, false),
                 params_entry(6, compute),
-                texture_entry(7, compute),
+                layers_entry(7, compute),
             ],
         });
         let storage = |binding, format| wgpu::BindGroupLayoutEntry {
@@ -293,16 +293,16 @@ impl InjectPass {
             ty: wgpu::BindingType::StorageTexture {
                 access: wgpu::StorageTextureAccess::WriteOnly,
                 format,
-                view_dimension: wgpu::TextureViewDimension::D2,
+                view_dimension: wgpu::TextureViewDimension::D2Array,
             },
             count: None,
         };
         let reduce_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("birsm_inject_reduce_layout"),
             entries: &[
-                texture_entry(0, compute),
-                texture_entry(1, compute),
-                texture_entry(2, compute),
+                layers_entry(0, compute),
+                layers_entry(1, compute),
+                layers_entry(2, compute),
                 params_entry(3, compute),
                 storage(4, wgpu::TextureFormat::Rgba32Float),
                 storage(5, wgpu::TextureFormat::Rgba16Float),
@@ -359,7 +359,7 @@ impl InjectPass {
     }
 
     /// Bind group of the scatter of the VPLs (position, normal, flux) `vpls`; `merged` is
-    /// [`MergedRsm::position`] with the reduction (any 2D float texture without).
+    /// [`MergedRsm::position`] with the reduction (any 2D-array float texture without).
     pub fn bind_inject(
         &self,
         device: &wgpu::Device,
@@ -433,7 +433,7 @@ impl InjectPass {
         &self,
         encoder: &mut wgpu::CommandEncoder,
         slices: &SliceImages,
-        rsm_resolution: u32,
+        (rsm_resolution, layers): (u32, u32),
         inject: &wgpu::BindGroup,
         merge: Option<&MergeGroups>,
         resolve: &[wgpu::BindGroup; 6],
@@ -444,12 +444,12 @@ impl InjectPass {
         let g = rsm_resolution.div_ceil(8);
         let d = slices.directional as usize;
         match merge {
-            None => dispatch(encoder, "birsm_inject_pass", &self.inject[d], &[(inject, [g, g, 1])]),
+            None => dispatch(encoder, "birsm_inject_pass", &self.inject[d], &[(inject, [g, g, layers])]),
             Some(m) => {
                 let h = m.rsm.resolution.div_ceil(8);
-                dispatch(encoder, "birsm_inject_reduce_pass", &self.reduce, &[(&m.reduce, [h, h, 1])]);
-                dispatch(encoder, "birsm_inject_merged_pass", &self.inject[d], &[(&m.inject, [h, h, 1])]);
-                dispatch(encoder, "birsm_inject_fallback_pass", &self.fallback[d], &[(inject, [g, g, 1])]);
+                dispatch(encoder, "birsm_inject_reduce_pass", &self.reduce, &[(&m.reduce, [h, h, layers])]);
+                dispatch(encoder, "birsm_inject_merged_pass", &self.inject[d], &[(&m.inject, [h, h, layers])]);
+                dispatch(encoder, "birsm_inject_fallback_pass", &self.fallback[d], &[(inject, [g, g, layers])]);
             }
         }
         if let Some(zeros) = &slices.zeros {

@@ -19,14 +19,15 @@ struct ReduceParams {
     unused1: u32,
 };
 
-@group(0) @binding(0) var rsm_position: texture_2d<f32>;
-@group(0) @binding(1) var rsm_normal: texture_2d<f32>;
-@group(0) @binding(2) var rsm_flux: texture_2d<f32>;
+// A layer per light view: invocation z reduces layer z.
+@group(0) @binding(0) var rsm_position: texture_2d_array<f32>;
+@group(0) @binding(1) var rsm_normal: texture_2d_array<f32>;
+@group(0) @binding(2) var rsm_flux: texture_2d_array<f32>;
 @group(0) @binding(3) var<storage, read> params: ReduceParams;
 // The merged VPLs: world position and α in w, normal, flux (α·Σ Φ_i).
-@group(0) @binding(4) var out_position: texture_storage_2d<rgba32float, write>;
-@group(0) @binding(5) var out_normal: texture_storage_2d<rgba16float, write>;
-@group(0) @binding(6) var out_flux: texture_storage_2d<rgba16float, write>;
+@group(0) @binding(4) var out_position: texture_storage_2d_array<rgba32float, write>;
+@group(0) @binding(5) var out_normal: texture_storage_2d_array<rgba16float, write>;
+@group(0) @binding(6) var out_flux: texture_storage_2d_array<rgba16float, write>;
 
 // The cosines between a texel's normal and the block's mean over which α falls from 1 to 0.
 const FULL_COSINE: f32 = 0.99;
@@ -52,12 +53,12 @@ fn cs_reduce(@builtin(global_invocation_id) id: vec3<u32>) {
         if texel.x >= res || texel.y >= res {
             continue;
         }
-        let f = textureLoad(rsm_flux, texel, 0).rgb;
+        let f = textureLoad(rsm_flux, texel, id.z, 0).rgb;
         if max(f.r, max(f.g, f.b)) <= 0.0 {
             continue;
         }
-        let p = textureLoad(rsm_position, texel, 0).xyz;
-        let n = textureLoad(rsm_normal, texel, 0).xyz;
+        let p = textureLoad(rsm_position, texel, id.z, 0).xyz;
+        let n = textureLoad(rsm_normal, texel, id.z, 0).xyz;
         let l = f.r + f.g + f.b;
         flux += f;
         lum += l;
@@ -86,7 +87,7 @@ fn cs_reduce(@builtin(global_invocation_id) id: vec3<u32>) {
         let by_normal = clamp((cosine - NO_COSINE) / (FULL_COSINE - NO_COSINE), 0.0, 1.0);
         alpha = by_extent * by_normal;
     }
-    textureStore(out_position, vec2<i32>(id.xy), vec4<f32>(mean, alpha));
-    textureStore(out_normal, vec2<i32>(id.xy), vec4<f32>(n_mean, 0.0));
-    textureStore(out_flux, vec2<i32>(id.xy), vec4<f32>(flux * alpha, 0.0));
+    textureStore(out_position, vec2<i32>(id.xy), id.z, vec4<f32>(mean, alpha));
+    textureStore(out_normal, vec2<i32>(id.xy), id.z, vec4<f32>(n_mean, 0.0));
+    textureStore(out_flux, vec2<i32>(id.xy), id.z, vec4<f32>(flux * alpha, 0.0));
 }
