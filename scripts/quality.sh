@@ -20,7 +20,7 @@ rows=("direct:--technique direct" "rsm:--technique rsm" "birsm:--technique birsm
   "birsm-thesis:--technique birsm --preset thesis"
   "lpv:--technique lpv" "lpv-occlusion:--technique lpv --lpv-occlusion")
 # partition: a validation scene of ours (tools/testdata/scenes), not a built-in one.
-for scene in cornell room partition; do
+for scene in cornell room cornell-lamp partition; do
   where=$scene
   [ "$scene" = partition ] && where=tools/testdata/scenes/partition.toml
   for row in "${rows[@]}"; do
@@ -62,8 +62,11 @@ print("`partition` is a validation scene (tools/testdata/scenes/partition.toml),
 print("no constant was chosen on it. Its direct column is large for every row but `direct`: those")
 print("techniques take their shadows from the 512² RSM, which lets light through at about 80 contact")
 print("pixels (cabinet and partition feet) where the 2048² shadow map of `direct` does not, and the")
-print("reference's mean over the interior pixels there is small (most of the right half is unlit).\n")
-for scene in ["cornell", "room", "partition"]:
+print("reference's mean over the interior pixels there is small (most of the right half is unlit).")
+print("`cornell-lamp` (built-in) is `cornell` with a point lamp added: two lights of two kinds, a")
+print("point light's six cube faces; it was made to test several lights, and no constant was chosen")
+print("on it either (its reference has 4096 spp: the lamp near the surfaces makes it noisier).\n")
+for scene in ["cornell", "room", "cornell-lamp", "partition"]:
     first = json.load(open(os.path.join(d, f"{scene}-direct.json")))
     n = first["figures"]["reference_noise"]
     print(f"## {scene}\n")

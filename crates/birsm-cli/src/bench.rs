@@ -7,6 +7,7 @@
 //! them (lavapipe does); otherwise only the CPU wall time per frame is reported.
 
 use anyhow::{Context, Result};
+use birsm::scene::Light;
 use birsm::techniques::birsm::{BirsmSettings, GatherResolution, Preset, VolumeFilter};
 use birsm::techniques::lpv::LpvSettings;
 use birsm::{GpuContext, Offscreen, RenderSettings, Scene, Technique};
@@ -45,7 +46,9 @@ pub struct BenchArgs {
     #[arg(long)]
     plot: Option<PathBuf>,
     /// Instead of the rows: ms per frame of direct, rsm and birsm over slices (8/16/32/64),
-    /// transfers (4/8/16/32) or resolution (256², 512², 1280×720, 1920×1080).
+    /// transfers (4/8/16/32) or resolution (256², 512², 1280×720, 1920×1080); or of direct,
+    /// rsm, birsm (default) and lpv over lights (1/2/4/8 copies of the scene's first light,
+    /// turned about the scene's vertical axis, all moving).
     #[arg(long, value_enum)]
     sweep: Option<Sweep>,
 }
@@ -56,6 +59,37 @@ pub enum Sweep {
     Slices,
     Transfers,
     Resolution,
+    Lights,
+}
+
+/// `n` copies of the scene's first light for `--sweep lights`: copy k turned by 360°·k/n about
+/// the vertical through the centre of `bounds` (position and aim), each with 1/n of its
+/// strength, so the scene's total power stays the same.
+fn spread_lights(first: Light, bounds: &birsm::scene::Aabb, n: u32) -> Vec<Light> {
+    let c = bounds.center();
+    (0..n)
+        .map(|k| {
+            let q = glam::Quat::from_rotation_y((360.0 * k as f32 / n as f32).to_radians());
+            let around = |p: glam::Vec3| c + q * (p - c);
+            let f = 1.0 / n as f32;
+            match first {
+                Light::Directional(mut d) => {
+                    d.direction = q * d.direction;
+                    d.irradiance *= f;
+                    Light::Directional(d)
+                }
+                Light::Spot(mut s) => {
+                    (s.position, s.direction, s.intensity) =
+                        (around(s.position), q * s.direction, s.intensity * f);
+                    Light::Spot(s)
+                }
+                Light::Point(mut p) => {
+                    (p.position, p.intensity) = (around(p.position), p.intensity * f);
+                    Light::Point(p)
+                }
+            }
+        })
+        .collect()
 }
 
 #[derive(Serialize)]
@@ -95,7 +129,6 @@ struct Report {
     sweep: Option<Sweep>,
     rows: Vec<Row>,
 }
-
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
     let i = ((sorted.len() - 1) as f64 * p).round() as usize;
@@ -265,6 +298,10 @@ pub fn run(args: BenchArgs) -> Result<()> {
             let values: Vec<(String, Option<u32>, (u32, u32))> = match sweep {
                 Sweep::Slices => [8, 16, 32, 64].iter().map(|n| (n.to_string(), Some(*n), size)).collect(),
                 Sweep::Transfers => [4, 8, 16, 32].iter().map(|n| (n.to_string(), Some(*n), size)).collect(),
+                Sweep::Lights => {
+                    let counts: &[u32] = if args.quick { &[1, 2] } else { &[1, 2, 4, 8] };
+                    counts.iter().map(|n| (n.to_string(), Some(*n), size)).collect()
+                }
                 Sweep::Resolution => {
                     let sizes: &[(u32, u32)] = if args.quick {
                         &[(64, 64), (128, 128)]
@@ -274,8 +311,10 @@ pub fn run(args: BenchArgs) -> Result<()> {
                     sizes.iter().map(|s| (format!("{}x{}", s.0, s.1), None, *s)).collect()
                 }
             };
-            let bar = indicatif::ProgressBar::new(((frames + 2) * 3) as u64 * values.len() as u64);
+            let techniques = if sweep == Sweep::Lights { 4 } else { 3 };
+            let bar = indicatif::ProgressBar::new(((frames + 2) * techniques) as u64 * values.len() as u64);
             for (label, n, at) in values {
+                let mut swept = scene.clone();
                 let mut b = BirsmSettings::default();
                 match (sweep, n) {
                     (Sweep::Slices, Some(n)) => {
@@ -283,9 +322,14 @@ pub fn run(args: BenchArgs) -> Result<()> {
                         b.transfers = n.min(12);
                     }
                     (Sweep::Transfers, Some(n)) => b.transfers = n,
+                    // Lights: the default BIRSM (the one a user gets), the scene's first light
+                    // spread n times.
+                    (Sweep::Lights, Some(n)) => {
+                        swept.lights = spread_lights(scene.lights[0], &scene.bounds(), n)
+                    }
                     _ => b.transfers = 12,
                 }
-                let rows = vec![
+                let mut rows = vec![
                     (
                         "direct".to_string(),
                         RenderSettings { technique: Technique::Direct, ..Default::default() },
@@ -302,7 +346,11 @@ pub fn run(args: BenchArgs) -> Result<()> {
                         true,
                     ),
                 ];
-                let (mut r, t) = measure(&gpu, &scene, &rows, at, frames, &bar)?;
+                if sweep == Sweep::Lights {
+                    let lpv = RenderSettings { technique: Technique::Lpv, ..Default::default() };
+                    rows.push(("lpv".to_string(), lpv, true));
+                }
+                let (mut r, t) = measure(&gpu, &swept, &rows, at, frames, &bar)?;
                 timestamps &= t;
                 for row in &mut r {
                     row.sweep_value = Some(label.clone());

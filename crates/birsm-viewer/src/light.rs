@@ -256,7 +256,9 @@ mod tests {
     #[test]
     fn the_sun_rises_in_the_morning_sets_at_night_and_turns_15_degrees_an_hour() {
         let scene = birsm::Scene::builtin("room").unwrap();
-        let LightControl::Sun(mut sun) = LightControl::new(&scene.lights[0]) else { panic!("room has a sun") };
+        let LightControl::Sun(mut sun) = LightControl::new(&scene.lights[0]) else {
+            panic!("room has a sun")
+        };
         let (e12, a12) = sun.angles();
         sun.time_h = 9.0;
         let (e9, a9) = sun.angles();

@@ -226,3 +226,33 @@ fn a_long_session_with_a_moving_sun_and_switches_gives_back_what_it_takes() {
     // birsm's passes::params_entry) the viewer grew about 1 MB a frame.
     assert!(after_mb - before_mb < 24.0, "resident memory grew from {before_mb} to {after_mb} MB");
 }
+
+/// A scene with two lights: `light 2` picks the point lamp, `light-position` moves it (towards
+/// the red wall, image left), and the view file keeps both lights.
+#[test]
+fn a_script_edits_the_second_light_of_a_two_light_scene() {
+    let dir = scratch("viewer-lamps");
+    let p = |n: &str| dir.join(n).display().to_string();
+    let script = format!(
+        "set technique direct\nframes 2\nscreenshot {a}\nlight 2\nlight-position 400 330 20\nframes 1\n\
+         screenshot {b}\nsave-view {v}\nquit\n",
+        a = p("a-lamp.png"),
+        b = p("b-lamp-moved.png"),
+        v = p("view.toml"),
+    );
+    run_script(&dir, &script, &["--scene", "cornell-lamp"]);
+    let (a, b) = (load(&dir.join("a-lamp.png")), load(&dir.join("b-lamp-moved.png")));
+    let ratio = |img: &image::RgbaImage| mean(img, 0, 315) / mean(img, 315, 630);
+    assert!(
+        ratio(&b) > 1.1 * ratio(&a),
+        "left/right {:.2} after the move, {:.2} before",
+        ratio(&b),
+        ratio(&a)
+    );
+    let view = birsm::view::ViewFile::load(&dir.join("view.toml")).unwrap();
+    assert_eq!(view.lights.len(), 2, "the view file holds both lights");
+    let lights: Vec<_> = view.lights.iter().map(|l| l.to_light().unwrap()).collect();
+    assert!(matches!(lights[0], birsm::Light::Spot(_)), "the spot is untouched");
+    let birsm::Light::Point(lamp) = lights[1] else { panic!("the second light is the lamp") };
+    assert_eq!(lamp.position, glam::Vec3::new(400.0, 330.0, 20.0));
+}

@@ -327,7 +327,9 @@ impl LightView {
     /// The views whose layer does not hold `views[v]`: what [`LightView::encode`] draws.
     fn stale(&self, views: &[LightUniform]) -> Vec<bool> {
         match self {
-            Self::Drawn { drawn, .. } => views.iter().zip(drawn).map(|(v, d)| d.as_ref() != Some(v)).collect(),
+            Self::Drawn { drawn, .. } => {
+                views.iter().zip(drawn).map(|(v, d)| d.as_ref() != Some(v)).collect()
+            }
             Self::Host(_) => vec![false; views.len()],
         }
     }
@@ -571,7 +573,8 @@ impl Gi {
 
     fn apply_settings(&mut self, settings: &RenderSettings) {
         self.settings = settings.clone();
-        let rsm_changed = self.light_view.resize(&self.device, settings.rsm.resolution, self.last_lights.len());
+        let rsm_changed =
+            self.light_view.resize(&self.device, settings.rsm.resolution, self.last_lights.len());
         self.ensure_resources(rsm_changed);
     }
 
@@ -995,7 +998,11 @@ mod tests {
         }
         let mirrors = [
             mirror!("Camera", CameraUniform, [view_proj, position]),
-            mirror!("Light", LightUniform, [view_proj, position, direction, color, spot, shadow, shadow2, view, pad]),
+            mirror!(
+                "Light",
+                LightUniform,
+                [view_proj, position, direction, color, spot, shadow, shadow2, view, pad]
+            ),
             mirror!("Material", GpuMaterial, [albedo, texture]),
             mirror!("LightingParams", LightingParams, [ambient]),
             mirror!(

@@ -262,7 +262,8 @@ impl Renderer {
         self.gi.set_settings(&settings)?;
         let old = std::mem::replace(&mut self.settings, settings);
         if self.settings.shadow.resolution != old.shadow.resolution {
-            let (resolution, views) = (self.settings.shadow.resolution, self.shadow.depth.layers.len() as u32);
+            let (resolution, views) =
+                (self.settings.shadow.resolution, self.shadow.depth.layers.len() as u32);
             self.shadow = crate::gpu::creating(&self.device, "the shadow maps", || {
                 ShadowTargets::new(&self.device, resolution, views)
             })?;

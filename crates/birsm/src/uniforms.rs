@@ -202,9 +202,12 @@ impl LightUniform {
                     )
                 }
                 // A "cone" no direction falls outside: falloff 1 (shaders/light.wgsl).
-                Light::Point(p) => {
-                    (p.position.extend(2.0), Vec4::ZERO, p.intensity.extend(0.0), Vec4::new(-2.0, -2.0, 0.0, 0.0))
-                }
+                Light::Point(p) => (
+                    p.position.extend(2.0),
+                    Vec4::ZERO,
+                    p.intensity.extend(0.0),
+                    Vec4::new(-2.0, -2.0, 0.0, 0.0),
+                ),
             };
             for (face, proj) in LightProjection::views(light, bounds).into_iter().enumerate() {
                 views.push(Self {
@@ -327,7 +330,8 @@ mod tests {
             cutoff_deg: 40.0,
             beam_width_deg: 30.0,
         };
-        let views = LightUniform::views(&[Light::Point(p), Light::Spot(s)], &unit_box(), 64, &Default::default());
+        let views =
+            LightUniform::views(&[Light::Point(p), Light::Spot(s)], &unit_box(), 64, &Default::default());
         assert_eq!(views.len(), 7);
         assert!(views.iter().all(|v| v.view[0] == 7.0 && v.shadow2[2] == views[0].shadow2[2]));
         assert_eq!(views[6].view[1], 1.0, "the spot is light 1");

@@ -119,7 +119,11 @@ impl ViewFile {
             return Err(invalid("the view file gives both `[light]` and `[[lights]]`".into()));
         }
         if !lights.is_empty() {
-            scene.lights = lights.iter().map(|l| l.to_light()).collect::<std::result::Result<_, _>>().map_err(invalid)?;
+            scene.lights = lights
+                .iter()
+                .map(|l| l.to_light())
+                .collect::<std::result::Result<_, _>>()
+                .map_err(invalid)?;
         }
         scene.validate()?;
         Ok(())

@@ -462,7 +462,12 @@ fn lights_add_in_one_volume_and_are_cached_one_by_one() {
         let ab = indirect(both.lights.clone());
         let (a, b) = (indirect(vec![both.lights[0]]), indirect(vec![both.lights[1]]));
         let sum = HdrImage {
-            pixels: a.pixels.iter().zip(&b.pixels).map(|(p, q)| std::array::from_fn(|c| p[c] + q[c])).collect(),
+            pixels: a
+                .pixels
+                .iter()
+                .zip(&b.pixels)
+                .map(|(p, q)| std::array::from_fn(|c| p[c] + q[c]))
+                .collect(),
             ..a.clone()
         };
         // Fixed-point sums (BIRSM, LPV) round at another scale with more texels.

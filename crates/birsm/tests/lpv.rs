@@ -149,7 +149,10 @@ fn single_emitter() -> Scene {
         ],
         textures: vec![],
         meshes,
-        lights: vec![Light::Directional(DirectionalLight { direction: -Vec3::Y, irradiance: Vec3::splat(10.0) })],
+        lights: vec![Light::Directional(DirectionalLight {
+            direction: -Vec3::Y,
+            irradiance: Vec3::splat(10.0),
+        })],
         camera: camera(v(0.0, 0.5, 3.0), Vec3::ZERO, Vec3::Y, 40.0),
         film: birsm::scene::Film { width: 32, height: 32 },
     }

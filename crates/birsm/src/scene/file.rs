@@ -8,8 +8,8 @@
 
 use super::model::ModelLimits;
 use super::{
-    shapes, Aabb, Camera, DirectionalLight, Film, FovAxis, Light, Material, Mesh, PointLight, Scene, SpotLight,
-    MAX_LIGHTS,
+    shapes, Aabb, Camera, DirectionalLight, Film, FovAxis, Light, Material, Mesh, PointLight, Scene,
+    SpotLight, MAX_LIGHTS,
 };
 use crate::error::SceneError;
 use glam::Vec3;
@@ -175,9 +175,10 @@ impl LightDesc {
                 cutoff: s.cutoff_deg,
                 beam_width: Some(s.beam_width_deg),
             },
-            Light::Point(p) => {
-                LightDesc::Point { position: p.position.to_array(), intensity: Rgb::Rgb(p.intensity.to_array()) }
-            }
+            Light::Point(p) => LightDesc::Point {
+                position: p.position.to_array(),
+                intensity: Rgb::Rgb(p.intensity.to_array()),
+            },
         }
     }
 }

@@ -620,10 +620,15 @@ impl Scene {
             return Err(bad(format!("camera fov {} is not in (0, 180) degrees", c.fov_deg)));
         }
         if self.lights.is_empty() || self.lights.len() > MAX_LIGHTS {
-            return Err(bad(format!("the scene has {} lights; 1..={MAX_LIGHTS} are supported", self.lights.len())));
+            return Err(bad(format!(
+                "the scene has {} lights; 1..={MAX_LIGHTS} are supported",
+                self.lights.len()
+            )));
         }
         for (i, light) in self.lights.iter().enumerate() {
-            light.check().map_err(|m| bad(if self.lights.len() > 1 { format!("light {}: {m}", i + 1) } else { m }))?;
+            light
+                .check()
+                .map_err(|m| bad(if self.lights.len() > 1 { format!("light {}: {m}", i + 1) } else { m }))?;
         }
         if self.film.width == 0 || self.film.height == 0 {
             return Err(bad("the film size must be positive".into()));
@@ -693,13 +698,22 @@ mod tests {
     fn a_scene_extends_a_builtin_and_lists_its_lights() {
         let (base, lamp) = (Scene::builtin("cornell").unwrap(), Scene::builtin("cornell-lamp").unwrap());
         assert_eq!((lamp.name.as_str(), lamp.unit.as_str()), ("cornell-lamp", "mm"));
-        assert_eq!((lamp.meshes.clone(), lamp.camera, lamp.film), (base.meshes.clone(), base.camera, base.film));
+        assert_eq!(
+            (lamp.meshes.clone(), lamp.camera, lamp.film),
+            (base.meshes.clone(), base.camera, base.film)
+        );
         assert_eq!(lamp.lights[0], base.lights[0], "the spot is kept as it was");
         let Light::Point(p) = lamp.lights[1] else { panic!("a point lamp") };
         assert_eq!(p.position, Vec3::new(170.0, 330.0, 20.0));
         let text = "extends = \"cornell\"\nname = \"dark\"\n[[lights]]\ntype = \"point\"\nposition = [1, 2, 3]\nintensity = 2\n";
         let s = SceneFile::parse(text, Path::new("x.toml")).unwrap().build(None).unwrap();
-        assert_eq!(s.lights, vec![Light::Point(PointLight { position: Vec3::new(1.0, 2.0, 3.0), intensity: Vec3::splat(2.0) })]);
+        assert_eq!(
+            s.lights,
+            vec![Light::Point(PointLight {
+                position: Vec3::new(1.0, 2.0, 3.0),
+                intensity: Vec3::splat(2.0)
+            })]
+        );
     }
 
     #[test]

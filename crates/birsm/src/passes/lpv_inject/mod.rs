@@ -8,7 +8,8 @@
 use super::gbuffer::GBufferViews;
 use super::rsm::RsmViews;
 use super::{
-    buffer_entry, layers_entry, params_entry, storage_entry_rw, storage_texture_entry, texture_entry, view_entry,
+    buffer_entry, layers_entry, params_entry, storage_entry_rw, storage_texture_entry, texture_entry,
+    view_entry,
 };
 use crate::shaders;
 

@@ -196,7 +196,15 @@ impl RsmPass {
     ) {
         for (v, group) in bind_groups.iter().enumerate().filter(|(v, _)| redraw(*v)) {
             let colors = [&out.position.layers[v], &out.normal.layers[v], &out.flux.layers[v]];
-            super::draw_scene(encoder, "birsm_rsm_pass", &self.pipeline, group, &draw, &colors, &out.depth.layers[v]);
+            super::draw_scene(
+                encoder,
+                "birsm_rsm_pass",
+                &self.pipeline,
+                group,
+                &draw,
+                &colors,
+                &out.depth.layers[v],
+            );
         }
     }
 }

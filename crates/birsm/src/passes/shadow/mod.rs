@@ -124,7 +124,15 @@ impl ShadowPass {
         bind_groups: &[wgpu::BindGroup],
     ) {
         for (group, layer) in bind_groups.iter().zip(&out.depth.layers) {
-            super::draw_scene(encoder, "birsm_shadow_pass", &self.pipeline, group, |pass| scene.draw(pass), &[], layer);
+            super::draw_scene(
+                encoder,
+                "birsm_shadow_pass",
+                &self.pipeline,
+                group,
+                |pass| scene.draw(pass),
+                &[],
+                layer,
+            );
         }
     }
 }

@@ -215,12 +215,7 @@ impl LpvResources {
             rsm_resolution: self.rsm_resolution,
             stride,
             occlusion: self.settings.occlusion as u32,
-            scales: [
-                fixed_point_scale(texels),
-                geometry_fixed_point_scale(surfels),
-                pixel_angle,
-                0.0,
-            ],
+            scales: [fixed_point_scale(texels), geometry_fixed_point_scale(surfels), pixel_angle, 0.0],
             camera: camera_position.extend(1.0).to_array(),
         };
         queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));

@@ -448,8 +448,18 @@ impl InjectPass {
             Some(m) => {
                 let h = m.rsm.resolution.div_ceil(8);
                 dispatch(encoder, "birsm_inject_reduce_pass", &self.reduce, &[(&m.reduce, [h, h, layers])]);
-                dispatch(encoder, "birsm_inject_merged_pass", &self.inject[d], &[(&m.inject, [h, h, layers])]);
-                dispatch(encoder, "birsm_inject_fallback_pass", &self.fallback[d], &[(inject, [g, g, layers])]);
+                dispatch(
+                    encoder,
+                    "birsm_inject_merged_pass",
+                    &self.inject[d],
+                    &[(&m.inject, [h, h, layers])],
+                );
+                dispatch(
+                    encoder,
+                    "birsm_inject_fallback_pass",
+                    &self.fallback[d],
+                    &[(inject, [g, g, layers])],
+                );
             }
         }
         if let Some(zeros) = &slices.zeros {
