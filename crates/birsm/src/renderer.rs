@@ -320,7 +320,10 @@ impl Renderer {
         self.gi.prepare(&GiCamera::new(camera, self.targets.size, &self.scene.bounds), lights)?;
         let views = crate::uniforms::view_count(lights) as u32;
         let mut rebind = before != self.gi.rsm().map(|r| r.depth.texture.clone());
-        if self.shadow.depth.layers.len() as u32 != views {
+        // The shadow maps are `direct`'s (RSM-based techniques shadow with the RSM's depth):
+        // one layer per view while it is the technique, else left as they are.
+        let uses_rsm = self.settings.technique.uses_rsm();
+        if !uses_rsm && self.shadow.depth.layers.len() as u32 != views {
             let resolution = self.settings.shadow.resolution;
             self.shadow = crate::gpu::creating(&self.device, "the shadow maps", || {
                 ShadowTargets::new(&self.device, resolution, views)

@@ -104,7 +104,8 @@ fn any_up(d: Vec3) -> Vec3 {
     }
 }
 
-/// The six cube faces of a point light: view axis and up.
+/// The six cube faces of a point light: view axis and up (shaders/light.wgsl `cube_face` picks
+/// them in this order).
 const CUBE_FACES: [(Vec3, Vec3); 6] = [
     (Vec3::X, Vec3::Y),
     (Vec3::NEG_X, Vec3::Y),
@@ -291,9 +292,8 @@ mod tests {
         }
     }
 
-    /// Every direction from a point light falls in exactly one of its six faces (the RSM counts
-    /// each texel of the sphere once, the direct light each point once), with the half-open
-    /// rule `shaders/light.wgsl` uses (u, v in [0, 1)).
+    /// Every direction from a point light falls in exactly one of its six faces' frusta (u, v
+    /// in [0, 1)), so the RSM counts each texel of the sphere once.
     #[test]
     fn a_point_lights_faces_tile_every_direction_once() {
         use crate::scene::PointLight;

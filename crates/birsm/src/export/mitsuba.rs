@@ -220,6 +220,21 @@ mod tests {
         (verts, faces)
     }
 
+    /// Every light is written; a point light as Mitsuba's `point` (and Mitsuba renders it as
+    /// birsm does: `cornell-lamp`'s direct image is within 0.3 % of the reference's,
+    /// docs/quality.md).
+    #[test]
+    fn export_writes_every_light() {
+        let scene = Scene::builtin("cornell-lamp").unwrap();
+        let dir = std::env::temp_dir().join(format!("birsm-export-lamp-{}", std::process::id()));
+        let options = MitsubaExport { width: 16, height: 16, spp: 4, max_depth: 2 };
+        let xml = std::fs::read_to_string(export(&scene, &options, &dir).unwrap()).unwrap();
+        assert_eq!(xml.matches("<emitter ").count(), 2);
+        let point = "<emitter type=\"point\">\n        <point name=\"position\" value=\"1.7e2, 3.3e2, 2e1\"/>\n        <rgb name=\"intensity\" value=\"1.2e5, 9.6e4, 6.6e4\"/>";
+        assert!(xml.contains(r#"<emitter type="spot">"#) && xml.contains(point), "{xml}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
     #[test]
     fn export_writes_the_same_triangles_light_and_camera() {
         let scene = Scene::builtin("cornell").unwrap();

@@ -76,9 +76,43 @@ fn light_irradiance(light: Light, x: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     return light.color.rgb * max(dot(n, -light.direction.xyz), 0.0);
 }
 
+// The point the shadow lookup tests for x with normal n: x moved along n by `shadow.z` texels of
+// the view's map at x's distance (against acne).
+fn shadow_point(light: Light, x: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+    var dist = 0.0;
+    if light_is_spot(light) {
+        dist = length(light.position.xyz - x);
+    }
+    let texel_world = light.shadow.x + light.shadow.y * dist;
+    return x + n * (texel_world * light.shadow.z);
+}
+
+// The cube face of a point light holding direction d from it: +x, -x, +y, -y, +z, -z, the
+// order of uniforms.rs `CUBE_FACES` (the face's 90° frustum is where its axis dominates).
+fn cube_face(d: vec3<f32>) -> u32 {
+    let a = abs(d);
+    var axis = 0u;
+    if a.y > a.x && a.y >= a.z {
+        axis = 1u;
+    } else if a.z > a.x && a.z > a.y {
+        axis = 2u;
+    }
+    return 2u * axis + select(0u, 1u, d[axis] < 0.0);
+}
+
+// Whether the view lights x at all: every view but a point light's faces other than the one
+// holding x's shadow lookup point, so the six faces light each point once (and only one face's
+// shadow map is read).
+fn light_view_applies(light: Light, x: vec3<f32>, n: vec3<f32>) -> bool {
+    if !light_is_point_face(light) {
+        return true;
+    }
+    return cube_face(shadow_point(light, x, n) - light.position.xyz) == u32(light.view.z);
+}
+
 // Fraction of the view's light that reaches x (1 = lit, 0 = shadowed), PCF-filtered, from layer
 // `layer` of the shadow maps. Outside the map: 1 (the light's cone or the scene's box ends
-// there), but 0 for a point light's face, whose neighbour holds that point.
+// there); a point light's face (the one `light_view_applies` chose) clamps to its edge.
 fn shadow_visibility(
     light: Light,
     shadow_map: texture_depth_2d_array,
@@ -87,21 +121,17 @@ fn shadow_visibility(
     x: vec3<f32>,
     n: vec3<f32>,
 ) -> f32 {
-    let outside = select(1.0, 0.0, light_is_point_face(light));
-    var dist = 0.0;
-    if light_is_spot(light) {
-        dist = length(light.position.xyz - x);
-    }
-    let texel_world = light.shadow.x + light.shadow.y * dist;
-    let p = x + n * (texel_world * light.shadow.z);
+    let p = shadow_point(light, x, n);
     let clip = light.view_proj * vec4<f32>(p, 1.0);
     if clip.w <= 0.0 {
-        return outside;
+        return 1.0;
     }
     let ndc = clip.xyz / clip.w;
-    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
-    if any(uv < vec2<f32>(0.0)) || any(uv >= vec2<f32>(1.0)) || ndc.z > 1.0 {
-        return outside;
+    var uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
+    if light_is_point_face(light) {
+        uv = clamp(uv, vec2<f32>(0.0), vec2<f32>(1.0));
+    } else if any(uv < vec2<f32>(0.0)) || any(uv > vec2<f32>(1.0)) || ndc.z > 1.0 {
+        return 1.0;
     }
     let depth = ndc.z - light.shadow2.y;
     let r = i32(light.shadow.w);

@@ -1,7 +1,7 @@
 // Direct lighting: Lambertian reflection of the scene's lights with shadow-map visibility,
 // plus the `direct` technique's constant ambient term (the thesis' baseline, its Fig. 2.4):
 //     L_direct(x) = albedo/π · (Σ_v V_v(x) · E_v(x) + E_ambient)
-// over the light views v (a point light's six faces count the points inside each). Writes
+// over the light views v (of a point light's six faces, the one holding x). Writes
 // linear radiance; alpha holds how directly lit x is — V(x) times the spot falloff, 0 facing
 // away, the largest over the views — the shadow mask that later gathers read.
 // Prepended: shaders/fullscreen.wgsl, shaders/light.wgsl.
@@ -36,6 +36,9 @@ fn fs_main(in: FullscreenOut) -> @location(0) vec4<f32> {
     let views = u32(lights[0].view.x);
     for (var v = 0u; v < views; v++) {
         let light = lights[v];
+        if !light_view_applies(light, x, n) {
+            continue;
+        }
         let l = light_dir_from(light, x);
         // How directly lit the pixel is, 1 = fully: shadow visibility, times the spot's
         // falloff, 0 where the surface faces away. `indirect-on shadowed` gathers where this
