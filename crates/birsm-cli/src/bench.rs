@@ -527,26 +527,26 @@ fn plot(r: &Report, path: &std::path::Path) -> Result<()> {
                 }
                 v
             };
-            let max = r.rows.iter().map(|row| row.median_ms).fold(1.0, f64::max) * 1.1;
+            // A log scale: the rows differ by orders of magnitude (RSM against the rest).
+            let max = r.rows.iter().map(|row| row.median_ms).fold(1.0, f64::max) * 1.5;
+            let min = r.rows.iter().map(|row| row.median_ms).fold(max, f64::min).max(0.1) / 1.5;
+            let over = r.sweep.and_then(|s| serde_json::to_value(s).ok()).and_then(|v| v.as_str().map(String::from));
             let mut chart = ChartBuilder::on(&root)
                 .caption(
-                    format!(
-                        "ms per frame, sweep over {:?}",
-                        r.sweep.map(|s| serde_json::to_string(&s).unwrap_or_default())
-                    ),
+                    format!("ms per frame over {}, {} {}×{}", over.unwrap_or_default(), r.scene, r.width, r.height),
                     ("sans-serif", 22),
                 )
                 .margin(12)
                 .x_label_area_size(40)
                 .y_label_area_size(60)
-                .build_cartesian_2d(0..values.len().max(2) - 1, 0.0..max)?;
+                .build_cartesian_2d(0..values.len().max(2) - 1, (min..max).log_scale())?;
             chart
                 .configure_mesh()
                 .x_labels(values.len())
                 .x_label_formatter(&|x| values.get(*x).cloned().unwrap_or_default())
                 .y_desc("ms")
                 .draw()?;
-            for (name, color) in [("direct", BLACK), ("rsm", RED), ("birsm", BLUE)] {
+            for (name, color) in [("direct", BLACK), ("rsm", RED), ("birsm", BLUE), ("lpv", GREEN)] {
                 let points: Vec<(usize, f64)> = r
                     .rows
                     .iter()
@@ -558,6 +558,9 @@ fn plot(r: &Report, path: &std::path::Path) -> Result<()> {
                         )
                     })
                     .collect();
+                if points.is_empty() {
+                    continue;
+                }
                 chart
                     .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))?
                     .label(name)

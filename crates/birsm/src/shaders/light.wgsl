@@ -88,7 +88,8 @@ fn shadow_point(light: Light, x: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
 }
 
 // The cube face of a point light holding direction d from it: +x, -x, +y, -y, +z, -z, the
-// order of uniforms.rs `CUBE_FACES` (the face's 90° frustum is where its axis dominates).
+// order of uniforms.rs `CUBE_FACES` (the face's 90° frustum is where its axis dominates), so
+// the six faces light each point once and only one face's shadow map is read.
 fn cube_face(d: vec3<f32>) -> u32 {
     let a = abs(d);
     var axis = 0u;
@@ -100,19 +101,9 @@ fn cube_face(d: vec3<f32>) -> u32 {
     return 2u * axis + select(0u, 1u, d[axis] < 0.0);
 }
 
-// Whether the view lights x at all: every view but a point light's faces other than the one
-// holding x's shadow lookup point, so the six faces light each point once (and only one face's
-// shadow map is read).
-fn light_view_applies(light: Light, x: vec3<f32>, n: vec3<f32>) -> bool {
-    if !light_is_point_face(light) {
-        return true;
-    }
-    return cube_face(shadow_point(light, x, n) - light.position.xyz) == u32(light.view.z);
-}
-
 // Fraction of the view's light that reaches x (1 = lit, 0 = shadowed), PCF-filtered, from layer
 // `layer` of the shadow maps. Outside the map: 1 (the light's cone or the scene's box ends
-// there); a point light's face (the one `light_view_applies` chose) clamps to its edge.
+// there); a point light's face (the one `cube_face` chose) clamps to its edge.
 fn shadow_visibility(
     light: Light,
     shadow_map: texture_depth_2d_array,

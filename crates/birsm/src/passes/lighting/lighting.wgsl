@@ -33,11 +33,19 @@ fn fs_main(in: FullscreenOut) -> @location(0) vec4<f32> {
     let albedo = textureLoad(gbuffer_albedo, pixel, 0).rgb;
     var e = vec3<f32>(0.0);
     var lit = 0.0;
+    // One iteration per light: a point light's six faces follow each other from face 0, of
+    // which only the one holding x is read (a loop over all six views would run every face's
+    // shadow lookup on a CPU rasteriser, which executes both sides of a branch).
     let views = u32(lights[0].view.x);
-    for (var v = 0u; v < views; v++) {
-        let light = lights[v];
-        if !light_view_applies(light, x, n) {
-            continue;
+    var next = 0u;
+    while next < views {
+        var v = next;
+        var light = lights[v];
+        next += 1u;
+        if light_is_point_face(light) {
+            v += cube_face(shadow_point(light, x, n) - light.position.xyz);
+            light = lights[v];
+            next += 5u;
         }
         let l = light_dir_from(light, x);
         // How directly lit the pixel is, 1 = fully: shadow visibility, times the spot's
