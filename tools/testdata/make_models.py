@@ -172,56 +172,45 @@ def hierarchy():
         f.write(glb)
 
 
-def spot():
+# -90 degrees about x: a node's -z axis (a light's or camera's view) points down.
+DOWN = [-math.sqrt(0.5), 0, 0, math.sqrt(0.5)]
+SPOT = {"type": "spot", "intensity": 20.0, "color": [1, 0.9, 0.8],
+        "spot": {"innerConeAngle": 0.2, "outerConeAngle": 0.35}}
+
+
+def lit_floor(name, lights, light_nodes):
+    """A grey 8 x 8 m floor seen straight down from 6 m, lit by `lights` placed by `light_nodes`."""
     buf = Buffer()
     floor = [(-4, 0, -4), (4, 0, -4), (4, 0, 4), (-4, 0, 4)]
     attrs, idx = mesh_accessors(buf, floor, [(0, 1, 0)] * 4, None, [0, 2, 1, 0, 3, 2])
+    nodes = [{"name": "floor", "mesh": 0}] + light_nodes + [
+        {"name": "camera", "camera": 0, "translation": [0, 6, 0], "rotation": DOWN}]
     doc = {
         "extensionsUsed": ["KHR_lights_punctual"],
-        "extensions": {"KHR_lights_punctual": {"lights": [
-            {"type": "spot", "intensity": 20.0, "color": [1, 0.9, 0.8],
-             "spot": {"innerConeAngle": 0.2, "outerConeAngle": 0.35}}]}},
+        "extensions": {"KHR_lights_punctual": {"lights": lights}},
         "scene": 0,
-        "scenes": [{"nodes": [0, 1, 2]}],
-        "nodes": [
-            {"name": "floor", "mesh": 0},
-            # Rotated -90 degrees about x: the light's -z axis points down; it hangs above (1, 0, 0).
-            {"name": "spot", "translation": [1, 3, 0], "rotation": [-math.sqrt(0.5), 0, 0, math.sqrt(0.5)],
-             "extensions": {"KHR_lights_punctual": {"light": 0}}},
-            # The camera looks straight down from 6 m (also -90 degrees about x).
-            {"name": "camera", "camera": 0, "translation": [0, 6, 0], "rotation": [-math.sqrt(0.5), 0, 0, math.sqrt(0.5)]},
-        ],
+        "scenes": [{"nodes": list(range(len(nodes)))}],
+        "nodes": nodes,
         "cameras": [{"type": "perspective", "perspective": {"yfov": 1.2, "aspectRatio": 1.0, "znear": 0.1}}],
         "meshes": [{"name": "floor", "primitives": [{"attributes": attrs, "indices": idx, "material": 0}]}],
         "materials": [{"name": "grey", "pbrMetallicRoughness": {"baseColorFactor": [0.6, 0.6, 0.6, 1]}}],
     }
-    write_gltf("spot.gltf", doc, buf)
+    write_gltf(name, doc, buf)
+
+
+def spot():
+    # The spot points down from above (1, 0, 0).
+    lit_floor("spot.gltf", [SPOT], [
+        {"name": "spot", "translation": [1, 3, 0], "rotation": DOWN,
+         "extensions": {"KHR_lights_punctual": {"light": 0}}}])
 
 
 def lamps():
-    buf = Buffer()
-    floor = [(-4, 0, -4), (4, 0, -4), (4, 0, 4), (-4, 0, 4)]
-    attrs, idx = mesh_accessors(buf, floor, [(0, 1, 0)] * 4, None, [0, 2, 1, 0, 3, 2])
-    doc = {
-        "extensionsUsed": ["KHR_lights_punctual"],
-        "extensions": {"KHR_lights_punctual": {"lights": [
-            {"type": "point", "intensity": 8.0, "color": [1, 0.8, 0.6], "range": 5.0},
-            {"type": "spot", "intensity": 20.0, "color": [1, 0.9, 0.8],
-             "spot": {"innerConeAngle": 0.2, "outerConeAngle": 0.35}}]}},
-        "scene": 0,
-        "scenes": [{"nodes": [0, 1, 2, 3]}],
-        "nodes": [
-            {"name": "floor", "mesh": 0},
-            {"name": "lamp", "translation": [-1, 2, 0], "extensions": {"KHR_lights_punctual": {"light": 0}}},
-            {"name": "spot", "translation": [1, 3, 0], "rotation": [-math.sqrt(0.5), 0, 0, math.sqrt(0.5)],
-             "extensions": {"KHR_lights_punctual": {"light": 1}}},
-            {"name": "camera", "camera": 0, "translation": [0, 6, 0], "rotation": [-math.sqrt(0.5), 0, 0, math.sqrt(0.5)]},
-        ],
-        "cameras": [{"type": "perspective", "perspective": {"yfov": 1.2, "aspectRatio": 1.0, "znear": 0.1}}],
-        "meshes": [{"name": "floor", "primitives": [{"attributes": attrs, "indices": idx, "material": 0}]}],
-        "materials": [{"name": "grey", "pbrMetallicRoughness": {"baseColorFactor": [0.6, 0.6, 0.6, 1]}}],
-    }
-    write_gltf("lamps.gltf", doc, buf)
+    point = {"type": "point", "intensity": 8.0, "color": [1, 0.8, 0.6], "range": 5.0}
+    lit_floor("lamps.gltf", [point, SPOT], [
+        {"name": "lamp", "translation": [-1, 2, 0], "extensions": {"KHR_lights_punctual": {"light": 0}}},
+        {"name": "spot", "translation": [1, 3, 0], "rotation": DOWN,
+         "extensions": {"KHR_lights_punctual": {"light": 1}}}])
 
 
 def obj():

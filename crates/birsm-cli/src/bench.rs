@@ -530,10 +530,17 @@ fn plot(r: &Report, path: &std::path::Path) -> Result<()> {
             // A log scale: the rows differ by orders of magnitude (RSM against the rest).
             let max = r.rows.iter().map(|row| row.median_ms).fold(1.0, f64::max) * 1.5;
             let min = r.rows.iter().map(|row| row.median_ms).fold(max, f64::min).max(0.1) / 1.5;
-            let over = r.sweep.and_then(|s| serde_json::to_value(s).ok()).and_then(|v| v.as_str().map(String::from));
+            let over =
+                r.sweep.and_then(|s| serde_json::to_value(s).ok()).and_then(|v| v.as_str().map(String::from));
             let mut chart = ChartBuilder::on(&root)
                 .caption(
-                    format!("ms per frame over {}, {} {}×{}", over.unwrap_or_default(), r.scene, r.width, r.height),
+                    format!(
+                        "ms per frame over {}, {} {}×{}",
+                        over.unwrap_or_default(),
+                        r.scene,
+                        r.width,
+                        r.height
+                    ),
                     ("sans-serif", 22),
                 )
                 .margin(12)

@@ -46,6 +46,17 @@ fn directional_quad_radiance_is_albedo_irradiance_over_pi() {
     }
 }
 
+/// An 8 × 8 floor at y = 0 facing up, and a camera looking down at it from 2.5.
+fn floor_from_above() -> ([Vec3; 4], birsm::Camera) {
+    let floor = [
+        Vec3::new(-4.0, 0.0, -4.0),
+        Vec3::new(-4.0, 0.0, 4.0),
+        Vec3::new(4.0, 0.0, 4.0),
+        Vec3::new(4.0, 0.0, -4.0),
+    ];
+    (floor, camera(Vec3::new(0.0, 2.5, 0.0), Vec3::ZERO, Vec3::Z, 110.0))
+}
+
 /// The floor seen from above, lit by a spot straight down from `height`.
 fn spot_floor(height: f32) -> (Scene, SpotLight) {
     let spot = SpotLight {
@@ -55,13 +66,7 @@ fn spot_floor(height: f32) -> (Scene, SpotLight) {
         cutoff_deg: 40.0,
         beam_width_deg: 25.0,
     };
-    let floor = [
-        Vec3::new(-4.0, 0.0, -4.0),
-        Vec3::new(-4.0, 0.0, 4.0),
-        Vec3::new(4.0, 0.0, 4.0),
-        Vec3::new(4.0, 0.0, -4.0),
-    ];
-    let cam = camera(Vec3::new(0.0, 2.5, 0.0), Vec3::ZERO, Vec3::Z, 110.0);
+    let (floor, cam) = floor_from_above();
     (quad_scene(floor, Vec3::splat(0.6), cam, Light::Spot(spot)), spot)
 }
 
@@ -256,13 +261,7 @@ fn a_validation_error_fails_the_test() {
 fn point_light_follows_inverse_square_through_every_cube_face() {
     let gpu = gpu();
     let point = PointLight { position: Vec3::new(0.3, 1.0, -0.2), intensity: Vec3::new(10.0, 20.0, 5.0) };
-    let floor = [
-        Vec3::new(-4.0, 0.0, -4.0),
-        Vec3::new(-4.0, 0.0, 4.0),
-        Vec3::new(4.0, 0.0, 4.0),
-        Vec3::new(4.0, 0.0, -4.0),
-    ];
-    let cam = camera(Vec3::new(0.0, 2.5, 0.0), Vec3::ZERO, Vec3::Z, 110.0);
+    let (floor, cam) = floor_from_above();
     let scene = quad_scene(floor, Vec3::splat(0.6), cam, Light::Point(point));
     let frame = render(&gpu, scene, RenderSettings::default(), (128, 128));
     let (img, pos) = (frame.read_linear().unwrap(), frame.read_positions().unwrap());

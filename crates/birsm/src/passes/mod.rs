@@ -30,22 +30,34 @@ impl Target {
         format: wgpu::TextureFormat,
         usage: wgpu::TextureUsages,
     ) -> Self {
-        let texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some(label),
-            size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage,
-            view_formats: &[],
-        });
+        let texture = texture_2d(device, label, (width, height), 1, format, usage);
         let view = texture.create_view(&wgpu::TextureViewDescriptor {
             label: Some(&format!("{label}_view")),
             ..Default::default()
         });
         Self { texture, view }
     }
+}
+
+/// A single-mip 2D texture of `layers` layers.
+fn texture_2d(
+    device: &wgpu::Device,
+    label: &str,
+    (width, height): (u32, u32),
+    layers: u32,
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d { width, height, depth_or_array_layers: layers },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats: &[],
+    })
 }
 
 /// A single-mip 2D array texture, one layer per light view (shadow maps, RSMs).
@@ -69,16 +81,7 @@ impl LayeredTarget {
         format: wgpu::TextureFormat,
         usage: wgpu::TextureUsages,
     ) -> Self {
-        let texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some(label),
-            size: wgpu::Extent3d { width, height, depth_or_array_layers: layers },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage,
-            view_formats: &[],
-        });
+        let texture = texture_2d(device, label, (width, height), layers, format, usage);
         let view = texture.create_view(&wgpu::TextureViewDescriptor {
             label: Some(&format!("{label}_view")),
             dimension: Some(wgpu::TextureViewDimension::D2Array),
@@ -97,6 +100,27 @@ impl LayeredTarget {
             .collect();
         Self { texture, view, layers }
     }
+}
+
+/// One bind group per light view, `0..views`, of a scene-rasterising pass (`layout` as
+/// [`scene_layout`]): view v of the light buffer and the scene's materials.
+pub(crate) fn light_view_groups(
+    device: &wgpu::Device,
+    label: &str,
+    layout: &wgpu::BindGroupLayout,
+    lights: &wgpu::Buffer,
+    views: usize,
+    scene: &crate::gpu_scene::GpuScene,
+) -> Vec<wgpu::BindGroup> {
+    (0..views)
+        .map(|v| {
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some(&format!("{label}{v}")),
+                layout,
+                entries: &with_materials(light_view_entry(0, lights, v), scene),
+            })
+        })
+        .collect()
 }
 
 /// The light buffer's view `view` alone (`shaders/light.wgsl` `Light`), for the passes that

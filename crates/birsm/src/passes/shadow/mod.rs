@@ -104,15 +104,7 @@ impl ShadowPass {
         views: usize,
         scene: &GpuScene,
     ) -> Vec<wgpu::BindGroup> {
-        (0..views)
-            .map(|v| {
-                device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some(&format!("birsm_shadow_bind_group{v}")),
-                    layout: &self.layout,
-                    entries: &super::with_materials(super::light_view_entry(0, lights, v), scene),
-                })
-            })
-            .collect()
+        super::light_view_groups(device, "birsm_shadow_bind_group", &self.layout, lights, views, scene)
     }
 
     /// Records the depth render from each light view (`bind_groups[v]` into layer v).
