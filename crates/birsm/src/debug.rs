@@ -109,6 +109,23 @@ pub fn lpv_sections(
     LdrImage { width: w as u32, height: h as u32, bytes }
 }
 
+/// The RSM's layers (one per light view, read one below the other, `width` square each) laid
+/// out in a grid of ⌈√layers⌉ columns, row by row; unused cells black.
+fn layer_grid(img: HdrImage) -> HdrImage {
+    let side = img.width as usize;
+    let layers = img.pixels.len() / (side * side).max(1);
+    let cols = (1..).find(|c| c * c >= layers).unwrap_or(1);
+    let rows = layers.div_ceil(cols);
+    let (w, h) = (cols * side, rows * side);
+    let mut pixels = vec![[0.0; 4]; w * h];
+    for (i, p) in img.pixels.iter().enumerate() {
+        let (layer, y, x) = (i / (side * side), (i / side) % side, i % side);
+        let (gx, gy) = ((layer % cols) * side + x, (layer / cols) * side + y);
+        pixels[gy * w + gx] = *p;
+    }
+    HdrImage { width: w as u32, height: h as u32, pixels }
+}
+
 /// A view of an intermediate stage of the last frame, as `birsm render --debug` writes it and
 /// the viewer shows it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -178,14 +195,16 @@ pub fn debug_image(frame: &crate::offscreen::Offscreen, view: DebugView) -> crat
             return Err(needs("rsm, birsm or lpv"))
         }
         DebugView::RsmFlux => {
-            let img = frame.read_rsm_flux()?;
+            let img = layer_grid(frame.read_rsm_flux()?);
             let max = img.pixels.iter().flat_map(|p| [p[0], p[1], p[2]]).fold(1e-30f32, f32::max);
             tone_map(&img, 1.0 / max)
         }
         DebugView::RsmNormals => {
             let res = settings.rsm.resolution;
-            let pixels = frame.read_rsm_vpls()?.iter().map(|v| v.normal.extend(1.0).to_array()).collect();
-            unit(HdrImage { width: res, height: res, pixels })
+            let pixels: Vec<[f32; 4]> =
+                frame.read_rsm_vpls()?.iter().map(|v| v.normal.extend(1.0).to_array()).collect();
+            let height = pixels.len() as u32 / res;
+            unit(layer_grid(HdrImage { width: res, height, pixels }))
         }
         DebugView::Slices => {
             let (Some(stacks), Some(b)) = (frame.read_birsm_slices(2)?, frame.renderer.birsm_resources())
@@ -208,4 +227,25 @@ pub fn debug_image(frame: &crate::offscreen::Offscreen, view: DebugView) -> crat
             lpv_sections(&grids.accum[l.result_index()], &grids.geometry, l.grid.n)
         }
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Seven 2 × 2 layers (a spot and a point light's six faces) land in a 3 × 3 grid, row by
+    /// row, each texel where its layer's cell puts it; the two unused cells stay black.
+    #[test]
+    fn rsm_layers_are_laid_out_in_a_grid() {
+        let pixels = (0..7 * 4).map(|i| [i as f32, 0.0, 0.0, 1.0]).collect();
+        let grid = layer_grid(HdrImage { width: 2, height: 14, pixels });
+        assert_eq!((grid.width, grid.height), (6, 6));
+        // Layer 4 (the grid's centre), its texel (x 1, y 0) = index 4·4 + 1.
+        assert_eq!(grid.get(3, 2)[0], 17.0);
+        // Layer 6 starts row 3; cells 7 and 8 are empty.
+        assert_eq!(grid.get(0, 4)[0], 24.0);
+        assert_eq!(grid.get(5, 5), [0.0; 4]);
+        let one = layer_grid(HdrImage { width: 2, height: 2, pixels: vec![[1.0; 4]; 4] });
+        assert_eq!((one.width, one.height), (2, 2), "one layer stays as it is");
+    }
 }
