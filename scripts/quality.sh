@@ -19,10 +19,10 @@ rows=("direct:--technique direct" "rsm:--technique rsm" "birsm:--technique birsm
   "birsm-full:--technique birsm --birsm-gather full"
   "birsm-thesis:--technique birsm --preset thesis"
   "lpv:--technique lpv" "lpv-occlusion:--technique lpv --lpv-occlusion")
-# partition: a validation scene of ours (tools/testdata/scenes), not a built-in one.
-for scene in cornell room cornell-lamp partition; do
+# partition, lamps: validation scenes of ours (tools/testdata/scenes), not built-in ones.
+for scene in cornell room cornell-lamp partition lamps; do
   where=$scene
-  [ "$scene" = partition ] && where=tools/testdata/scenes/partition.toml
+  [ -f "tools/testdata/scenes/$scene.toml" ] && where=tools/testdata/scenes/$scene.toml
   for row in "${rows[@]}"; do
     name=${row%%:*}
     flags=${row#*:}
@@ -65,8 +65,11 @@ print("pixels (cabinet and partition feet) where the 2048² shadow map of `direc
 print("reference's mean over the interior pixels there is small (most of the right half is unlit).")
 print("`cornell-lamp` (built-in) is `cornell` with a point lamp added: two lights of two kinds, a")
 print("point light's six cube faces; it was made to test several lights, and no constant was chosen")
-print("on it either (its reference has 4096 spp: the lamp near the surfaces makes it noisier).\n")
-for scene in ["cornell", "room", "cornell-lamp", "partition"]:
+print("on it either (its reference has 4096 spp: the lamp near the surfaces makes it noisier).")
+print("`lamps` is a second validation scene (tools/testdata/scenes/lamps.toml): a closed room lit")
+print("only by two point lamps of different colours, a cabinet casting two shadows; nothing was")
+print("chosen on it.\n")
+for scene in ["cornell", "room", "cornell-lamp", "partition", "lamps"]:
     first = json.load(open(os.path.join(d, f"{scene}-direct.json")))
     n = first["figures"]["reference_noise"]
     print(f"## {scene}\n")

@@ -26,7 +26,8 @@ fn technique(t: Technique) -> RenderSettings {
 /// and shadow edges, where 4 × 4 supersampling and Mitsuba's exact pixel integral differ).
 #[test]
 fn direct_light_aligns_with_mitsuba() {
-    for scene in ["cornell", "room"] {
+    // cornell-lamp: a spot and a point light (six cube faces, each point shaded from one).
+    for scene in ["cornell", "room", "cornell-lamp"] {
         let c = run(scene, technique(Technique::Direct), 4);
         let bound = 2.0 * c.reference_noise.direct + 0.0005;
         eprintln!(
@@ -62,6 +63,10 @@ fn indirect_error_does_not_regress() {
         ("room", Technique::Birsm, 0.6952),
         ("cornell", Technique::Lpv, 1.4104),
         ("room", Technique::Lpv, 2.1937),
+        // Two lights, one of them a point light (recorded 2026-12-17, 4096-spp reference).
+        ("cornell-lamp", Technique::Rsm, 0.1917),
+        ("cornell-lamp", Technique::Birsm, 0.3160),
+        ("cornell-lamp", Technique::Lpv, 0.9706),
     ] {
         let c = run(scene, technique(t), 2);
         eprintln!("{scene} {t}: indirect rel. RMSE {:.4} (recorded {recorded})", c.indirect_rel_rmse);
