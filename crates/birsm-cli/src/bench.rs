@@ -398,7 +398,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     Ok(())
 }
 
-const PASSES: [&str; 14] = birsm::renderer::PASS_NAMES;
+const PASSES: [&str; 15] = birsm::renderer::PASS_NAMES;
 
 fn markdown(r: &Report) -> String {
     let mut s = format!(

@@ -183,6 +183,11 @@ struct SettingsArgs {
     /// injected as one VPL) or 1 (texel by texel) [default: 2; thesis: 1].
     #[arg(long)]
     birsm_rsm_block: Option<u32>,
+    /// BIRSM bounces of indirect light, 1..=4: each bounce's light is reflected by the scene's
+    /// surfaces and propagated again as the next one's source (needs directional transfer)
+    /// [default: 1].
+    #[arg(long)]
+    bounces: Option<u32>,
     /// BIRSM indirect-light scale, 1 = physical (0..=100) [default: 1].
     #[arg(long)]
     birsm_intensity: Option<f32>,
@@ -217,7 +222,8 @@ struct CompareArgs {
     #[arg(long)]
     scene: Option<String>,
     /// Folder of the Mitsuba reference (direct.exr, full.exr, indirect.exr, reference.json)
-    /// [default: references/<scene name>].
+    /// [default: references/<scene name>, or references/<scene name>-bounces<B> for birsm with
+    /// --bounces B > 1].
     #[arg(long)]
     reference: Option<PathBuf>,
     /// Render at N × N samples per reference pixel and average them, as the reference's box
@@ -403,6 +409,7 @@ impl SettingsArgs {
         set(&mut b.directional, args.birsm_directional);
         set(&mut b.occlusion, args.birsm_occlusion);
         set(&mut b.rsm_block, args.birsm_rsm_block);
+        set(&mut b.bounces, args.bounces);
         set(&mut b.intensity, args.birsm_intensity);
         let l = &mut s.lpv;
         set(&mut l.resolution, args.lpv_resolution);
@@ -445,11 +452,19 @@ fn load_scene(scene: Option<&str>, view: Option<&ViewFile>) -> Result<Scene> {
 fn compare(args: CompareArgs) -> Result<()> {
     let view = args.settings.view()?;
     let scene = load_scene(args.scene.as_deref(), view.as_ref())?;
-    let dir = args.reference.clone().unwrap_or_else(|| PathBuf::from("references").join(&scene.name));
-    let reference = birsm::compare::Reference::load(&dir).with_context(|| {
-        format!("loading the reference of '{}' (make one with tools/reference)", scene.name)
-    })?;
     let settings = args.settings.to_settings(view.as_ref());
+    let bounces = if settings.technique == Technique::Birsm { settings.birsm.bounces } else { 1 };
+    let dir = args.reference.clone().unwrap_or_else(|| {
+        let name = if bounces > 1 { format!("{}-bounces{bounces}", scene.name) } else { scene.name.clone() };
+        PathBuf::from("references").join(name)
+    });
+    let reference = birsm::compare::Reference::load(&dir).with_context(|| {
+        format!(
+            "loading the reference of '{}' from {} (make one with tools/reference)",
+            scene.name,
+            dir.display()
+        )
+    })?;
     let gpu = GpuContext::new()?;
     let (figures, images) = birsm::compare::compare(&gpu, &scene, &settings, &reference, args.supersample)?;
     if let Some(report) = &args.report {

@@ -109,7 +109,7 @@ pub struct PanelState {
 pub const HISTORY: usize = 120;
 
 /// Pass names in frame order, which also fixes their colours in the graph.
-const PASS_ORDER: [&str; 14] = birsm::renderer::PASS_NAMES;
+const PASS_ORDER: [&str; 15] = birsm::renderer::PASS_NAMES;
 
 fn pass_colour(name: &str) -> Color32 {
     const PALETTE: [Color32; PASS_ORDER.len()] = [
@@ -122,6 +122,7 @@ fn pass_colour(name: &str) -> Color32 {
         Color32::from_rgb(213, 94, 0),
         Color32::from_rgb(204, 121, 167),
         Color32::from_rgb(160, 220, 120),
+        Color32::from_rgb(190, 140, 90),
         Color32::from_rgb(255, 160, 120),
         Color32::from_rgb(150, 110, 230),
         Color32::from_rgb(120, 230, 220),
@@ -359,6 +360,14 @@ impl PanelState {
         });
         ui.checkbox(&mut b.directional, "directional (where the light came from)");
         ui.checkbox(&mut b.occlusion, "occlusion of propagated light");
+        // The bounces after the first are read from the ambient cube of directional transfer.
+        if !b.directional {
+            b.bounces = 1;
+        }
+        ui.add_enabled(
+            b.directional,
+            Slider::new(&mut b.bounces, ranges::BIRSM_BOUNCES).text("bounces (needs directional)"),
+        );
         ui.add(
             Slider::new(&mut b.rsm_block, ranges::BIRSM_RSM_BLOCK).text("RSM block (2 = merge 2×2 texels)"),
         );

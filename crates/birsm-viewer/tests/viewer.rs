@@ -220,6 +220,11 @@ fn a_long_session_with_a_moving_sun_and_switches_gives_back_what_it_takes() {
         (objects.to_string(), memory.trim_end_matches(" MB").parse().expect("device MB"))
     };
     let ((objects_before, device_before), (objects_after, device_after)) = (split(before), split(after));
+    // Command encoders are transient (one a frame, and the timer's in flight): their count at the
+    // moment of reading moved by one under load (a fresh clone's CI run beside a build: 7 → 8).
+    let lasting =
+        |s: &str| s.split(", ").filter(|o| !o.starts_with("command_encoders")).collect::<Vec<_>>().join(", ");
+    let (objects_before, objects_after) = (lasting(&objects_before), lasting(&objects_after));
     assert_eq!(objects_before, objects_after, "live wgpu objects changed over 4 rounds of switches");
     assert!(device_after - device_before < 4.0, "device memory grew: {before} → {after}");
     // Seen: +7 MB over these 4 rounds (268 frames). Before the fix (uniform buffers, see

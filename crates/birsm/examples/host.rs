@@ -226,6 +226,7 @@ pub fn render_host(
         draws,
         bounds: scene.bounds(),
         triangles: scene.triangles(),
+        triangle_albedo: scene.triangle_albedo(),
     };
 
     // The host's targets: its G-buffer in formats the GI reads, and the GI's output.

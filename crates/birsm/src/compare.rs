@@ -25,7 +25,7 @@ use std::path::Path;
 pub struct ReferenceNoise {
     /// Of the direct image.
     pub direct: f64,
-    /// Of the direct + one bounce image.
+    /// Of the direct + indirect image.
     pub full: f64,
     /// Of the indirect image.
     pub indirect: f64,
@@ -44,6 +44,13 @@ pub struct ReferenceInfo {
     pub height: u32,
     /// The images' own noise.
     pub noise: ReferenceNoise,
+    /// Bounces B of indirect light in `full` (`max_depth` 2 + B); 1 where the file predates it.
+    #[serde(default = "one_bounce")]
+    pub bounces: u32,
+}
+
+fn one_bounce() -> u32 {
+    1
 }
 
 /// A reference: the three linear images and their description.
@@ -51,7 +58,7 @@ pub struct ReferenceInfo {
 pub struct Reference {
     /// `max_depth = 2`.
     pub direct: HdrImage,
-    /// `max_depth = 3`.
+    /// `max_depth = 2 + B` (3: one bounce).
     pub full: HdrImage,
     /// Their difference.
     pub indirect: HdrImage,

@@ -211,14 +211,14 @@ pub fn debug_image(frame: &crate::offscreen::Offscreen, view: DebugView) -> crat
             else {
                 return Err(needs("birsm"));
             };
-            slice_montage(&stacks, b.slices.slices, (b.slices.resolution >> 2).max(1))
+            slice_montage(&stacks, b.stages.slices.slices, (b.stages.slices.resolution >> 2).max(1))
         }
         DebugView::Volume => {
             let (Some(volume), Some(b)) = (frame.read_birsm_volume()?, frame.renderer.birsm_resources())
             else {
                 return Err(needs("birsm"));
             };
-            volume_sections(&volume, b.light.resolution, b.light.slices)
+            volume_sections(&volume, b.stages.light.resolution, b.stages.light.slices)
         }
         DebugView::Lpv => {
             let (Some(grids), Some(l)) = (frame.read_lpv()?, frame.renderer.lpv_resources()) else {

@@ -102,6 +102,9 @@ pub struct HostGeometry {
     /// Every triangle's corners in world space, for BIRSM's occlusion (its opacity volume is
     /// voxelised from them on the CPU once per slicing); may be empty when occlusion is off.
     pub triangles: Vec<[Vec3; 3]>,
+    /// Each triangle's diffuse reflectance (linear RGB), for BIRSM's bounces (they reflect light
+    /// from samples of these triangles, `techniques/birsm/bounce`); may be empty with one bounce.
+    pub triangle_albedo: Vec<Vec3>,
 }
 
 /// Most draws a [`HostGeometry`] may have (one material each).
@@ -131,6 +134,8 @@ pub struct HostRsm {
     pub bounds: Aabb,
     /// World triangles for BIRSM's occlusion (may be empty with occlusion off).
     pub triangles: Vec<[Vec3; 3]>,
+    /// Each triangle's diffuse reflectance, for BIRSM's bounces (may be empty with one bounce).
+    pub triangle_albedo: Vec<Vec3>,
 }
 
 /// What the light's view is drawn from.
@@ -275,6 +280,15 @@ impl LightView {
             Self::Drawn { geometry: Drawn::Scene(s), .. } => &s.triangles,
             Self::Drawn { geometry: Drawn::Host(h), .. } => &h.triangles,
             Self::Host(r) => &r.triangles,
+        }
+    }
+
+    /// Each of [`LightView::triangles`]' reflectance (may be empty for host geometry).
+    fn triangle_albedo(&self) -> &[Vec3] {
+        match self {
+            Self::Drawn { geometry: Drawn::Scene(s), .. } => &s.triangle_albedo,
+            Self::Drawn { geometry: Drawn::Host(h), .. } => &h.triangle_albedo,
+            Self::Host(r) => &r.triangle_albedo,
         }
     }
 
@@ -665,6 +679,7 @@ impl Gi {
                     &s.birsm,
                     volume,
                     self.light_view.views(),
+                    (self.light_view.triangles(), self.light_view.triangle_albedo()),
                     g,
                     mask,
                 ))
@@ -773,13 +788,12 @@ impl Gi {
             Resources::Direct => rec.untimed(|e| crate::passes::clear(e, "birsm_gi_clear", out)),
             Resources::Rsm(r) => rec.pass("rsm_gather", |e| r.encode_gather(e, &self.rsm_gather, out)),
             Resources::Birsm(b) => {
-                // Injection → mips → propagation (→ ambient cube, with directional transfer).
+                // Injection → mips → propagation (→ ambient cube, with directional transfer), and
+                // the same for the bounces after the first.
                 if !cached {
-                    rec.pass("inject", |e| b.encode_inject(e, &self.birsm));
-                    rec.pass("mips", |e| b.encode_mips(e, &self.birsm));
-                    rec.pass("propagate", |e| b.encode_propagate(e, &self.birsm));
-                    if b.cube.is_some() {
-                        rec.pass("birsm_cube", |e| b.encode_cube(e, &self.birsm));
+                    b.encode_light(rec, &self.birsm);
+                    if b.bounces.is_some() {
+                        rec.pass("bounce", |e| b.encode_bounces(e, &self.birsm));
                     }
                 }
                 // Gather from the light volume (or the ambient cube).
@@ -932,6 +946,8 @@ pub fn shader_modules() -> Vec<(&'static str, String)> {
         ("birsm_propagate", propagate::PropagatePass::source()),
         ("birsm_cube", birsm_cube::AmbientCubePass::source()),
         ("birsm_gather", birsm_gather::BirsmGatherPass::source()),
+        ("birsm_bounce_reflect", bounce::BouncePass::reflect_source()),
+        ("birsm_bounce_sum", bounce::BouncePass::sum_source()),
         ("lpv_inject", lpv_inject::LpvInjectPass::source()),
         ("lpv_propagate", lpv_propagate::LpvPropagatePass::source()),
         ("lpv_gather", lpv_gather::LpvGatherPass::source()),
@@ -989,7 +1005,7 @@ mod tests {
     fn rust_mirrors_match_the_wgsl_layouts() {
         use crate::gpu_scene::GpuMaterial;
         use crate::passes::{composite::*, lighting::*, lpv_gather::*, lpv_inject::*, rsm_gather::*};
-        use crate::techniques::birsm::{birsm_cube::*, birsm_gather::*, inject::*, propagate::*};
+        use crate::techniques::birsm::{birsm_cube::*, birsm_gather::*, bounce::*, inject::*, propagate::*};
         use crate::uniforms::{CameraUniform, LightUniform};
         macro_rules! mirror {
             ($wgsl:literal, $rust:ty, [$($field:ident),* $(,)?]) => {
@@ -1032,6 +1048,11 @@ mod tests {
                 "BirsmGatherParams",
                 BirsmGatherParams,
                 [volume_min, volume_inv_size, family_scale, shadowed, hemisphere, cube_pad, unused, camera]
+            ),
+            mirror!(
+                "BounceParams",
+                BounceParams,
+                [volume_min, volume_inv_size, scale, width, cube_pad, unused0, unused1]
             ),
             mirror!("LpvParams", LpvParams, [grid, cells, rsm_resolution, stride, occlusion, scales, camera]),
             mirror!("LpvGatherParams", LpvGatherParams, [grid, cells, shadowed, damping, unused, scale]),

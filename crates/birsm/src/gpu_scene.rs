@@ -91,6 +91,9 @@ pub struct GpuScene {
     /// Every triangle's corners, world space: what BIRSM's opacity volume is voxelised from
     /// (`techniques/birsm/opacity.rs`).
     pub triangles: Vec<[glam::Vec3; 3]>,
+    /// Every triangle's diffuse reflectance ([`Scene::triangle_albedo`]): what BIRSM's bounces
+    /// reflect with (`techniques/birsm/bounce`).
+    pub triangle_albedo: Vec<glam::Vec3>,
 }
 
 impl GpuScene {
@@ -133,6 +136,7 @@ impl GpuScene {
         let triangles = scene.triangles();
         Ok(Self {
             triangles,
+            triangle_albedo: scene.triangle_albedo(),
             vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("birsm_scene_vertices"),
                 contents: bytemuck::cast_slice(&vertices),

@@ -123,6 +123,18 @@ impl Offscreen {
         Ok(img)
     }
 
+    /// The flux (rgb, physical units) that BIRSM's surface samples reflected in the last bounce
+    /// of the last frame (`None` with one bounce or another technique): with B bounces, the
+    /// light of bounce B − 1 that bounce B propagated (techniques/birsm/bounce).
+    pub fn read_birsm_bounce_flux(&self) -> Result<Option<Vec<glam::Vec3>>> {
+        let Some(b) = self.renderer.birsm_resources().and_then(|b| b.bounces.as_ref()) else {
+            return Ok(None);
+        };
+        let img = read_hdr(&self.gpu.device, &self.gpu.queue, &b.surfels.flux.texture)?;
+        let unscale = 1.0 / self.renderer.rsm_flux_scale();
+        Ok(Some(img.pixels.iter().map(|p| glam::Vec3::new(p[0], p[1], p[2]) * unscale).collect()))
+    }
+
     /// The last frame's RSM texels as BIRSM injection reads them (flux in stored units).
     pub fn read_rsm_vpls(&self) -> Result<Vec<Vpl>> {
         let rsm = self.rsm()?;
@@ -144,8 +156,14 @@ impl Offscreen {
     pub fn read_birsm_slices(&self, level: u32) -> Result<Option<[Vec<[f32; 4]>; 6]>> {
         let Some(b) = self.renderer.birsm_resources() else { return Ok(None) };
         let mut out: [Vec<[f32; 4]>; 6] = Default::default();
-        for (f, texture) in b.slices.flux.textures.iter().enumerate() {
-            out[f] = read_rgba16f_level(&self.gpu.device, &self.gpu.queue, texture, level, b.slices.slices)?;
+        for (f, texture) in b.stages.slices.flux.textures.iter().enumerate() {
+            out[f] = read_rgba16f_level(
+                &self.gpu.device,
+                &self.gpu.queue,
+                texture,
+                level,
+                b.stages.slices.slices,
+            )?;
         }
         Ok(Some(out))
     }
@@ -157,8 +175,14 @@ impl Offscreen {
             return Ok(None);
         };
         let mut out: [Vec<[f32; 4]>; 6] = Default::default();
-        for (f, texture) in b.slices.moments.textures.iter().enumerate() {
-            out[f] = read_rgba16f_level(&self.gpu.device, &self.gpu.queue, texture, level, b.slices.slices)?;
+        for (f, texture) in b.stages.slices.moments.textures.iter().enumerate() {
+            out[f] = read_rgba16f_level(
+                &self.gpu.device,
+                &self.gpu.queue,
+                texture,
+                level,
+                b.stages.slices.slices,
+            )?;
         }
         Ok(Some(out))
     }
@@ -170,8 +194,9 @@ impl Offscreen {
             return Ok(None);
         };
         let mut out: [Vec<[f32; 4]>; 6] = Default::default();
-        for (f, texture) in b.light.moment_textures.iter().enumerate() {
-            out[f] = read_rgba16f_level(&self.gpu.device, &self.gpu.queue, texture, 0, b.light.slices)?;
+        for (f, texture) in b.stages.light.moment_textures.iter().enumerate() {
+            out[f] =
+                read_rgba16f_level(&self.gpu.device, &self.gpu.queue, texture, 0, b.stages.light.slices)?;
         }
         Ok(Some(out))
     }
@@ -180,8 +205,9 @@ impl Offscreen {
     pub fn read_birsm_volume(&self) -> Result<Option<[Vec<[f32; 4]>; 6]>> {
         let Some(b) = self.renderer.birsm_resources() else { return Ok(None) };
         let mut out: [Vec<[f32; 4]>; 6] = Default::default();
-        for (f, texture) in b.light.textures.iter().enumerate() {
-            out[f] = read_rgba16f_level(&self.gpu.device, &self.gpu.queue, texture, 0, b.light.slices)?;
+        for (f, texture) in b.stages.light.textures.iter().enumerate() {
+            out[f] =
+                read_rgba16f_level(&self.gpu.device, &self.gpu.queue, texture, 0, b.stages.light.slices)?;
         }
         Ok(Some(out))
     }

@@ -27,6 +27,8 @@ pub const BIRSM_SLICES: RangeInclusive<u32> = 8..=128;
 pub const BIRSM_SLICE_RESOLUTION: RangeInclusive<u32> = 16..=512;
 /// `BirsmSettings::rsm_block`: 1 (every texel) or 2 (2 × 2 blocks merged).
 pub const BIRSM_RSM_BLOCK: RangeInclusive<u32> = 1..=2;
+/// `BirsmSettings::bounces`: 1 (one bounce) to 4.
+pub const BIRSM_BOUNCES: RangeInclusive<u32> = 1..=4;
 /// `BirsmSettings::intensity` and `LpvSettings::intensity`.
 pub const INTENSITY: RangeInclusive<f32> = 0.0..=100.0;
 /// `LpvSettings::resolution`, cells per side.

@@ -23,7 +23,7 @@ use std::sync::Arc;
 
 /// Every pass the frame recipe can run, in frame order, by the name
 /// [`Renderer::last_frame_passes`] and the per-pass timings use.
-pub const PASS_NAMES: [&str; 14] = [
+pub const PASS_NAMES: [&str; 15] = [
     "shadow",
     "rsm",
     "gbuffer",
@@ -33,6 +33,7 @@ pub const PASS_NAMES: [&str; 14] = [
     "mips",
     "propagate",
     "birsm_cube",
+    "bounce",
     "birsm_gather",
     "lpv_inject",
     "lpv_propagate",

@@ -182,6 +182,7 @@ impl RenderSettings {
                     occlusion: false,
                     rsm_block: 1,
                     gather: GatherResolution::Full,
+                    bounces: 1,
                 };
                 self.indirect_on = IndirectOn::Shadowed;
                 self.rsm.resolution = 512;
@@ -282,6 +283,7 @@ mod tests {
             s.birsm.slice_resolution = v
         });
         check("BIRSM RSM block", &BIRSM_RSM_BLOCK, [Some(0), Some(3)], |s, v| s.birsm.rsm_block = v);
+        check("BIRSM bounces", &BIRSM_BOUNCES, [Some(0), Some(5)], |s, v| s.birsm.bounces = v);
         check("BIRSM intensity", &INTENSITY, [Some(-0.1), Some(100.5)], |s, v| s.birsm.intensity = v);
         check("LPV resolution", &LPV_RESOLUTION, [Some(7), Some(129)], |s, v| s.lpv.resolution = v);
         check("LPV iterations", &LPV_ITERATIONS, [None, Some(129)], |s, v| s.lpv.iterations = v);

@@ -504,3 +504,75 @@ fn lights_add_in_one_volume_and_are_cached_one_by_one() {
     frame.scene.lights.truncate(2);
     frame.render().unwrap();
 }
+
+/// A point light inside a closed box of albedo a: every bounce's light lands on the walls, so
+/// the power each bounce receives is a times the last one's (P_{b+1} = a·P_b, P_1 = the RSM's
+/// reflected flux) and the B-bounce light is the geometric series' first B terms. BIRSM's
+/// bounces read back as the flux their surface samples reflect (a · the power bounce b brought
+/// them), and the indirect image's mean.
+#[test]
+fn bounces_in_a_closed_box_follow_the_geometric_series() {
+    let gpu = gpu();
+    for a in [0.3f32, 0.7] {
+        let scene = birsm::scene::SceneFile::parse(
+            &format!(
+                r#"
+name = "closed-box"
+[camera]
+position = [0.0, 0.0, 0.9]
+target = [0.0, 0.0, 0.0]
+fov = 100
+[[lights]]
+type = "point"
+position = [0.2, 0.3, -0.1]
+intensity = [10.0, 10.0, 10.0]
+[materials.m]
+albedo = [{a}, {a}, {a}]
+[[shapes]]
+type = "box"
+material = "m"
+center = [0.0, 0.0, 0.0]
+size = [2.0, 2.0, 2.0]
+inward = true
+"#
+            ),
+            std::path::Path::new("closed-box.toml"),
+        )
+        .unwrap()
+        .build(None)
+        .unwrap();
+        let mut reflected = vec![];
+        let mut mean = vec![];
+        for bounces in 1..=3 {
+            let settings = birsm_settings(BirsmSettings { bounces, ..Default::default() }, 128);
+            let frame = render(&gpu, scene.clone(), settings, (48, 48));
+            if bounces == 1 {
+                let rsm: Vec3 = frame.read_rsm_vpls().unwrap().iter().map(|v| v.flux).sum();
+                reflected.push(rsm.x / frame.renderer.rsm_flux_scale());
+            } else {
+                let flux = frame.read_birsm_bounce_flux().unwrap().expect("bounce flux");
+                reflected.push(flux.iter().map(|f| f.x).sum::<f32>());
+            }
+            let img = frame.read_indirect().unwrap();
+            mean.push(img.pixels.iter().map(|p| p[0] as f64).sum::<f64>() / img.pixels.len() as f64);
+        }
+        // reflected[b - 1]: the flux the sources of bounce b reflect (b = 1: the RSM).
+        let exact = a * 4.0 * std::f32::consts::PI * 10.0;
+        assert!(rel(reflected[0], exact) < 0.02, "a = {a}: RSM {} vs {exact}", reflected[0]);
+        let received = [reflected[1] / a, reflected[2] / a];
+        let (first, second) = (received[0] / reflected[0], received[1] / reflected[1]);
+        // Measured: 1.042 and 1.050-1.051 for both albedos (the gather over-counts a little).
+        for (b, r) in [first, second].iter().enumerate() {
+            assert!(
+                (0.95..=1.1).contains(r),
+                "a = {a}: bounce {} receives {r} of the power it was sent",
+                b + 1
+            );
+        }
+        // Each bounce adds a times the last one's light to the image (measured 0.313 for 0.3,
+        // 0.731 for 0.7): B bounces are the series' first B terms.
+        let ratio = (mean[2] - mean[1]) / (mean[1] - mean[0]);
+        assert!(mean[0] < mean[1] && mean[1] < mean[2], "a = {a}: means {mean:?}");
+        assert!((ratio / a as f64 - 1.0).abs() < 0.1, "a = {a}: image bounce 3 / bounce 2 = {ratio}");
+    }
+}

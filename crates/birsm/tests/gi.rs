@@ -54,6 +54,7 @@ fn host_geometry(gpu: &birsm::GpuContext, draws: Vec<Draw>, layout: VertexLayout
         draws,
         bounds: scene.bounds(),
         triangles: Vec::new(),
+        triangle_albedo: Vec::new(),
     }
 }
 
@@ -165,8 +166,8 @@ fn a_host_rsm_gives_the_indirect_light_of_the_rsm_it_holds() {
     let size = (96, 96);
     for technique in [Technique::Rsm, Technique::Birsm, Technique::Lpv] {
         let scene = Scene::builtin("cornell").unwrap();
-        let (bounds, triangles, camera, light) =
-            (scene.bounds(), scene.triangles(), scene.camera, scene.lights.clone());
+        let (bounds, triangles, triangle_albedo, camera, light) =
+            (scene.bounds(), scene.triangles(), scene.triangle_albedo(), scene.camera, scene.lights.clone());
         let settings = RenderSettings { technique, ..Default::default() };
         let frame = render(&gpu, scene, settings.clone(), size);
         let expected = frame.read_indirect().unwrap();
@@ -179,6 +180,7 @@ fn a_host_rsm_gives_the_indirect_light_of_the_rsm_it_holds() {
             resolution: rsm.resolution,
             bounds,
             triangles,
+            triangle_albedo,
         };
         let gi_frame =
             GiFrame { gbuffer: r.targets().gbuffer.views(), shadow_mask: Some(&r.targets().direct.view) };
@@ -201,4 +203,41 @@ fn a_host_rsm_gives_the_indirect_light_of_the_rsm_it_holds() {
         let e = gi.set_settings(&other).unwrap_err().to_string();
         assert!(e.contains("host RSM"), "{e}");
     }
+}
+
+/// A surface of albedo 0 reflects nothing: with every triangle's albedo 0 for the bounces, two
+/// bounces give the light of one, bit for bit; with the scene's albedo they add light.
+#[test]
+fn bounces_off_black_surfaces_add_nothing() {
+    use birsm::passes::{Target, READABLE_TARGET};
+    let gpu = gpu();
+    let size = (64, 64);
+    let scene = Scene::builtin("cornell").unwrap();
+    let settings = RenderSettings { technique: Technique::Birsm, ..Default::default() };
+    let frame = render(&gpu, scene.clone(), settings.clone(), size);
+    let r = &frame.renderer;
+    let indirect = |albedo: Option<glam::Vec3>, bounces: u32| {
+        let mut uploaded = birsm::gpu_scene::GpuScene::upload(&gpu, &scene).unwrap();
+        if let Some(a) = albedo {
+            uploaded.triangle_albedo.iter_mut().for_each(|t| *t = a);
+        }
+        let mut s = settings.clone();
+        s.birsm.bounces = bounces;
+        let gi_frame =
+            GiFrame { gbuffer: r.targets().gbuffer.views(), shadow_mask: Some(&r.targets().direct.view) };
+        let geometry = LightGeometry::Scene(std::sync::Arc::new(uploaded));
+        let mut gi = Gi::new(&gpu.device, &gpu.queue, &s, geometry, gi_frame).unwrap();
+        let out = Target::new(&gpu.device, "test_out", size, birsm::gi::OUTPUT_FORMAT, READABLE_TARGET);
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        let camera = GiCamera::new(&scene.camera, size, &scene.bounds());
+        gi.encode(&mut encoder, &camera, &scene.lights, &out.view).unwrap();
+        gpu.queue.submit([encoder.finish()]);
+        assert_eq!(gi.last_passes().contains(&"bounce"), bounces > 1, "{:?}", gi.last_passes());
+        birsm::image_io::read_hdr(&gpu.device, &gpu.queue, &out.texture).unwrap()
+    };
+    let one = indirect(None, 1);
+    assert_eq!(one.pixels, indirect(Some(glam::Vec3::ZERO), 2).pixels, "black surfaces reflected light");
+    let two = indirect(None, 2);
+    let sum = |i: &birsm::HdrImage| i.pixels.iter().map(|p| p[0] as f64).sum::<f64>();
+    assert!(sum(&two) > 1.1 * sum(&one), "a second bounce adds light: {} vs {}", sum(&two), sum(&one));
 }

@@ -40,7 +40,7 @@ impl Target {
 }
 
 /// A single-mip 2D texture of `layers` layers.
-fn texture_2d(
+pub(crate) fn texture_2d(
     device: &wgpu::Device,
     label: &str,
     (width, height): (u32, u32),

@@ -64,6 +64,33 @@ pub struct Texture {
     pub rgba: Vec<u8>,
 }
 
+impl Texture {
+    /// The mean colour of its texels, linear (decoded from sRGB); white when it has none.
+    pub fn mean_linear(&self) -> Vec3 {
+        let decode = |c: u8| {
+            let c = c as f32 / 255.0;
+            if c <= 0.04045 {
+                c / 12.92
+            } else {
+                ((c + 0.055) / 1.055).powf(2.4)
+            }
+        };
+        let table: Vec<f32> = (0..=255u8).map(decode).collect();
+        let count = self.rgba.len() / 4;
+        if count == 0 {
+            return Vec3::ONE;
+        }
+        let sum = self.rgba.chunks_exact(4).fold(glam::DVec3::ZERO, |s, t| {
+            s + glam::DVec3::new(
+                table[t[0] as usize] as f64,
+                table[t[1] as usize] as f64,
+                table[t[2] as usize] as f64,
+            )
+        });
+        (sum / count as f64).as_vec3()
+    }
+}
+
 /// An indexed triangle mesh with one material.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mesh {
@@ -519,6 +546,21 @@ impl Scene {
             .iter()
             .flat_map(|m| {
                 m.indices.chunks_exact(3).map(move |t| [0, 1, 2].map(|c| m.positions[t[c] as usize]))
+            })
+            .collect()
+    }
+
+    /// Every triangle's diffuse reflectance, in the order of [`Scene::triangles`]: its material's
+    /// albedo times the mean of its base-colour texture (decoded from sRGB), for BIRSM's bounces
+    /// (`techniques/birsm/bounce`), which reflect light from surface samples and need no UVs.
+    pub fn triangle_albedo(&self) -> Vec<Vec3> {
+        let means: Vec<Vec3> = self.textures.iter().map(Texture::mean_linear).collect();
+        self.meshes
+            .iter()
+            .flat_map(|m| {
+                let material = &self.materials[m.material];
+                let texture = material.texture.and_then(|t| means.get(t)).copied().unwrap_or(Vec3::ONE);
+                std::iter::repeat_n(material.albedo * texture, m.indices.len() / 3)
             })
             .collect()
     }

@@ -44,3 +44,12 @@ fn cubic_weight(t: CubicTaps, i: u32) -> f32 {
     let g = select(t.g0, t.g1, vec3<bool>((i & 1u) != 0u, (i & 2u) != 0u, (i & 4u) != 0u));
     return g.x * g.y * g.z;
 }
+
+// The tricubic B-spline of `volume`'s rgb at the taps `t`, read with the trilinear sampler `s`.
+fn sample_tricubic(volume: texture_3d<f32>, s: sampler, t: CubicTaps) -> vec3<f32> {
+    var sum = vec3<f32>(0.0);
+    for (var i = 0u; i < 8u; i++) {
+        sum += cubic_weight(t, i) * textureSampleLevel(volume, s, cubic_corner(t, i), 0.0).rgb;
+    }
+    return sum;
+}

@@ -15,6 +15,8 @@ pub const MATERIAL: &str = include_str!("material.wgsl");
 pub const LPV: &str = include_str!("lpv.wgsl");
 /// `cubic_taps()`: where and with what weights eight trilinear fetches make a tricubic B-spline.
 pub const CUBIC: &str = include_str!("cubic.wgsl");
+/// `cube_irradiance()`: reading BIRSM's ambient-cube atlas (needs [`CUBIC`] before it).
+pub const AMBIENT_CUBE: &str = include_str!("ambient_cube.wgsl");
 /// The `Camera` uniform.
 pub const CAMERA: &str = include_str!("camera.wgsl");
 

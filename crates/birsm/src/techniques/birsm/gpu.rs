@@ -1,6 +1,7 @@
 //! The GPU side of BIRSM: the slice images, the light volume, their parameter buffers and bind
-//! groups, built for one set of settings (rebuilt when they change) and encoded by the frame
-//! recipe in [`crate::Renderer::render`].
+//! groups, built for one set of settings (rebuilt when they change) and encoded by
+//! [`crate::gi::Gi::encode_indirect`]: bounce 1's [`LightStages`], the [`Bounces`] after it, the
+//! gather.
 
 use super::opacity::Opacity;
 use super::reference::{family_irradiance_scale, fixed_point_scale, transfer_lods};
@@ -13,6 +14,9 @@ use crate::passes::gbuffer::GBufferViews;
 use crate::passes::rsm::RsmViews;
 use crate::techniques::birsm::birsm_cube::{AmbientCube, AmbientCubePass, CubeParams, CUBE_PAD};
 use crate::techniques::birsm::birsm_gather::{BirsmGatherParams, BirsmGatherPass, HalfTargets};
+use crate::techniques::birsm::bounce::{
+    sample_surfaces, BounceParams, BouncePass, SurfelSet, Surfels, MAX_SURFELS, SAMPLES_PER_CELL,
+};
 use crate::techniques::birsm::inject::{
     InjectParams, InjectPass, MergeGroups, MergedRsm, ReduceParams, ResolveParams, SliceImages,
 };
@@ -20,6 +24,7 @@ use crate::techniques::birsm::mips::MipsPass;
 use crate::techniques::birsm::propagate::{
     LightVolume, OpacityTextures, PropagateParams, PropagatePass, TransferPlanes,
 };
+use crate::timing::Recorder;
 use bytemuck::Zeroable as _;
 use wgpu::util::DeviceExt;
 
@@ -36,6 +41,8 @@ pub struct BirsmPasses {
     pub cube: AmbientCubePass,
     /// Gather.
     pub gather: BirsmGatherPass,
+    /// Reflection and sums of the bounces after the first.
+    pub bounce: BouncePass,
 }
 
 impl BirsmPasses {
@@ -47,21 +54,16 @@ impl BirsmPasses {
             propagate: PropagatePass::new(device),
             cube: AmbientCubePass::new(device),
             gather: BirsmGatherPass::new(device),
+            bounce: BouncePass::new(device),
         }
     }
 }
 
-/// Everything BIRSM allocates for one set of settings.
+/// The light-dependent stages of one light volume, built for one set of settings: injection of
+/// a set of VPLs (the RSM's texels for bounce 1, the surface samples for the bounces after it)
+/// → mips → propagation → ambient cube. What the static-light cache keeps.
 #[derive(Debug)]
-pub struct BirsmResources {
-    /// The settings these were built for.
-    pub settings: BirsmSettings,
-    /// RSM resolution they were built for.
-    pub rsm_resolution: u32,
-    /// RSM layers (light views) they were built for.
-    pub rsm_layers: u32,
-    /// The scene's normalized box.
-    pub volume: SceneVolume,
+pub struct LightStages {
     /// Slice images with mips.
     pub slices: SliceImages,
     /// The light volume.
@@ -72,9 +74,12 @@ pub struct BirsmResources {
     pub planes: TransferPlanes,
     /// The ambient cube, with directional transfer.
     pub cube: Option<AmbientCube>,
-    /// Its parameters per normal, and bind groups.
+    /// The settings these were built for (the slice resolution is the bounces' own).
+    settings: BirsmSettings,
+    /// Texels per side and layers of the VPL textures injected.
+    vpls: (u32, u32),
+    /// The cube's parameters per normal, and bind groups.
     cube_work: Option<([wgpu::Buffer; 6], [wgpu::BindGroup; 6])>,
-    gather_params: wgpu::Buffer,
     inject_group: wgpu::BindGroup,
     /// With [`BirsmSettings::rsm_block`] = 2: the reduced RSM and its bind groups.
     merge: Option<MergeGroups>,
@@ -82,12 +87,6 @@ pub struct BirsmResources {
     mip_groups: [Vec<wgpu::BindGroup>; 6],
     moment_mip_groups: Option<[Vec<wgpu::BindGroup>; 6]>,
     propagate_groups: [wgpu::BindGroup; 6],
-    gather_volume_group: wgpu::BindGroup,
-    gather_frame_group: wgpu::BindGroup,
-    /// The half-resolution irradiance ([`GatherResolution::Half`]) and the upsample's group;
-    /// allocated either way (a sixteenth of the frame's targets), since the gather resolution can
-    /// change without reallocating the light volume.
-    half: (HalfTargets, wgpu::BindGroup),
     // Kept alive for the bind groups.
     _buffers: Vec<wgpu::Buffer>,
 }
@@ -100,9 +99,11 @@ fn uniform(device: &wgpu::Device, label: &str, bytes: &[u8]) -> wgpu::Buffer {
     })
 }
 
-impl BirsmResources {
-    /// Allocates and binds everything for `settings` (validated) over the scene box `volume`;
-    /// `opacity` is the scene's for this slicing, needed with [`BirsmSettings::occlusion`].
+impl LightStages {
+    /// Allocates and binds the stages for `settings` (validated) over the scene box `volume`,
+    /// injecting `vpls`; `opacity` is the scene's for this slicing, needed with
+    /// [`BirsmSettings::occlusion`]. The injection's fixed point holds the flux of
+    /// `vpl_bound` VPLs of stored flux 1 ([`fixed_point_scale`]).
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         device: &wgpu::Device,
@@ -111,21 +112,22 @@ impl BirsmResources {
         opacity: Option<&Opacity>,
         settings: &BirsmSettings,
         volume: SceneVolume,
-        rsm: RsmViews<'_>,
-        gbuffer: GBufferViews<'_>,
-        direct: &wgpu::TextureView,
+        vpls: RsmViews<'_>,
+        vpl_bound: u32,
     ) -> Self {
         let slices = SliceImages::new(device, settings);
         let light = LightVolume::new(device, settings);
         let scene_opacity = opacity.filter(|_| settings.occlusion);
-        // The opacity grid's resolution, level offset and levels (unused without occlusion).
+        // The opacity grid's resolution, the slice-image level its level 0 is, and its levels
+        // (unused without occlusion).
         let opacity_grid = scene_opacity.map_or([0; 4], |o| {
             let a = &o.axes[0];
-            [a.resolution as u32, a.level_offset as u32, a.levels.len() as u32, 0]
+            let offset = (settings.slice_resolution / a.resolution as u32).trailing_zeros();
+            [a.resolution as u32, offset, a.levels.len() as u32, 0]
         });
         let opacity = OpacityTextures::new(device, queue, scene_opacity);
         let inv = volume.size.recip();
-        let scale = fixed_point_scale(rsm.resolution * rsm.resolution * rsm.layers);
+        let scale = fixed_point_scale(vpl_bound);
         let moment_scale = scale / MOMENT_SCALE_DIVISOR;
         let (aspect, unit) = (moment_aspect(&volume), moment_unit(settings));
         let inject_params = InjectParams {
@@ -134,7 +136,7 @@ impl BirsmResources {
             slices: settings.slices,
             resolution: settings.slice_resolution,
             dominant: (settings.injection == Injection::Dominant) as u32,
-            rsm_resolution: rsm.resolution,
+            rsm_resolution: vpls.resolution,
             scale: [scale, moment_scale, 0.0, 0.0],
             moments: (aspect / unit).extend(0.0).to_array(),
         };
@@ -179,16 +181,14 @@ impl BirsmResources {
             };
             uniform(device, "birsm_propagate_params", bytemuck::bytes_of(&p))
         });
-        let gather_params =
-            uniform(device, "birsm_gather_params", bytemuck::bytes_of(&BirsmGatherParams::zeroed()));
-        let rsm_views = [rsm.position, rsm.normal, rsm.flux];
+        let vpl_views = [vpls.position, vpls.normal, vpls.flux];
         let mut buffers = vec![];
         let merge = (settings.rsm_block == 2).then(|| {
-            let merged = MergedRsm::new(device, rsm.resolution, rsm.layers);
+            let merged = MergedRsm::new(device, vpls.resolution, vpls.layers);
             let p = ReduceParams {
                 volume_min: volume.min.extend(0.0).to_array(),
                 volume_inv_size: inv.extend(0.0).to_array(),
-                rsm_resolution: rsm.resolution,
+                rsm_resolution: vpls.resolution,
                 merge_cells: merge_cells(&volume, settings),
                 unused0: 0,
                 unused1: 0,
@@ -197,7 +197,7 @@ impl BirsmResources {
             let merged_params = InjectParams { rsm_resolution: merged.resolution, ..inject_params };
             let merged_buffer =
                 uniform(device, "birsm_inject_merged_params", bytemuck::bytes_of(&merged_params));
-            let reduce = passes.inject.bind_reduce(device, rsm, &merged, &reduce_buffer);
+            let reduce = passes.inject.bind_reduce(device, vpls, &merged, &reduce_buffer);
             let inject = passes.inject.bind_inject(
                 device,
                 [&merged.position.view, &merged.normal.view, &merged.flux.view],
@@ -208,8 +208,8 @@ impl BirsmResources {
             buffers.extend([reduce_buffer, merged_buffer]);
             MergeGroups { rsm: merged, reduce, inject }
         });
-        let merged_view = merge.as_ref().map_or(rsm.position, |m| &m.rsm.position.view);
-        let inject_group = passes.inject.bind_inject(device, rsm_views, &slices, &inject_buffer, merged_view);
+        let merged_view = merge.as_ref().map_or(vpls.position, |m| &m.rsm.position.view);
+        let inject_group = passes.inject.bind_inject(device, vpl_views, &slices, &inject_buffer, merged_view);
         let resolve_groups =
             std::array::from_fn(|f| passes.inject.bind_resolve(device, &slices, f, &resolve_buffers[f]));
         let mip_groups = passes.mips.bind(device, &slices, &slices.flux);
@@ -227,7 +227,8 @@ impl BirsmResources {
                 f,
             )
         });
-        let cube = settings.directional.then(|| AmbientCube::new(device, settings.slices));
+        let cube =
+            settings.directional.then(|| AmbientCube::new(device, "birsm_ambient_cube", settings.slices));
         let cube_work = cube.as_ref().map(|c| {
             let buffers: [wgpu::Buffer; 6] = std::array::from_fn(|_| {
                 uniform(device, "birsm_cube_params", bytemuck::bytes_of(&CubeParams::zeroed()))
@@ -235,38 +236,238 @@ impl BirsmResources {
             let groups = std::array::from_fn(|b| passes.cube.bind(device, &light, &buffers[b], c, b));
             (buffers, groups)
         });
-        // With directional transfer the gather reads the ambient cube, else the families.
-        let gather_volume_group = match &cube {
-            Some(c) => passes.gather.bind_cube(device, &c.view),
-            None => passes.gather.bind_volume(device, &light.views),
-        };
-        let gather_frame_group = passes.gather.bind_frame(device, gbuffer, direct, &gather_params);
-        let half = half_target(device, passes, gbuffer.size);
         buffers.extend([inject_buffer, lods_buffer]);
         buffers.extend(resolve_buffers);
         buffers.extend(propagate_buffers);
         Self {
-            settings: settings.clone(),
-            rsm_resolution: rsm.resolution,
-            rsm_layers: rsm.layers,
-            volume,
             slices,
             light,
             opacity,
             planes,
             cube,
+            settings: settings.clone(),
+            vpls: (vpls.resolution, vpls.layers),
             cube_work,
-            gather_params,
             inject_group,
             merge,
             resolve_groups,
             mip_groups,
             moment_mip_groups,
             propagate_groups,
+            _buffers: buffers,
+        }
+    }
+
+    /// The irradiance per volume unit of the families along x, y, z (the RSM's `flux_scale`
+    /// divided out).
+    fn family_scale(&self, volume: &SceneVolume, flux_scale: f32) -> [f32; 4] {
+        let scale = |a| family_irradiance_scale(volume, &self.settings, a, flux_scale);
+        [scale(0), scale(1), scale(2), 0.0]
+    }
+
+    /// Writes the ambient cube's per-frame parameters (the RSM's flux scale depends on the light).
+    fn write_params(&self, queue: &wgpu::Queue, volume: &SceneVolume, flux_scale: f32) {
+        if let Some((buffers, _)) = &self.cube_work {
+            for (b, buffer) in buffers.iter().enumerate() {
+                let c = CubeParams {
+                    family_scale: self.family_scale(volume, flux_scale),
+                    aspect: moment_aspect(volume).extend(0.0).to_array(),
+                    cells: self.settings.slices,
+                    normal: b as u32,
+                    hemisphere: (self.settings.receiver == Receiver::Hemisphere) as u32,
+                    cube_pad: CUBE_PAD,
+                };
+                queue.write_buffer(buffer, 0, bytemuck::bytes_of(&c));
+            }
+        }
+    }
+
+    /// Records the injection (clear, scatter, resolve).
+    pub fn encode_inject(&self, encoder: &mut wgpu::CommandEncoder, passes: &BirsmPasses) {
+        let (inject, merge) = (&self.inject_group, self.merge.as_ref());
+        passes.inject.encode(encoder, &self.slices, self.vpls, inject, merge, &self.resolve_groups);
+    }
+
+    /// Records the mip chains.
+    pub fn encode_mips(&self, encoder: &mut wgpu::CommandEncoder, passes: &BirsmPasses) {
+        passes.mips.encode(encoder, &self.slices, &self.mip_groups);
+        if let Some(groups) = &self.moment_mip_groups {
+            passes.mips.encode(encoder, &self.slices, groups);
+        }
+    }
+
+    /// Records the propagation transfer.
+    pub fn encode_propagate(&self, encoder: &mut wgpu::CommandEncoder, passes: &BirsmPasses) {
+        let s = &self.settings;
+        let groups = &self.propagate_groups;
+        passes.propagate.encode(encoder, &self.light, &self.planes, groups, s.directional, s.occlusion);
+    }
+
+    /// Records the ambient cube (with directional transfer; nothing without).
+    pub fn encode_cube(&self, encoder: &mut wgpu::CommandEncoder, passes: &BirsmPasses) {
+        if let (Some(cube), Some((_, groups))) = (&self.cube, &self.cube_work) {
+            passes.cube.encode(encoder, cube, groups);
+        }
+    }
+}
+
+/// The bounces after the first ([`BirsmSettings::bounces`] > 1; techniques/birsm/bounce): the
+/// surface samples, the light volume their reflected light is propagated in, and the running
+/// sums of the bounces' ambient cubes.
+#[derive(Debug)]
+pub struct Bounces {
+    /// The surface samples.
+    pub surfels: Surfels,
+    /// Their light volume: slice images of the cube's resolution.
+    pub stages: LightStages,
+    /// Running sums of the cubes, used in turn: bounce b writes `totals[b % 2]` (bounce 2 the
+    /// first); the gather reads the last.
+    pub totals: Vec<AmbientCube>,
+    params: wgpu::Buffer,
+    /// Reflection of bounce 1's cube (bounce 2's source), and of the bounces' own (the rest).
+    reflect_groups: [wgpu::BindGroup; 2],
+    /// Sum groups of bounces 2..=B.
+    sum_groups: Vec<wgpu::BindGroup>,
+}
+
+impl Bounces {
+    /// The settings of the bounces' light volume: the main one's, with slice images of the
+    /// cube's resolution (N rounded up to a power of two, at most R) and texel by texel.
+    pub fn settings(settings: &BirsmSettings) -> BirsmSettings {
+        let r = settings.slices.next_power_of_two().min(settings.slice_resolution);
+        BirsmSettings { slice_resolution: r, rsm_block: 1, ..settings.clone() }
+    }
+
+    /// The samples' spacing: a cube cell's size (the geometric mean of its sides) over
+    /// [`SAMPLES_PER_CELL`].
+    pub fn spacing(volume: &SceneVolume, settings: &BirsmSettings) -> f32 {
+        let cell = volume.size / settings.slices as f32;
+        (cell.x * cell.y * cell.z).cbrt() / SAMPLES_PER_CELL
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        passes: &BirsmPasses,
+        opacity: Option<&Opacity>,
+        settings: &BirsmSettings,
+        volume: SceneVolume,
+        first: &AmbientCube,
+        set: &SurfelSet,
+        rsm_vpls: u32,
+    ) -> Self {
+        let surfels = Surfels::new(device, queue, set);
+        // A bounce reflects less than the light it received, which is at most about the RSM's
+        // flux: the fixed point holds four times that.
+        let bound = rsm_vpls.saturating_mul(4);
+        let stages = LightStages::new(
+            device,
+            queue,
+            passes,
+            opacity,
+            &Self::settings(settings),
+            volume,
+            surfels.vpls(),
+            bound,
+        );
+        let own = stages.cube.as_ref().expect("bounces need directional transfer (validated)");
+        let b = settings.bounces;
+        let totals: Vec<_> = (0..(b - 1).min(2))
+            .map(|i| AmbientCube::new(device, &format!("birsm_bounce_total{i}"), settings.slices))
+            .collect();
+        let params = uniform(device, "birsm_bounce_params", bytemuck::bytes_of(&BounceParams::zeroed()));
+        let reflect_groups =
+            [first, own].map(|c| passes.bounce.bind_reflect(device, &surfels, &c.view, &params));
+        let sum_groups = (2..=b)
+            .map(|k| {
+                let input = if k == 2 { first } else { &totals[(k as usize - 1) % 2] };
+                passes.bounce.bind_sum(device, &input.view, &own.view, &totals[k as usize % 2].view)
+            })
+            .collect();
+        Self { surfels, stages, totals, params, reflect_groups, sum_groups }
+    }
+
+    /// The cube the gather reads: the sum of all bounces.
+    fn total(&self) -> &AmbientCube {
+        &self.totals[(self.sum_groups.len() + 1) % 2]
+    }
+}
+
+/// Everything BIRSM allocates for one set of settings.
+#[derive(Debug)]
+pub struct BirsmResources {
+    /// The settings these were built for.
+    pub settings: BirsmSettings,
+    /// RSM resolution they were built for.
+    pub rsm_resolution: u32,
+    /// RSM layers (light views) they were built for.
+    pub rsm_layers: u32,
+    /// The scene's normalized box.
+    pub volume: SceneVolume,
+    /// Bounce 1's light-dependent stages, fed by the RSM.
+    pub stages: LightStages,
+    /// With more than one bounce: the bounces after the first.
+    pub bounces: Option<Bounces>,
+    gather_params: wgpu::Buffer,
+    gather_volume_group: wgpu::BindGroup,
+    gather_frame_group: wgpu::BindGroup,
+    /// The half-resolution irradiance ([`GatherResolution::Half`]) and the upsample's group;
+    /// allocated either way (a sixteenth of the frame's targets), since the gather resolution can
+    /// change without reallocating the light volume.
+    half: (HalfTargets, wgpu::BindGroup),
+}
+
+/// The scene's surfaces, for the bounces: triangles and their albedo.
+pub type Surfaces<'a> = (&'a [[glam::Vec3; 3]], &'a [glam::Vec3]);
+
+impl BirsmResources {
+    /// Allocates and binds everything for `settings` (validated) over the scene box `volume`;
+    /// `opacity` is the scene's for this slicing, needed with [`BirsmSettings::occlusion`];
+    /// `surfaces` are sampled for the bounces ([`BirsmSettings::bounces`] > 1).
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        passes: &BirsmPasses,
+        opacity: Option<&Opacity>,
+        settings: &BirsmSettings,
+        volume: SceneVolume,
+        rsm: RsmViews<'_>,
+        surfaces: Surfaces<'_>,
+        gbuffer: GBufferViews<'_>,
+        direct: &wgpu::TextureView,
+    ) -> Self {
+        let rsm_vpls = rsm.resolution * rsm.resolution * rsm.layers;
+        let stages = LightStages::new(device, queue, passes, opacity, settings, volume, rsm, rsm_vpls);
+        let bounces = (settings.bounces > 1).then(|| {
+            let first = stages.cube.as_ref().expect("bounces need directional transfer (validated)");
+            let set =
+                sample_surfaces(surfaces.0, surfaces.1, Bounces::spacing(&volume, settings), MAX_SURFELS);
+            Bounces::new(device, queue, passes, opacity, settings, volume, first, &set, rsm_vpls)
+        });
+        let gather_params =
+            uniform(device, "birsm_gather_params", bytemuck::bytes_of(&BirsmGatherParams::zeroed()));
+        // With directional transfer the gather reads the ambient cube (the sum of the bounces'),
+        // else the families.
+        let gather_volume_group = match (&bounces, &stages.cube) {
+            (Some(b), _) => passes.gather.bind_cube(device, &b.total().view),
+            (None, Some(c)) => passes.gather.bind_cube(device, &c.view),
+            (None, None) => passes.gather.bind_volume(device, &stages.light.views),
+        };
+        let gather_frame_group = passes.gather.bind_frame(device, gbuffer, direct, &gather_params);
+        let half = half_target(device, passes, gbuffer.size);
+        Self {
+            settings: settings.clone(),
+            rsm_resolution: rsm.resolution,
+            rsm_layers: rsm.layers,
+            volume,
+            stages,
+            bounces,
+            gather_params,
             gather_volume_group,
             gather_frame_group,
             half,
-            _buffers: buffers,
         }
     }
 
@@ -282,8 +483,8 @@ impl BirsmResources {
         self.half = half_target(device, passes, gbuffer.size);
     }
 
-    /// Writes the gather's (and the ambient cube's) per-frame parameters: the RSM's flux scale
-    /// depends on the light.
+    /// Writes the gather's (and the ambient cubes' and bounces') per-frame parameters: the RSM's
+    /// flux scale depends on the light.
     ///
     /// `camera` is the eye's position and `pixel_angle` a pixel's footprint per unit of distance,
     /// 2·tan(fov_y/2) / height (the half-resolution upsample's tolerance).
@@ -295,73 +496,59 @@ impl BirsmResources {
         camera: glam::Vec3,
         pixel_angle: f32,
     ) {
-        let scale = |a| family_irradiance_scale(&self.volume, &self.settings, a, flux_scale);
-        let family_scale = [scale(0), scale(1), scale(2), 0.0];
-        let hemisphere = (self.settings.receiver == Receiver::Hemisphere) as u32;
         let p = BirsmGatherParams {
             volume_min: self.volume.min.extend(0.0).to_array(),
             volume_inv_size: self.volume.size.recip().extend(0.0).to_array(),
-            family_scale,
+            family_scale: self.stages.family_scale(&self.volume, flux_scale),
             shadowed: shadowed as u32,
-            hemisphere,
+            hemisphere: (self.settings.receiver == Receiver::Hemisphere) as u32,
             cube_pad: CUBE_PAD,
             unused: 0,
             camera: camera.extend(pixel_angle).to_array(),
         };
         queue.write_buffer(&self.gather_params, 0, bytemuck::bytes_of(&p));
-        if let Some((buffers, _)) = &self.cube_work {
-            for (b, buffer) in buffers.iter().enumerate() {
-                let c = CubeParams {
-                    family_scale,
-                    aspect: moment_aspect(&self.volume).extend(0.0).to_array(),
-                    cells: self.settings.slices,
-                    normal: b as u32,
-                    hemisphere,
-                    cube_pad: CUBE_PAD,
-                };
-                queue.write_buffer(buffer, 0, bytemuck::bytes_of(&c));
-            }
+        self.stages.write_params(queue, &self.volume, flux_scale);
+        if let Some(b) = &self.bounces {
+            b.stages.write_params(queue, &self.volume, flux_scale);
+            // The cubes hold intensity × irradiance; a bounce's source is the physical light.
+            let intensity = self.settings.intensity;
+            let scale = if intensity > 0.0 { flux_scale / intensity } else { 0.0 };
+            let p = BounceParams {
+                volume_min: self.volume.min.extend(0.0).to_array(),
+                volume_inv_size: self.volume.size.recip().extend(0.0).to_array(),
+                scale: [scale, 0.0, 0.0, 0.0],
+                width: b.surfels.width,
+                cube_pad: CUBE_PAD,
+                unused0: 0,
+                unused1: 0,
+            };
+            queue.write_buffer(&b.params, 0, bytemuck::bytes_of(&p));
         }
     }
 
-    /// Records the injection (clear, scatter, resolve); with mips and propagation, what the
-    /// static-light cache skips.
-    pub fn encode_inject(&self, encoder: &mut wgpu::CommandEncoder, passes: &BirsmPasses) {
-        passes.inject.encode(
-            encoder,
-            &self.slices,
-            (self.rsm_resolution, self.rsm_layers),
-            &self.inject_group,
-            self.merge.as_ref(),
-            &self.resolve_groups,
-        );
-    }
-
-    /// Records the mip chains.
-    pub fn encode_mips(&self, encoder: &mut wgpu::CommandEncoder, passes: &BirsmPasses) {
-        passes.mips.encode(encoder, &self.slices, &self.mip_groups);
-        if let Some(groups) = &self.moment_mip_groups {
-            passes.mips.encode(encoder, &self.slices, groups);
+    /// Records bounce 1's light-dependent stages: injection, mips, propagation and ambient cube.
+    pub fn encode_light(&self, rec: &mut Recorder<'_>, passes: &BirsmPasses) {
+        let s = &self.stages;
+        rec.pass("inject", |e| s.encode_inject(e, passes));
+        rec.pass("mips", |e| s.encode_mips(e, passes));
+        rec.pass("propagate", |e| s.encode_propagate(e, passes));
+        if s.cube.is_some() {
+            rec.pass("birsm_cube", |e| s.encode_cube(e, passes));
         }
     }
 
-    /// Records the propagation transfer.
-    pub fn encode_propagate(&self, encoder: &mut wgpu::CommandEncoder, passes: &BirsmPasses) {
-        let s = &self.settings;
-        passes.propagate.encode(
-            encoder,
-            &self.light,
-            &self.planes,
-            &self.propagate_groups,
-            s.directional,
-            s.occlusion,
-        );
-    }
-
-    /// Records the ambient cube (with directional transfer; nothing without).
-    pub fn encode_cube(&self, encoder: &mut wgpu::CommandEncoder, passes: &BirsmPasses) {
-        if let (Some(cube), Some((_, groups))) = (&self.cube, &self.cube_work) {
-            passes.cube.encode(encoder, cube, groups);
+    /// Records the bounces after the first (nothing with one bounce): per bounce, reflection of
+    /// the last bounce's light by the surface samples, its injection, mips, propagation and
+    /// ambient cube, and the running sum.
+    pub fn encode_bounces(&self, encoder: &mut wgpu::CommandEncoder, passes: &BirsmPasses) {
+        let Some(b) = &self.bounces else { return };
+        for (i, sum) in b.sum_groups.iter().enumerate() {
+            passes.bounce.encode_reflect(encoder, &b.surfels, &b.reflect_groups[(i > 0) as usize]);
+            b.stages.encode_inject(encoder, passes);
+            b.stages.encode_mips(encoder, passes);
+            b.stages.encode_propagate(encoder, passes);
+            b.stages.encode_cube(encoder, passes);
+            passes.bounce.encode_sum(encoder, b.totals[0].texture.size(), sum);
         }
     }
 
@@ -377,7 +564,7 @@ impl BirsmResources {
         let cubic = filter == VolumeFilter::Cubic;
         let (frame, volume) = (&self.gather_frame_group, &self.gather_volume_group);
         let half = (resolution == GatherResolution::Half).then_some((&self.half.0, &self.half.1));
-        passes.gather.encode(encoder, out, frame, volume, cubic, self.cube.is_some(), half);
+        passes.gather.encode(encoder, out, frame, volume, cubic, self.stages.cube.is_some(), half);
     }
 }
 

@@ -39,6 +39,7 @@
 
 pub mod birsm_cube;
 pub mod birsm_gather;
+pub mod bounce;
 pub mod gpu;
 pub mod inject;
 pub mod mips;
@@ -193,6 +194,12 @@ pub struct BirsmSettings {
     /// The gather's resolution. Default [`GatherResolution::Half`]; the thesis preset uses
     /// [`GatherResolution::Full`].
     pub gather: GatherResolution,
+    /// Bounces B of indirect light: with B > 1 the light that bounce b brings to the scene's
+    /// surfaces is reflected (albedo/π) from a fixed set of surface samples ([`bounce`]) and
+    /// propagated again as the source of bounce b + 1; the gather reads the sum. Needs
+    /// [`BirsmSettings::directional`] (the ambient cube). Default 1 (measured in docs/birsm.md,
+    /// "More than one bounce"); range 1..=4.
+    pub bounces: u32,
 }
 
 impl Default for BirsmSettings {
@@ -209,6 +216,7 @@ impl Default for BirsmSettings {
             occlusion: true,
             rsm_block: 2,
             gather: GatherResolution::Half,
+            bounces: 1,
         }
     }
 }
@@ -281,6 +289,15 @@ impl BirsmSettings {
         }
         if !BIRSM_RSM_BLOCK.contains(&self.rsm_block) {
             return bad(format!("BIRSM RSM block {} is not in {}", self.rsm_block, text(&BIRSM_RSM_BLOCK)));
+        }
+        if !BIRSM_BOUNCES.contains(&self.bounces) {
+            return bad(format!("BIRSM bounces {} is not in {}", self.bounces, text(&BIRSM_BOUNCES)));
+        }
+        if self.bounces > 1 && !self.directional {
+            return bad(format!(
+                "BIRSM bounces {} need directional transfer (the ambient cube the bounces are read from)",
+                self.bounces
+            ));
         }
         if !(self.intensity.is_finite() && INTENSITY.contains(&self.intensity)) {
             return bad(format!("BIRSM intensity {} is not in {}", self.intensity, text(&INTENSITY)));

@@ -36,9 +36,9 @@ pub struct AmbientCube {
 
 impl AmbientCube {
     /// Allocates the atlas of an N³ cube.
-    pub fn new(device: &wgpu::Device, size: u32) -> Self {
+    pub fn new(device: &wgpu::Device, label: &str, size: u32) -> Self {
         let texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("birsm_ambient_cube"),
+            label: Some(label),
             size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: 6 * Self::block(size) },
             mip_level_count: 1,
             sample_count: 1,
@@ -50,7 +50,7 @@ impl AmbientCube {
             view_formats: &[],
         });
         let view = texture.create_view(&wgpu::TextureViewDescriptor {
-            label: Some("birsm_ambient_cube_view"),
+            label: Some(&format!("{label}_view")),
             ..Default::default()
         });
         Self { size, texture, view }

@@ -9,10 +9,9 @@
 //   volume converted to irradiance by the family's scale (1 / (texel area · RSM flux scale)).
 // - Ambient cube (`fs_cube_*`; with directional transfer): group 1 holds the irradiance of the
 //   six axis normals +X, -X, +Y, -Y, +Z, -Z (techniques/birsm/birsm_cube), and E = Σ_a n_a² · E_{sign(n_a)·a}(p):
-//   one to three reads of one atlas texture (face 2a + s's N³ block at depth (2a + s)(N + 2P) + P,
-//   P edge cells repeated on each side), the face chosen by arithmetic, not by a branch.
+//   one to three reads of one atlas texture (shaders/ambient_cube.wgsl).
 // Golden model: techniques/birsm/reference.rs `gather`.
-// Prepended: shaders/fullscreen.wgsl, shaders/cubic.wgsl.
+// Prepended: shaders/fullscreen.wgsl, shaders/cubic.wgsl, shaders/ambient_cube.wgsl.
 
 struct BirsmGatherParams {
     volume_min: vec4<f32>,
@@ -60,11 +59,7 @@ fn fetch(volume: texture_3d<f32>, c: vec3<f32>) -> vec3<f32> {
 }
 
 fn tricubic(volume: texture_3d<f32>, t: CubicTaps) -> vec3<f32> {
-    var sum = vec3<f32>(0.0);
-    for (var i = 0u; i < 8u; i++) {
-        sum += cubic_weight(t, i) * fetch(volume, cubic_corner(t, i));
-    }
-    return sum;
+    return sample_tricubic(volume, volume_sampler, t);
 }
 
 // The light of the two families along one axis at volume coordinate c (texture order), with
@@ -88,35 +83,6 @@ fn axis_light(vp: texture_3d<f32>, vn: texture_3d<f32>, c: vec3<f32>, wp: f32, w
         }
     }
     return l;
-}
-
-// Normal components whose square is below this are not read (≤ 0.1 % of the light): G-buffer
-// normals of axis-aligned faces are off by rounding, which would otherwise read all three axes.
-// techniques/birsm/reference.rs `CUBE_MIN_WEIGHT`.
-const CUBE_MIN_WEIGHT: f32 = 1e-3;
-
-// Where face `face`'s block of the atlas holds normalized position p. Along z the position is
-// clamped to one cell beyond the grid (texel coordinate -1 ..= N), where every read — tricubic
-// reaches two cells further — still lands on the block's repeated edge cells and so equals the
-// clamp-to-edge read of a face of its own (techniques/birsm/reference.rs `gather`).
-fn cube_coord(p: vec3<f32>, face: u32, dims: vec3<f32>) -> vec3<f32> {
-    let n = dims.x;
-    let pad = f32(params.cube_pad);
-    let z = clamp(p.z * n, -0.5, n + 0.5) + pad + f32(face) * (n + 2.0 * pad);
-    return vec3<f32>(p.xy, z / dims.z);
-}
-
-// The ambient cube's irradiance along axis a: normal component na, squared weight.
-fn cube_axis(p: vec3<f32>, a: u32, na: f32, cubic: bool) -> vec3<f32> {
-    if na * na < CUBE_MIN_WEIGHT {
-        return vec3<f32>(0.0);
-    }
-    let dims = vec3<f32>(textureDimensions(cube_atlas));
-    let c = cube_coord(p, 2u * a + select(0u, 1u, na < 0.0), dims);
-    if cubic {
-        return na * na * tricubic(cube_atlas, cubic_taps(c, dims));
-    }
-    return na * na * fetch(cube_atlas, c);
 }
 
 // Each entry point passes constants, which the compiler folds: no pipeline carries another's
@@ -215,7 +181,7 @@ fn shade_cube(in: FullscreenOut, cubic: bool, half: bool) -> vec4<f32> {
     if !r.lit {
         return vec4<f32>(0.0);
     }
-    let e = cube_axis(r.p, 0u, r.n.x, cubic) + cube_axis(r.p, 1u, r.n.y, cubic) + cube_axis(r.p, 2u, r.n.z, cubic);
+    let e = cube_irradiance(cube_atlas, volume_sampler, r.p, r.n, params.cube_pad, cubic);
     return vec4<f32>(r.reflectance * e, 1.0);
 }
 

@@ -84,7 +84,12 @@ pub struct BirsmGatherPass {
 impl BirsmGatherPass {
     /// The composed WGSL.
     pub fn source() -> String {
-        shaders::compose(&[shaders::FULLSCREEN, shaders::CUBIC, include_str!("birsm_gather.wgsl")])
+        shaders::compose(&[
+            shaders::FULLSCREEN,
+            shaders::CUBIC,
+            shaders::AMBIENT_CUBE,
+            include_str!("birsm_gather.wgsl"),
+        ])
     }
 
     /// Builds the pipeline.

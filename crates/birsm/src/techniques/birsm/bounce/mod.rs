@@ -1,0 +1,385 @@
+//! BIRSM bounces (docs/birsm.md "More than one bounce"; the thesis' first item of future work,
+//! "Gelecek Çalışmalar"): with [`super::BirsmSettings::bounces`] B > 1, the light that bounce b
+//! brings to the scene's surfaces becomes the source of bounce b + 1.
+//!
+//! Where the reflecting surfaces come from: a fixed set of **surface samples** ([`Surfels`]) of
+//! every triangle of the scene, about [`SAMPLES_PER_CELL`] per ambient-cube cell side, each
+//! with its position, normal and albedo · area, made once on the CPU when the scene loads (the
+//! geometry is static; the light is not). Unlike the RSM's texels they cover what the light
+//! does not see — the surfaces that only indirect light reaches, which are the ones a second
+//! bounce is for — and unlike the G-buffer what the camera does not see. Per bounce:
+//!
+//! 1. **Reflect** (`bounce.wgsl` `cs_reflect`): each sample reads bounce b's irradiance E
+//!    from its ambient cube at its position and normal (as the gather would, trilinearly), and
+//!    gets the flux Φ = albedo · area · E. Albedo < 1, so each bounce reflects less than it
+//!    received.
+//! 2. The samples are injected, mip-mapped, propagated and turned into an ambient cube by the
+//!    same passes as bounce 1 (`techniques/birsm/gpu.rs` `LightStages`), on a light volume whose
+//!    slice images have the cube's resolution (N², where bounce 1 has R²): the cube samples the
+//!    volume at its N³ cell centres, so a finer slice image would add nothing but cost.
+//! 3. **Sum** (`sum.wgsl`): the gather reads the sum of every bounce's cube.
+//!
+//! All of it is light-dependent work, kept by the static-light cache with the rest.
+
+use crate::passes::{buffer_entry, dispatch, params_entry, texture_entry_dim, view_entry};
+use crate::shaders;
+use glam::Vec3;
+use wgpu::TextureViewDimension as Dim;
+
+/// Surface samples per ambient-cube cell side (their spacing is the cell's size over this):
+/// 3 × 3 samples on a cell's face keep a surface's samples spread over every cell it crosses,
+/// whatever the surface's offset from the grid. At most [`MAX_SURFELS`].
+pub const SAMPLES_PER_CELL: f32 = 3.0;
+
+/// Most surface samples: their textures are at most 256² (larger scenes get sparser samples).
+pub const MAX_SURFELS: usize = 1 << 16;
+
+/// The scene's surface samples, on the CPU.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SurfelSet {
+    /// World positions.
+    pub position: Vec<Vec3>,
+    /// Unit normals (the side the triangle's winding faces).
+    pub normal: Vec<Vec3>,
+    /// Albedo (linear RGB) times the sample's area.
+    pub reflectance: Vec<Vec3>,
+    /// The area each sample stands for, world units².
+    pub area: f32,
+}
+
+/// Samples `triangles` (with their `albedo`, one per triangle; grey 0.5 where missing) about
+/// `spacing` apart, at most `max`: every sample stands for the same area (the total over the
+/// count), and a triangle gets as many as the running sum of areas says (so small triangles get
+/// one now and then, each standing for its neighbours' area too). Within a triangle the points
+/// are the plastic-number low-discrepancy sequence (R2) folded onto it: evenly spread, and the
+/// same on every run.
+pub fn sample_surfaces(triangles: &[[Vec3; 3]], albedo: &[Vec3], spacing: f32, max: usize) -> SurfelSet {
+    let areas: Vec<f64> =
+        triangles.iter().map(|t| 0.5 * (t[1] - t[0]).cross(t[2] - t[0]).length() as f64).collect();
+    let total: f64 = areas.iter().sum();
+    let mut set = SurfelSet { position: vec![], normal: vec![], reflectance: vec![], area: 0.0 };
+    if !(total > 0.0 && total.is_finite() && spacing > 0.0) {
+        return set;
+    }
+    let count = (total / (spacing as f64).powi(2)).ceil().clamp(1.0, max as f64);
+    let area = total / count;
+    set.area = area as f32;
+    // R2: x_i = frac(½ + i·(1/g, 1/g²)), g the plastic number.
+    const G: f64 = 1.324_717_957_244_746;
+    let (a1, a2) = (1.0 / G, 1.0 / (G * G));
+    let mut before = 0.0f64;
+    for (i, t) in triangles.iter().enumerate() {
+        let after = before + areas[i];
+        let (first, last) = ((before / area).floor() as u64, (after / area).floor() as u64);
+        before = after;
+        let n = (t[1] - t[0]).cross(t[2] - t[0]);
+        if areas[i] <= 0.0 || !n.is_finite() || n.length_squared() == 0.0 {
+            continue;
+        }
+        let (n, rho) = (n.normalize(), albedo.get(i).copied().unwrap_or(Vec3::splat(0.5)));
+        for k in first..last {
+            if set.position.len() >= max {
+                return set;
+            }
+            let (mut u, mut v) = ((0.5 + k as f64 * a1).fract(), (0.5 + k as f64 * a2).fract());
+            if u + v > 1.0 {
+                (u, v) = (1.0 - u, 1.0 - v);
+            }
+            set.position.push(t[0] + (t[1] - t[0]) * u as f32 + (t[2] - t[0]) * v as f32);
+            set.normal.push(n);
+            set.reflectance.push(rho * set.area);
+        }
+    }
+    set
+}
+
+/// The samples on the GPU: W × W texels of one layer each (`Rgba32Float`), read by the reflect
+/// pass and, with its flux, by the injection as an RSM of one light view.
+#[derive(Debug)]
+pub struct Surfels {
+    /// Samples per side, W.
+    pub width: u32,
+    /// Samples.
+    pub count: u32,
+    /// World position, w = 1 on a sample (0 in the texels past the last).
+    pub position: SurfelTexture,
+    /// Unit normal.
+    pub normal: SurfelTexture,
+    /// Albedo · area (rgb).
+    pub reflectance: SurfelTexture,
+    /// Reflected flux × the RSM's flux scale (rgb), written by the reflect pass each bounce.
+    pub flux: SurfelTexture,
+}
+
+/// One texture of [`Surfels`] and its `D2Array` view.
+#[derive(Debug)]
+pub struct SurfelTexture {
+    /// The texture.
+    pub texture: wgpu::Texture,
+    /// Its view.
+    pub view: wgpu::TextureView,
+}
+
+impl Surfels {
+    /// Uploads `set`.
+    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, set: &SurfelSet) -> Self {
+        let count = set.position.len();
+        let width = ((count as f64).sqrt().ceil() as u32).max(1);
+        let texture = |label: &str, texels: Option<Vec<[f32; 4]>>| {
+            let mut usage = wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST;
+            if texels.is_none() {
+                // Written by the reflect pass; read back by tests.
+                usage |= wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::COPY_SRC;
+            }
+            let texture = crate::passes::texture_2d(
+                device,
+                label,
+                (width, width),
+                1,
+                wgpu::TextureFormat::Rgba32Float,
+                usage,
+            );
+            if let Some(mut texels) = texels {
+                texels.resize((width * width) as usize, [0.0; 4]);
+                queue.write_texture(
+                    texture.as_image_copy(),
+                    bytemuck::cast_slice(&texels),
+                    wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(16 * width),
+                        rows_per_image: None,
+                    },
+                    wgpu::Extent3d { width, height: width, depth_or_array_layers: 1 },
+                );
+            }
+            let view = texture.create_view(&wgpu::TextureViewDescriptor {
+                label: Some(&format!("{label}_view")),
+                dimension: Some(Dim::D2Array),
+                ..Default::default()
+            });
+            SurfelTexture { texture, view }
+        };
+        let with = |v: &[Vec3], w: f32| Some(v.iter().map(|p| p.extend(w).to_array()).collect());
+        Self {
+            width,
+            count: count as u32,
+            position: texture("birsm_surfel_position", with(&set.position, 1.0)),
+            normal: texture("birsm_surfel_normal", with(&set.normal, 0.0)),
+            reflectance: texture("birsm_surfel_reflectance", with(&set.reflectance, 0.0)),
+            flux: texture("birsm_surfel_flux", None),
+        }
+    }
+
+    /// The samples as the injection reads an RSM: position, normal, flux.
+    pub fn vpls(&self) -> crate::passes::rsm::RsmViews<'_> {
+        crate::passes::rsm::RsmViews {
+            position: &self.position.view,
+            normal: &self.normal.view,
+            flux: &self.flux.view,
+            resolution: self.width,
+            layers: 1,
+        }
+    }
+}
+
+/// Mirror of WGSL `BounceParams`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct BounceParams {
+    /// World position of normalized (0, 0, 0).
+    pub volume_min: [f32; 4],
+    /// 1 / the volume's size.
+    pub volume_inv_size: [f32; 4],
+    /// x: stored flux per unit of albedo · area · cube irradiance.
+    pub scale: [f32; 4],
+    /// Samples per side W.
+    pub width: u32,
+    /// The atlas's edge cells P.
+    pub cube_pad: u32,
+    /// Padding.
+    pub unused0: u32,
+    /// Padding.
+    pub unused1: u32,
+}
+
+/// The reflect and sum pipelines.
+#[derive(Debug)]
+pub struct BouncePass {
+    reflect: wgpu::ComputePipeline,
+    reflect_layout: wgpu::BindGroupLayout,
+    sum: wgpu::ComputePipeline,
+    sum_layout: wgpu::BindGroupLayout,
+    sampler: wgpu::Sampler,
+}
+
+impl BouncePass {
+    /// The reflect pass's WGSL.
+    pub fn reflect_source() -> String {
+        shaders::compose(&[shaders::CUBIC, shaders::AMBIENT_CUBE, include_str!("bounce.wgsl")])
+    }
+
+    /// The sum pass's WGSL.
+    pub fn sum_source() -> String {
+        include_str!("sum.wgsl").to_string()
+    }
+
+    /// Builds both pipelines.
+    pub fn new(device: &wgpu::Device) -> Self {
+        let compute = wgpu::ShaderStages::COMPUTE;
+        let storage = |binding, format, view_dimension| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: compute,
+            ty: wgpu::BindingType::StorageTexture {
+                access: wgpu::StorageTextureAccess::WriteOnly,
+                format,
+                view_dimension,
+            },
+            count: None,
+        };
+        let reflect_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("birsm_bounce_reflect_layout"),
+            entries: &[
+                crate::passes::layers_entry(0, compute),
+                crate::passes::layers_entry(1, compute),
+                crate::passes::layers_entry(2, compute),
+                texture_entry_dim(3, compute, Dim::D3, true),
+                crate::passes::sampler_entry(4, compute),
+                params_entry(5, compute),
+                storage(6, wgpu::TextureFormat::Rgba32Float, Dim::D2Array),
+            ],
+        });
+        let sum_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("birsm_bounce_sum_layout"),
+            entries: &[
+                texture_entry_dim(0, compute, Dim::D3, false),
+                texture_entry_dim(1, compute, Dim::D3, false),
+                storage(2, super::propagate::VOLUME_FORMAT, Dim::D3),
+            ],
+        });
+        let reflect_module = shaders::module(device, "birsm_bounce_reflect_shader", Self::reflect_source());
+        let sum_module = shaders::module(device, "birsm_bounce_sum_shader", Self::sum_source());
+        Self {
+            reflect: crate::passes::compute_pipeline(
+                device,
+                "birsm_bounce_reflect_pipeline",
+                &reflect_module,
+                "cs_reflect",
+                &reflect_layout,
+            ),
+            sum: crate::passes::compute_pipeline(
+                device,
+                "birsm_bounce_sum_pipeline",
+                &sum_module,
+                "cs_sum",
+                &sum_layout,
+            ),
+            reflect_layout,
+            sum_layout,
+            sampler: crate::passes::linear_sampler(device, "birsm_bounce_sampler"),
+        }
+    }
+
+    /// Bind group of the reflection of `cube`'s light by `surfels`.
+    pub fn bind_reflect(
+        &self,
+        device: &wgpu::Device,
+        surfels: &Surfels,
+        cube: &wgpu::TextureView,
+        params: &wgpu::Buffer,
+    ) -> wgpu::BindGroup {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("birsm_bounce_reflect_bind_group"),
+            layout: &self.reflect_layout,
+            entries: &[
+                view_entry(0, &surfels.position.view),
+                view_entry(1, &surfels.normal.view),
+                view_entry(2, &surfels.reflectance.view),
+                view_entry(3, cube),
+                wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::Sampler(&self.sampler) },
+                buffer_entry(5, params),
+                view_entry(6, &surfels.flux.view),
+            ],
+        })
+    }
+
+    /// Bind group of `total_out = total_in + bounce` (three atlases of one size).
+    pub fn bind_sum(
+        &self,
+        device: &wgpu::Device,
+        total_in: &wgpu::TextureView,
+        bounce: &wgpu::TextureView,
+        total_out: &wgpu::TextureView,
+    ) -> wgpu::BindGroup {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("birsm_bounce_sum_bind_group"),
+            layout: &self.sum_layout,
+            entries: &[view_entry(0, total_in), view_entry(1, bounce), view_entry(2, total_out)],
+        })
+    }
+
+    /// Records the reflection.
+    pub fn encode_reflect(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        surfels: &Surfels,
+        group: &wgpu::BindGroup,
+    ) {
+        let g = surfels.width.div_ceil(8);
+        dispatch(encoder, "birsm_bounce_reflect_pass", &self.reflect, &[(group, [g, g, 1])]);
+    }
+
+    /// Records a sum into an atlas of `size` texels.
+    pub fn encode_sum(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        size: wgpu::Extent3d,
+        group: &wgpu::BindGroup,
+    ) {
+        let work = [size.width.div_ceil(4), size.height.div_ceil(4), size.depth_or_array_layers.div_ceil(4)];
+        dispatch(encoder, "birsm_bounce_sum_pass", &self.sum, &[(group, work)]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The samples cover every triangle in proportion to its area, stand for the whole area,
+    /// carry their triangle's normal and albedo, and lie on it.
+    #[test]
+    fn samples_cover_the_surfaces_in_proportion_to_their_area() {
+        // A 4 × 1 floor (two triangles, facing +y) and a 1 × 1 wall (facing +z).
+        let floor = [
+            [Vec3::ZERO, Vec3::new(0.0, 0.0, 1.0), Vec3::new(4.0, 0.0, 1.0)],
+            [Vec3::ZERO, Vec3::new(4.0, 0.0, 1.0), Vec3::new(4.0, 0.0, 0.0)],
+        ];
+        let wall = [[Vec3::ZERO, Vec3::new(1.0, 0.0, 0.0), Vec3::new(1.0, 1.0, 0.0)]; 1];
+        let wall2 = [[Vec3::ZERO, Vec3::new(1.0, 1.0, 0.0), Vec3::new(0.0, 1.0, 0.0)]; 1];
+        let triangles: Vec<_> = floor.iter().chain(&wall).chain(&wall2).copied().collect();
+        let albedo = [Vec3::splat(0.5), Vec3::splat(0.5), Vec3::X, Vec3::X];
+        let set = sample_surfaces(&triangles, &albedo, 0.05, MAX_SURFELS);
+        assert_eq!(set.position.len(), 2000);
+        assert!((set.area * set.position.len() as f32 - 5.0).abs() < 1e-3);
+        let on_floor = set.normal.iter().filter(|n| n.y > 0.99).count();
+        let on_wall = set.normal.iter().filter(|n| n.z > 0.99).count();
+        assert_eq!((on_floor, on_wall), (1600, 400), "4 : 1 by area");
+        for ((p, n), r) in set.position.iter().zip(&set.normal).zip(&set.reflectance) {
+            if n.y > 0.99 {
+                assert!(p.y.abs() < 1e-6 && (0.0..=4.0).contains(&p.x) && (0.0..=1.0).contains(&p.z));
+                assert!((*r - Vec3::splat(0.5 * set.area)).length() < 1e-6);
+            } else {
+                assert!(p.z.abs() < 1e-6 && (0.0..=1.0).contains(&p.x) && (0.0..=1.0).contains(&p.y));
+                assert!((*r - Vec3::X * set.area).length() < 1e-6);
+            }
+        }
+        // Evenly spread: each quarter of the floor holds a quarter of its samples (±2 %).
+        for q in 0..4 {
+            let n = set.position.iter().filter(|p| p.y.abs() < 1e-6 && (p.x as usize).min(3) == q).count();
+            assert!((392..=408).contains(&n), "quarter {q} of the floor has {n} of 1600 samples");
+        }
+        // Capped, the samples stand for more area each.
+        let few = sample_surfaces(&triangles, &albedo, 0.05, 100);
+        assert_eq!(few.position.len(), 100);
+        assert!((few.area - 0.05).abs() < 1e-4);
+    }
+}
