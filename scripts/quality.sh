@@ -35,6 +35,28 @@ for scene in cornell room cornell-lamp partition lamps; do
     echo "quality: $scene $name" >&2
   done
 done
+# Bounces: one-bounce techniques and birsm with B = 1..=3 against the references of 1, 2, 3 and
+# 6 bounces (max_depth 3, 4, 5, 8; references/<scene>-bounces<B>).
+bounce_rows=("rsm:--technique rsm" "birsm-b1:--technique birsm" "birsm-b2:--technique birsm --bounces 2"
+  "birsm-b3:--technique birsm --bounces 3" "lpv:--technique lpv")
+for scene in cornell room; do
+  for ref in 1 2 3 6; do
+    dir=references/$scene
+    [ "$ref" != 1 ] && dir=references/$scene-bounces$ref
+    for row in "${bounce_rows[@]}"; do
+      name=${row%%:*}
+      flags=${row#*:}
+      # shellcheck disable=SC2086
+      target/release/birsm compare --scene "$scene" $flags --reference "$dir" --report "$json/b" \
+        > "$json/$scene-ref$ref-$name.json"
+      # Images of each B against the reference of as many bounces.
+      if [ "$name" = "birsm-b$ref" ]; then
+        mv "$(ls -t "$json"/b/"$scene"-*-indirect.png | head -n 1)" "$out/$scene-bounces$ref-indirect.png"
+      fi
+      echo "quality: $scene bounces $ref $name" >&2
+    done
+  done
+done
 python3 - "$json" <<'PY' > docs/quality.md
 import json, os, sys
 d = sys.argv[1]
@@ -84,5 +106,27 @@ for scene in ["cornell", "room", "cornell-lamp", "partition", "lamps"]:
         print(f"**{r}** — final (birsm · Mitsuba · FLIP error), indirect ×4 (birsm · Mitsuba · difference):\n")
         print(f"![](images/quality/{scene}-{r}-final.png)\n")
         print(f"![](images/quality/{scene}-{r}-indirect.png)\n")
+print("## More than one bounce\n")
+print("The same figures against references of B bounces of indirect light (Mitsuba's `max_depth`")
+print("2 + B minus `max_depth` 2, same seed; references/<scene>-bounces<B>; B = 6 is `max_depth` 8,")
+print("the light of (nearly) every bounce). `birsm-bB` is the default with `--bounces B`; rsm and lpv")
+print("have one bounce. Indirect rel. RMSE against each reference, and the final image's FLIP:\n")
+for scene in ["cornell", "room"]:
+    noise = []
+    for ref in [1, 2, 3, 6]:
+        f = json.load(open(os.path.join(d, f"{scene}-ref{ref}-rsm.json")))["figures"]
+        noise.append(f"{ref}: {f['reference_noise']['indirect']:.4f}")
+    print(f"### {scene}\n")
+    print(f"References' own indirect noise by bounces: {', '.join(noise)}.\n")
+    print("| row | vs 1 bounce | vs 2 bounces | vs 3 bounces | vs 6 bounces | FLIP vs 1 | FLIP vs 2 | FLIP vs 3 | FLIP vs 6 |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for r in ["rsm", "birsm-b1", "birsm-b2", "birsm-b3", "lpv"]:
+        fs = [json.load(open(os.path.join(d, f"{scene}-ref{ref}-{r}.json")))["figures"] for ref in [1, 2, 3, 6]]
+        cells = [f"{f['indirect_rel_rmse']:.3f}" for f in fs] + [f"{f['final_flip']:.4f}" for f in fs]
+        print(f"| {r} | " + " | ".join(cells) + " |")
+    print()
+    for ref in [1, 2, 3]:
+        print(f"**birsm-b{ref}** against {ref} bounce{'s' if ref > 1 else ''} — indirect ×4 (birsm · Mitsuba · difference):\n")
+        print(f"![](images/quality/{scene}-bounces{ref}-indirect.png)\n")
 PY
 echo "quality: wrote docs/quality.md" >&2

@@ -51,6 +51,10 @@ pub struct BenchArgs {
     /// turned about the scene's vertical axis, all moving).
     #[arg(long, value_enum)]
     sweep: Option<Sweep>,
+    /// Only these rows of the table (comma-separated names, e.g. `rsm,birsm-default`)
+    /// [default: all].
+    #[arg(long, value_delimiter = ',', conflicts_with = "sweep")]
+    rows: Vec<String>,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
@@ -167,6 +171,10 @@ fn table_rows() -> Vec<(&'static str, RenderSettings, bool)> {
         ("birsm-occlusion", birsm(BirsmSettings { directional: false, ..Default::default() }), true),
         ("birsm-default", with(Technique::Birsm), true),
         ("birsm-default-static", with(Technique::Birsm), false),
+        ("birsm-bounces2", birsm(BirsmSettings { bounces: 2, ..Default::default() }), true),
+        ("birsm-bounces2-static", birsm(BirsmSettings { bounces: 2, ..Default::default() }), false),
+        ("birsm-bounces3", birsm(BirsmSettings { bounces: 3, ..Default::default() }), true),
+        ("birsm-bounces4", birsm(BirsmSettings { bounces: 4, ..Default::default() }), true),
         ("birsm-texels", birsm(BirsmSettings { rsm_block: 1, ..Default::default() }), true),
         ("birsm-full", birsm(BirsmSettings { gather: GatherResolution::Full, ..Default::default() }), true),
         (
@@ -287,7 +295,16 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let mut timestamps = true;
     match args.sweep {
         None => {
-            let rows: Vec<_> = table_rows().into_iter().map(|(n, s, m)| (n.to_string(), s, m)).collect();
+            let all = table_rows();
+            if let Some(unknown) = args.rows.iter().find(|r| !all.iter().any(|(n, _, _)| n == r)) {
+                let names: Vec<_> = all.iter().map(|(n, _, _)| *n).collect();
+                anyhow::bail!("unknown bench row '{unknown}' (the rows are {})", names.join(", "));
+            }
+            let rows: Vec<_> = all
+                .into_iter()
+                .filter(|(n, _, _)| args.rows.is_empty() || args.rows.iter().any(|r| r == n))
+                .map(|(n, s, m)| (n.to_string(), s, m))
+                .collect();
             let bar = indicatif::ProgressBar::new(((frames + 2) as usize * rows.len()) as u64);
             let (r, t) = measure(&gpu, &scene, &rows, size, frames, &bar)?;
             bar.finish_and_clear();

@@ -77,7 +77,12 @@ fn a_scripted_session_switches_technique_moves_the_light_resizes_and_takes_scree
     let script = format!(
         "frames 2\nscreenshot {a}\nset technique direct\nframes 1\nscreenshot {b}\n\
          spot-position 470 548 280\nframes 1\nscreenshot {c}\nresize 800 450\nframes 1\nscreenshot {d}\n\
-         screenshot-window {w}\nsave-view {v}\nstats\nset technique lpv\nframes 1\nscreenshot {l}\nquit\n",
+         screenshot-window {w}\nsave-view {v}\nstats\nset technique lpv\nframes 1\nscreenshot {l}\n\
+         set technique birsm\nframes 1\nscreenshot {g}\nset birsm.bounces 2\nframes 1\nscreenshot {f}\n\
+         save-view {v2}\nquit\n",
+        g = p("g-birsm.png"),
+        f = p("f-bounces.png"),
+        v2 = p("view-bounces.toml"),
         a = p("a-birsm.png"),
         b = p("b-direct.png"),
         c = p("c-direct-moved.png"),
@@ -134,6 +139,17 @@ fn a_scripted_session_switches_technique_moves_the_light_resizes_and_takes_scree
         mean(&e, 0, 470),
         mean(&d, 0, 470)
     );
+
+    // A second bounce (the panel's slider, here by script) adds light, and the view file keeps it.
+    let (g, f) = (load(&dir.join("g-birsm.png")), load(&dir.join("f-bounces.png")));
+    assert!(
+        mean(&f, 0, 470) > 1.02 * mean(&g, 0, 470),
+        "bounces 2 {} vs 1 {}",
+        mean(&f, 0, 470),
+        mean(&g, 0, 470)
+    );
+    let bounced = birsm::view::ViewFile::load(&dir.join("view-bounces.toml")).unwrap();
+    assert_eq!(bounced.settings.birsm.bounces, 2);
 
     let view = birsm::view::ViewFile::load(&dir.join("view.toml")).unwrap();
     assert_eq!(view.settings.technique, birsm::Technique::Direct);
@@ -254,6 +270,17 @@ fn a_script_edits_the_second_light_of_a_two_light_scene() {
         ratio(&b),
         ratio(&a)
     );
+    // A second bounce (the panel's slider, here by script) adds light, and the view file keeps it.
+    let (g, f) = (load(&dir.join("g-birsm.png")), load(&dir.join("f-bounces.png")));
+    assert!(
+        mean(&f, 0, 470) > 1.02 * mean(&g, 0, 470),
+        "bounces 2 {} vs 1 {}",
+        mean(&f, 0, 470),
+        mean(&g, 0, 470)
+    );
+    let bounced = birsm::view::ViewFile::load(&dir.join("view-bounces.toml")).unwrap();
+    assert_eq!(bounced.settings.birsm.bounces, 2);
+
     let view = birsm::view::ViewFile::load(&dir.join("view.toml")).unwrap();
     assert_eq!(view.lights.len(), 2, "the view file holds both lights");
     let lights: Vec<_> = view.lights.iter().map(|l| l.to_light().unwrap()).collect();

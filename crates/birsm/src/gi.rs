@@ -19,7 +19,7 @@ use crate::passes::rsm_gather::{RsmGatherPass, INDIRECT_FORMAT};
 use crate::passes::{Target, READABLE_TARGET};
 use crate::scene::{Aabb, Camera, Light};
 use crate::settings::{validate_size, IndirectOn, RenderSettings, Technique};
-use crate::techniques::birsm::gpu::{BirsmPasses, BirsmResources};
+use crate::techniques::birsm::gpu::{BirsmPasses, BirsmResources, Bounces};
 use crate::techniques::birsm::opacity::{opacity_resolution, Opacity};
 use crate::techniques::birsm::{BirsmSettings, SceneVolume};
 use crate::techniques::lpv::gpu::{LpvPasses, LpvResources};
@@ -316,10 +316,17 @@ impl LightView {
 
     /// Checks `settings` against the light view: a host RSM's resolution is fixed.
     fn check(&self, settings: &RenderSettings) -> Result<()> {
+        let bounces = settings.technique == Technique::Birsm && settings.birsm.bounces > 1;
+        let (triangles, albedo) = (self.triangles().len(), self.triangle_albedo().len());
         match self {
             Self::Host(r) if r.resolution != settings.rsm.resolution => Err(Error::InvalidSettings(format!(
                 "the host RSM is {}², the settings' rsm.resolution is {}",
                 r.resolution, settings.rsm.resolution
+            ))),
+            _ if bounces && (triangles == 0 || albedo != triangles) => Err(Error::InvalidSettings(format!(
+                "BIRSM bounces {} need the scene's triangles and an albedo for each ({triangles} triangles, \
+                 {albedo} albedos)",
+                settings.birsm.bounces
             ))),
             _ => Ok(()),
         }
@@ -492,10 +499,10 @@ pub struct Gi {
     rsm_views_drawn: usize,
     resources: Resources,
     frame: FrameViews,
-    /// The scene's opacity for BIRSM's occlusion, for the grid it was built on (N slices of
-    /// R_o² cells, `opacity::opacity_resolution`): kept while the light moves and settings
-    /// change, rebuilt only for another grid.
-    opacity_cache: Option<((u32, u32), Arc<Opacity>)>,
+    /// The scene's opacity for BIRSM's occlusion, for the grids it was built on (N slices of
+    /// R_o² cells, `opacity::opacity_resolution`; the bounces' coarser one besides): kept while
+    /// the light moves and settings change, rebuilt only for another grid.
+    opacity_cache: Vec<((u32, u32), Arc<Opacity>)>,
     opacity_builds: u32,
     /// What the light-dependent targets hold, and this frame's key (set by `prepare`).
     light_cache: Option<LightCacheKey>,
@@ -552,7 +559,7 @@ impl Gi {
             rsm_views_drawn: 0,
             resources: Resources::Direct,
             frame: FrameViews::new(device, &frame),
-            opacity_cache: None,
+            opacity_cache: Vec::new(),
             opacity_builds: 0,
             light_cache: None,
             key: None,
@@ -659,23 +666,28 @@ impl Gi {
             )),
             Technique::Birsm => {
                 let volume = SceneVolume::new(&self.light_view.bounds());
-                let opacity = s.birsm.occlusion.then(|| {
-                    let key = (s.birsm.slices, opacity_resolution(&s.birsm));
-                    match &self.opacity_cache {
-                        Some((k, o)) if *k == key => o.clone(),
-                        _ => {
-                            let o = Arc::new(Opacity::build(self.light_view.triangles(), &volume, &s.birsm));
-                            self.opacity_cache = Some((key, o.clone()));
-                            self.opacity_builds += 1;
-                            o
-                        }
-                    }
-                });
+                let bounce_settings = (s.birsm.bounces > 1).then(|| Bounces::settings(&s.birsm));
+                // The grids occlusion needs: bounce 1's, and the bounces' (often the same).
+                let grids: Vec<_> =
+                    [Some(&s.birsm), bounce_settings.as_ref()].into_iter().flatten().collect();
+                let mut opacities = Vec::new();
+                for b in grids.iter().filter(|b| b.occlusion) {
+                    let key = (b.slices, opacity_resolution(b));
+                    let cached = self.opacity_cache.iter().find(|(k, _)| *k == key).map(|(_, o)| o.clone());
+                    opacities.push(cached.unwrap_or_else(|| {
+                        let o = Arc::new(Opacity::build(self.light_view.triangles(), &volume, b));
+                        // One grid per slicing at most is kept besides the current ones.
+                        self.opacity_cache.truncate(2);
+                        self.opacity_cache.insert(0, (key, o.clone()));
+                        self.opacity_builds += 1;
+                        o
+                    }));
+                }
                 Resources::Birsm(BirsmResources::new(
                     d,
                     &self.queue,
                     &self.birsm,
-                    opacity.as_deref(),
+                    [opacities.first().map(|o| &**o), opacities.last().map(|o| &**o)],
                     &s.birsm,
                     volume,
                     self.light_view.views(),

@@ -306,6 +306,22 @@ fn a_static_light_skips_injection_and_propagation() {
     frame.renderer.set_settings(sliced).unwrap();
     frame.render().unwrap();
     assert_eq!(frame.renderer.opacity_builds(), 2);
+    // Every bounce is cached with the rest: a still light runs none of them, and the cached
+    // frame equals a fresh one.
+    let mut two = frame.renderer.settings().clone();
+    two.birsm.bounces = 2;
+    frame.renderer.set_settings(two.clone()).unwrap();
+    frame.render().unwrap();
+    assert!(
+        frame.renderer.last_frame_passes().contains(&"bounce"),
+        "{:?}",
+        frame.renderer.last_frame_passes()
+    );
+    frame.scene.camera.position += Vec3::new(-10.0, 5.0, 0.0);
+    frame.render().unwrap();
+    assert_eq!(frame.renderer.last_frame_passes(), ["gbuffer", "lighting", "birsm_gather", "composite"]);
+    let fresh = render(&gpu, frame.scene.clone(), two, (64, 64)).read_linear().unwrap();
+    assert_eq!(frame.read_linear().unwrap(), fresh, "the cached bounces differ from a fresh render");
 }
 
 fn floor_redness(indirect: &HdrImage, pos: &HdrImage, lo: f32, hi: f32) -> Vec3 {

@@ -102,6 +102,10 @@ fn bad_host_input_is_an_error() {
     expect_err(host_geometry(&gpu, vec![bright], layout), &settings, "albedo");
     let shadowed = RenderSettings { indirect_on: IndirectOn::Shadowed, ..settings.clone() };
     expect_err(host_geometry(&gpu, vec![draw.clone()], layout), &shadowed, "shadow mask");
+    // Bounces reflect from the triangles: without them (or their albedo) more than one is refused.
+    let mut bounces = settings.clone();
+    bounces.birsm.bounces = 2;
+    expect_err(host_geometry(&gpu, vec![draw.clone()], layout), &bounces, "an albedo for each");
     // A G-buffer texture that cannot be sampled: wgpu's validation error is an Error, not a panic.
     let unsampled = gpu.device.create_texture(&wgpu::TextureDescriptor {
         label: Some("test_unsampled"),

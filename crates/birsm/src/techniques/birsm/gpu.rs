@@ -15,7 +15,8 @@ use crate::passes::rsm::RsmViews;
 use crate::techniques::birsm::birsm_cube::{AmbientCube, AmbientCubePass, CubeParams, CUBE_PAD};
 use crate::techniques::birsm::birsm_gather::{BirsmGatherParams, BirsmGatherPass, HalfTargets};
 use crate::techniques::birsm::bounce::{
-    sample_surfaces, BounceParams, BouncePass, SurfelSet, Surfels, MAX_SURFELS, SAMPLES_PER_CELL,
+    bounce_settings, sample_surfaces, BounceParams, BouncePass, SurfelSet, Surfels, MAX_SURFELS,
+    SAMPLES_PER_CELL,
 };
 use crate::techniques::birsm::inject::{
     InjectParams, InjectPass, MergeGroups, MergedRsm, ReduceParams, ResolveParams, SliceImages,
@@ -331,17 +332,15 @@ pub struct Bounces {
 }
 
 impl Bounces {
-    /// The settings of the bounces' light volume: the main one's, with slice images of the
-    /// cube's resolution (N rounded up to a power of two, at most R) and texel by texel.
+    /// The settings of the bounces' light volume ([`bounce_settings`]).
     pub fn settings(settings: &BirsmSettings) -> BirsmSettings {
-        let r = settings.slices.next_power_of_two().min(settings.slice_resolution);
-        BirsmSettings { slice_resolution: r, rsm_block: 1, ..settings.clone() }
+        bounce_settings(settings)
     }
 
-    /// The samples' spacing: a cube cell's size (the geometric mean of its sides) over
+    /// The samples' spacing: a cell of the bounces' cube (the geometric mean of its sides) over
     /// [`SAMPLES_PER_CELL`].
     pub fn spacing(volume: &SceneVolume, settings: &BirsmSettings) -> f32 {
-        let cell = volume.size / settings.slices as f32;
+        let cell = volume.size / Self::settings(settings).slices as f32;
         (cell.x * cell.y * cell.z).cbrt() / SAMPLES_PER_CELL
     }
 
@@ -373,8 +372,9 @@ impl Bounces {
         );
         let own = stages.cube.as_ref().expect("bounces need directional transfer (validated)");
         let b = settings.bounces;
+        // The sums on bounce 1's grid.
         let totals: Vec<_> = (0..(b - 1).min(2))
-            .map(|i| AmbientCube::new(device, &format!("birsm_bounce_total{i}"), settings.slices))
+            .map(|i| AmbientCube::new(device, &format!("birsm_bounce_total{i}"), first.size))
             .collect();
         let params = uniform(device, "birsm_bounce_params", bytemuck::bytes_of(&BounceParams::zeroed()));
         let reflect_groups =
@@ -423,14 +423,15 @@ pub type Surfaces<'a> = (&'a [[glam::Vec3; 3]], &'a [glam::Vec3]);
 
 impl BirsmResources {
     /// Allocates and binds everything for `settings` (validated) over the scene box `volume`;
-    /// `opacity` is the scene's for this slicing, needed with [`BirsmSettings::occlusion`];
-    /// `surfaces` are sampled for the bounces ([`BirsmSettings::bounces`] > 1).
+    /// `opacity` is the scene's for this slicing and for the bounces' ([`Bounces::settings`]),
+    /// needed with [`BirsmSettings::occlusion`]; `surfaces` are sampled for the bounces
+    /// ([`BirsmSettings::bounces`] > 1).
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         passes: &BirsmPasses,
-        opacity: Option<&Opacity>,
+        opacity: [Option<&Opacity>; 2],
         settings: &BirsmSettings,
         volume: SceneVolume,
         rsm: RsmViews<'_>,
@@ -439,12 +440,12 @@ impl BirsmResources {
         direct: &wgpu::TextureView,
     ) -> Self {
         let rsm_vpls = rsm.resolution * rsm.resolution * rsm.layers;
-        let stages = LightStages::new(device, queue, passes, opacity, settings, volume, rsm, rsm_vpls);
+        let stages = LightStages::new(device, queue, passes, opacity[0], settings, volume, rsm, rsm_vpls);
         let bounces = (settings.bounces > 1).then(|| {
             let first = stages.cube.as_ref().expect("bounces need directional transfer (validated)");
             let set =
                 sample_surfaces(surfaces.0, surfaces.1, Bounces::spacing(&volume, settings), MAX_SURFELS);
-            Bounces::new(device, queue, passes, opacity, settings, volume, first, &set, rsm_vpls)
+            Bounces::new(device, queue, passes, opacity[1], settings, volume, first, &set, rsm_vpls)
         });
         let gather_params =
             uniform(device, "birsm_gather_params", bytemuck::bytes_of(&BirsmGatherParams::zeroed()));

@@ -14,10 +14,12 @@
 //!    gets the flux Φ = albedo · area · E. Albedo < 1, so each bounce reflects less than it
 //!    received.
 //! 2. The samples are injected, mip-mapped, propagated and turned into an ambient cube by the
-//!    same passes as bounce 1 (`techniques/birsm/gpu.rs` `LightStages`), on a light volume whose
-//!    slice images have the cube's resolution (N², where bounce 1 has R²): the cube samples the
-//!    volume at its N³ cell centres, so a finer slice image would add nothing but cost.
-//! 3. **Sum** (`sum.wgsl`): the gather reads the sum of every bounce's cube.
+//!    same passes as bounce 1 (`techniques/birsm/gpu.rs` `LightStages`), on a coarser light
+//!    volume ([`bounce_settings`]): half the slices, and slice images of the cube's own
+//!    resolution. Light that has bounced twice is smoother than the first bounce's, and the
+//!    propagation's cost grows with the cube of the slices.
+//! 3. **Sum** (`sum.wgsl`): the gather reads the sum of every bounce's cube, the bounces' read
+//!    trilinearly at the cells of bounce 1's.
 //!
 //! All of it is light-dependent work, kept by the static-light cache with the rest.
 
@@ -25,6 +27,17 @@ use crate::passes::{buffer_entry, dispatch, params_entry, texture_entry_dim, vie
 use crate::shaders;
 use glam::Vec3;
 use wgpu::TextureViewDimension as Dim;
+
+/// The settings of the bounces' light volume: the main one's with half the slices (at least 8),
+/// transfers reaching as far (T · N_b / N, rounded up), slice images of the cube's resolution
+/// (N_b rounded up to a power of two, at most R: the cube reads the volume at its cell centres,
+/// so a finer image would add cost, not detail) and the samples injected one by one.
+pub fn bounce_settings(settings: &super::BirsmSettings) -> super::BirsmSettings {
+    let slices = (settings.slices / 2).max(8).min(settings.slices);
+    let transfers = (settings.transfers * slices).div_ceil(settings.slices).clamp(1, slices);
+    let slice_resolution = slices.next_power_of_two().min(settings.slice_resolution);
+    super::BirsmSettings { slices, transfers, slice_resolution, rsm_block: 1, ..settings.clone() }
+}
 
 /// Surface samples per ambient-cube cell side (their spacing is the cell's size over this):
 /// 3 × 3 samples on a cell's face keep a surface's samples spread over every cell it crosses,
@@ -47,7 +60,8 @@ pub struct SurfelSet {
     pub area: f32,
 }
 
-/// Samples `triangles` (with their `albedo`, one per triangle; grey 0.5 where missing) about
+/// Samples `triangles` (with their `albedo`, one per triangle; grey 0.5 where missing, which the
+/// GI refuses) about
 /// `spacing` apart, at most `max`: every sample stands for the same area (the total over the
 /// count), and a triangle gets as many as the running sum of areas says (so small triangles get
 /// one now and then, each standing for its neighbours' area too). Within a triangle the points
@@ -220,7 +234,7 @@ impl BouncePass {
 
     /// The sum pass's WGSL.
     pub fn sum_source() -> String {
-        include_str!("sum.wgsl").to_string()
+        shaders::compose(&[shaders::CUBIC, shaders::AMBIENT_CUBE, include_str!("sum.wgsl")])
     }
 
     /// Builds both pipelines.
@@ -252,8 +266,9 @@ impl BouncePass {
             label: Some("birsm_bounce_sum_layout"),
             entries: &[
                 texture_entry_dim(0, compute, Dim::D3, false),
-                texture_entry_dim(1, compute, Dim::D3, false),
-                storage(2, super::propagate::VOLUME_FORMAT, Dim::D3),
+                texture_entry_dim(1, compute, Dim::D3, true),
+                crate::passes::sampler_entry(2, compute),
+                storage(3, super::propagate::VOLUME_FORMAT, Dim::D3),
             ],
         });
         let reflect_module = shaders::module(device, "birsm_bounce_reflect_shader", Self::reflect_source());
@@ -302,7 +317,8 @@ impl BouncePass {
         })
     }
 
-    /// Bind group of `total_out = total_in + bounce` (three atlases of one size).
+    /// Bind group of `total_out = total_in + bounce` (`total_in` and `total_out` of one size,
+    /// `bounce` of any).
     pub fn bind_sum(
         &self,
         device: &wgpu::Device,
@@ -313,7 +329,12 @@ impl BouncePass {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("birsm_bounce_sum_bind_group"),
             layout: &self.sum_layout,
-            entries: &[view_entry(0, total_in), view_entry(1, bounce), view_entry(2, total_out)],
+            entries: &[
+                view_entry(0, total_in),
+                view_entry(1, bounce),
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&self.sampler) },
+                view_entry(3, total_out),
+            ],
         })
     }
 
