@@ -530,33 +530,7 @@ fn lights_add_in_one_volume_and_are_cached_one_by_one() {
 fn bounces_in_a_closed_box_follow_the_geometric_series() {
     let gpu = gpu();
     for a in [0.3f32, 0.7] {
-        let scene = birsm::scene::SceneFile::parse(
-            &format!(
-                r#"
-name = "closed-box"
-[camera]
-position = [0.0, 0.0, 0.9]
-target = [0.0, 0.0, 0.0]
-fov = 100
-[[lights]]
-type = "point"
-position = [0.2, 0.3, -0.1]
-intensity = [10.0, 10.0, 10.0]
-[materials.m]
-albedo = [{a}, {a}, {a}]
-[[shapes]]
-type = "box"
-material = "m"
-center = [0.0, 0.0, 0.0]
-size = [2.0, 2.0, 2.0]
-inward = true
-"#
-            ),
-            std::path::Path::new("closed-box.toml"),
-        )
-        .unwrap()
-        .build(None)
-        .unwrap();
+        let scene = closed_box(Vec3::splat(a), Vec3::splat(10.0), 0.9, 100.0);
         let mut reflected = vec![];
         let mut mean = vec![];
         for bounces in 1..=3 {

@@ -74,6 +74,32 @@ fn indirect_error_does_not_regress() {
     }
 }
 
+/// A second bounce against Mitsuba's two-bounce light (references/<scene>-bounces2, max_depth 4
+/// minus 2): closer to it than one bounce is, and no worse against it than one bounce is
+/// against the one-bounce reference (the goal of docs/birsm.md "More than one bounce"). Recorded
+/// 2026-12-17 at supersample 2: cornell 0.3209 (one bounce against the 1-bounce reference
+/// 0.3541), room 0.5574 (0.6923).
+#[test]
+fn two_bounces_match_the_two_bounce_reference() {
+    let gpu = gpu();
+    for (scene, recorded) in [("cornell", 0.3209), ("room", 0.5574)] {
+        let two_bounces = reference(&format!("{scene}-bounces2"));
+        assert_eq!(two_bounces.info.bounces, 2);
+        let mut settings = technique(Technique::Birsm);
+        let mut error = |bounces: u32, reference: &Reference| {
+            settings.birsm.bounces = bounces;
+            let s = Scene::builtin(scene).unwrap();
+            compare(&gpu, &s, &settings, reference, 2).unwrap().0.indirect_rel_rmse
+        };
+        let (one_vs_one, one_vs_two, two_vs_two) =
+            (error(1, &reference(scene)), error(1, &two_bounces), error(2, &two_bounces));
+        eprintln!("{scene}: B = 2 vs 2 bounces {two_vs_two:.4}, B = 1 vs 2 {one_vs_two:.4}, B = 1 vs 1 {one_vs_one:.4}");
+        assert!(two_vs_two <= 1.1 * recorded, "{scene} regressed: {two_vs_two} (recorded {recorded})");
+        assert!(two_vs_two < one_vs_two, "{scene}: the second bounce does not help");
+        assert!(two_vs_two <= one_vs_one, "{scene}: two bounces {two_vs_two} worse than one {one_vs_one}");
+    }
+}
+
 /// In `room`, the yellow cube's side faces turned away from the sunlit floor patch see none of
 /// it: directional transfer and occlusion take most of the light that the patch's family used
 /// to give them, and what is left is within a factor of two of Mitsuba's there.

@@ -247,31 +247,7 @@ fn indirect_light_is_linear_in_intensity_even_beyond_half_float_range() {
 #[test]
 fn rsm_flux_sums_to_reflected_power_under_a_point_light() {
     let gpu = gpu();
-    let scene = birsm::scene::SceneFile::parse(
-        r#"
-name = "closed-box"
-[camera]
-position = [0.0, 0.0, 0.8]
-target = [0.0, 0.0, 0.0]
-fov = 90
-[[lights]]
-type = "point"
-position = [0.2, 0.3, -0.1]
-intensity = [10.0, 20.0, 30.0]
-[materials.m]
-albedo = [0.6, 0.4, 0.2]
-[[shapes]]
-type = "box"
-material = "m"
-center = [0.0, 0.0, 0.0]
-size = [2.0, 2.0, 2.0]
-inward = true
-"#,
-        std::path::Path::new("closed-box.toml"),
-    )
-    .unwrap()
-    .build(None)
-    .unwrap();
+    let scene = closed_box(Vec3::new(0.6, 0.4, 0.2), Vec3::new(10.0, 20.0, 30.0), 0.8, 90.0);
     let frame = render(&gpu, scene, rsm_settings(RsmSettings::default()), (32, 32));
     let flux = frame.read_rsm_flux().unwrap();
     assert_eq!(flux.height, 6 * flux.width, "six faces, one layer each");

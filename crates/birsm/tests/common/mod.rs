@@ -19,6 +19,24 @@ pub fn render(gpu: &GpuContext, scene: Scene, settings: RenderSettings, size: (u
     frame
 }
 
+/// A closed 2 × 2 × 2 box of inward faces of one `albedo`, centred on the origin, lit by a point
+/// light of `intensity` W/sr at (0.2, 0.3, −0.1) inside it, seen from (0, 0, `eye_z`) with a
+/// `fov`° view: all the light lands on its walls.
+pub fn closed_box(albedo: Vec3, intensity: Vec3, eye_z: f32, fov: f32) -> Scene {
+    let v = |v: Vec3| format!("[{}, {}, {}]", v.x, v.y, v.z);
+    let text = format!(
+        "name = \"closed-box\"\n[camera]\nposition = [0.0, 0.0, {eye_z}]\ntarget = [0.0, 0.0, 0.0]\nfov = {fov}\n\
+         [[lights]]\ntype = \"point\"\nposition = [0.2, 0.3, -0.1]\nintensity = {}\n[materials.m]\nalbedo = {}\n\
+         [[shapes]]\ntype = \"box\"\nmaterial = \"m\"\ncenter = [0.0, 0.0, 0.0]\nsize = [2.0, 2.0, 2.0]\ninward = true\n",
+        v(intensity),
+        v(albedo)
+    );
+    birsm::scene::SceneFile::parse(&text, std::path::Path::new("closed-box.toml"))
+        .unwrap()
+        .build(None)
+        .unwrap()
+}
+
 /// A single-material scene of one quad, seen by `camera`, lit by `light`.
 pub fn quad_scene(corners: [Vec3; 4], albedo: Vec3, camera: Camera, light: Light) -> Scene {
     let n = (corners[1] - corners[0]).cross(corners[2] - corners[0]).normalize();
