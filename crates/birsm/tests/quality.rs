@@ -77,12 +77,12 @@ fn indirect_error_does_not_regress() {
 /// A second bounce against Mitsuba's two-bounce light (references/<scene>-bounces2, max_depth 4
 /// minus 2): closer to it than one bounce is, and no worse against it than one bounce is
 /// against the one-bounce reference (the goal of docs/birsm.md "More than one bounce"). Recorded
-/// 2026-12-17 at supersample 2: cornell 0.3209 (one bounce against the 1-bounce reference
-/// 0.3541), room 0.5574 (0.6923).
+/// 2026-12-17 at supersample 2: cornell 0.3188 (one bounce against the 1-bounce reference
+/// 0.3541), room 0.5564 (0.6923).
 #[test]
 fn two_bounces_match_the_two_bounce_reference() {
     let gpu = gpu();
-    for (scene, recorded) in [("cornell", 0.3209), ("room", 0.5574)] {
+    for (scene, recorded) in [("cornell", 0.3188), ("room", 0.5564)] {
         let two_bounces = reference(&format!("{scene}-bounces2"));
         assert_eq!(two_bounces.info.bounces, 2);
         let mut settings = technique(Technique::Birsm);

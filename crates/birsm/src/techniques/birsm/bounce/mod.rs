@@ -5,7 +5,8 @@
 //! Where the reflecting surfaces come from: a fixed set of **surface samples** ([`Surfels`]) of
 //! every triangle of the scene, about [`SAMPLES_PER_CELL`] per ambient-cube cell side, each
 //! with its position, normal and albedo · area, made once on the CPU when the scene loads (the
-//! geometry is static; the light is not). Unlike the RSM's texels they cover what the light
+//! geometry is static; the light is not), leaving out the buried ones (under another surface or
+//! inside a solid, found with one ray each, [`sample_surfaces`]). Unlike the RSM's texels they cover what the light
 //! does not see — the surfaces that only indirect light reaches, which are the ones a second
 //! bounce is for — and unlike the G-buffer what the camera does not see. Per bounce:
 //!
@@ -58,6 +59,8 @@ pub struct SurfelSet {
     pub reflectance: Vec<Vec3>,
     /// The area each sample stands for, world units².
     pub area: f32,
+    /// Samples left out as buried (under or inside other geometry).
+    pub buried: usize,
 }
 
 /// Samples `triangles` (with their `albedo`, one per triangle; grey 0.5 where missing, which the
@@ -71,7 +74,7 @@ pub fn sample_surfaces(triangles: &[[Vec3; 3]], albedo: &[Vec3], spacing: f32, m
     let areas: Vec<f64> =
         triangles.iter().map(|t| 0.5 * (t[1] - t[0]).cross(t[2] - t[0]).length() as f64).collect();
     let total: f64 = areas.iter().sum();
-    let mut set = SurfelSet { position: vec![], normal: vec![], reflectance: vec![], area: 0.0 };
+    let mut set = SurfelSet { position: vec![], normal: vec![], reflectance: vec![], area: 0.0, buried: 0 };
     if !(total > 0.0 && total.is_finite() && spacing > 0.0) {
         return set;
     }
@@ -81,6 +84,8 @@ pub fn sample_surfaces(triangles: &[[Vec3; 3]], albedo: &[Vec3], spacing: f32, m
     // R2: x_i = frac(½ + i·(1/g, 1/g²)), g the plastic number.
     const G: f64 = 1.324_717_957_244_746;
     let (a1, a2) = (1.0 / G, 1.0 / (G * G));
+    let grid = TriangleGrid::new(triangles);
+    let eps = 1e-4 * (grid.cell * Vec3::new(grid.n[0] as f32, grid.n[1] as f32, grid.n[2] as f32)).length();
     let mut before = 0.0f64;
     for (i, t) in triangles.iter().enumerate() {
         let after = before + areas[i];
@@ -99,12 +104,139 @@ pub fn sample_surfaces(triangles: &[[Vec3; 3]], albedo: &[Vec3], spacing: f32, m
             if u + v > 1.0 {
                 (u, v) = (1.0 - u, 1.0 - v);
             }
-            set.position.push(t[0] + (t[1] - t[0]) * u as f32 + (t[2] - t[0]) * v as f32);
+            let p = t[0] + (t[1] - t[0]) * u as f32 + (t[2] - t[0]) * v as f32;
+            if buried(&grid, p, n, i, eps) {
+                set.buried += 1;
+                continue;
+            }
+            set.position.push(p);
             set.normal.push(n);
             set.reflectance.push(rho * set.area);
         }
     }
     set
+}
+
+/// Whether the sample at `p` on triangle `own`, facing `n`, is buried: a surface lies on it
+/// (within `eps` along its normal: the floor under a block, a block's face on the floor), or
+/// the first surface along its normal faces away from it (it lies inside a closed solid). Such a
+/// surface receives no light, but the light volume, blind to what is inside a texel, would give
+/// it some to reflect.
+fn buried(grid: &TriangleGrid<'_>, p: Vec3, n: Vec3, own: usize, eps: f32) -> bool {
+    match grid.first_hit(p, n, own, -eps) {
+        None => false,
+        Some((t, hit)) => {
+            let tri = &grid.triangles[hit];
+            t <= eps || (tri[1] - tri[0]).cross(tri[2] - tri[0]).dot(n) > 0.0
+        }
+    }
+}
+
+/// A uniform grid of triangle indices, for [`buried`]'s rays (a scene's triangles may number
+/// in the hundreds of thousands).
+struct TriangleGrid<'a> {
+    triangles: &'a [[Vec3; 3]],
+    min: Vec3,
+    cell: Vec3,
+    n: [i32; 3],
+    cells: Vec<Vec<u32>>,
+}
+
+impl<'a> TriangleGrid<'a> {
+    fn new(triangles: &'a [[Vec3; 3]]) -> Self {
+        let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
+        for t in triangles.iter().flatten() {
+            (lo, hi) = (lo.min(*t), hi.max(*t));
+        }
+        let pad = (hi - lo).max_element().max(1e-6) * 1e-3;
+        let (min, size) = (lo - pad, hi - lo + 2.0 * pad);
+        // About two cells per side per cube root of the triangle count.
+        let per_side = (2.0 * (triangles.len() as f32).cbrt()).clamp(1.0, 64.0);
+        let n = [0, 1, 2].map(|a| ((per_side * size[a] / size.max_element()).ceil() as i32).max(1));
+        let cell = size / Vec3::new(n[0] as f32, n[1] as f32, n[2] as f32);
+        let mut cells = vec![Vec::new(); (n[0] * n[1] * n[2]) as usize];
+        for (i, t) in triangles.iter().enumerate() {
+            let (a, b) = (t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2]));
+            let (c0, c1) = (((a - min) / cell).floor(), ((b - min) / cell).floor());
+            let range = |k: usize| (c0[k] as i32).clamp(0, n[k] - 1)..=(c1[k] as i32).clamp(0, n[k] - 1);
+            for z in range(2) {
+                for y in range(1) {
+                    for x in range(0) {
+                        cells[((z * n[1] + y) * n[0] + x) as usize].push(i as u32);
+                    }
+                }
+            }
+        }
+        Self { triangles, min, cell, n, cells }
+    }
+
+    /// The nearest triangle but `skip` that the ray o + t·d (d unit) crosses at t ≥ `t_min`,
+    /// and its t: the grid's cells walked in order (Amanatides & Woo).
+    fn first_hit(&self, o: Vec3, d: Vec3, skip: usize, t_min: f32) -> Option<(f32, usize)> {
+        let start = o + d * t_min;
+        let mut c = [0, 1, 2].map(|a| ((start[a] - self.min[a]) / self.cell[a]).floor() as i32);
+        if (0..3).any(|a| c[a] < 0 || c[a] >= self.n[a]) {
+            return None;
+        }
+        let step = [0, 1, 2].map(|a| if d[a] >= 0.0 { 1 } else { -1 });
+        let next = |a: usize, c: i32| {
+            let edge = self.min[a] + (c + (step[a] > 0) as i32) as f32 * self.cell[a];
+            if d[a] == 0.0 {
+                f32::INFINITY
+            } else {
+                (edge - o[a]) / d[a]
+            }
+        };
+        let mut t_next = [0, 1, 2].map(|a| next(a, c[a]));
+        let delta = [0, 1, 2].map(|a| if d[a] == 0.0 { f32::INFINITY } else { self.cell[a] / d[a].abs() });
+        let mut best: Option<(f32, usize)> = None;
+        loop {
+            for &i in &self.cells[((c[2] * self.n[1] + c[1]) * self.n[0] + c[0]) as usize] {
+                let i = i as usize;
+                if i == skip {
+                    continue;
+                }
+                if let Some(t) = intersect(&self.triangles[i], o, d) {
+                    if t >= t_min && best.is_none_or(|(b, _)| t < b) {
+                        best = Some((t, i));
+                    }
+                }
+            }
+            let a = if t_next[0] < t_next[1] && t_next[0] < t_next[2] {
+                0
+            } else if t_next[1] < t_next[2] {
+                1
+            } else {
+                2
+            };
+            if best.is_some_and(|(t, _)| t <= t_next[a]) {
+                return best;
+            }
+            c[a] += step[a];
+            if c[a] < 0 || c[a] >= self.n[a] {
+                return best;
+            }
+            t_next[a] += delta[a];
+        }
+    }
+}
+
+/// Where the line o + t·d crosses triangle `t` (Möller–Trumbore), if it does.
+fn intersect(t: &[Vec3; 3], o: Vec3, d: Vec3) -> Option<f32> {
+    let (e1, e2) = (t[1] - t[0], t[2] - t[0]);
+    let h = d.cross(e2);
+    let det = e1.dot(h);
+    if det.abs() < 1e-12 {
+        return None;
+    }
+    let s = o - t[0];
+    let u = s.dot(h) / det;
+    let q = s.cross(e1);
+    let v = d.dot(q) / det;
+    if !(0.0..=1.0).contains(&u) || v < 0.0 || u + v > 1.0 {
+        return None;
+    }
+    Some(e2.dot(q) / det)
 }
 
 /// The samples on the GPU: W × W texels of one layer each (`Rgba32Float`), read by the reflect
@@ -398,9 +530,51 @@ mod tests {
             let n = set.position.iter().filter(|p| p.y.abs() < 1e-6 && (p.x as usize).min(3) == q).count();
             assert!((392..=408).contains(&n), "quarter {q} of the floor has {n} of 1600 samples");
         }
+        // Nothing is buried in an open floor and wall.
+        assert_eq!(set.buried, 0);
         // Capped, the samples stand for more area each.
         let few = sample_surfaces(&triangles, &albedo, 0.05, 100);
         assert_eq!(few.position.len(), 100);
         assert!((few.area - 0.05).abs() < 1e-4);
+    }
+
+    /// The floor under a box standing on it, and the box's bottom, receive no light: their
+    /// samples are left out; the box's other faces and the rest of the floor keep theirs.
+    #[test]
+    fn samples_under_and_inside_solids_are_left_out() {
+        let quad = |a: Vec3, b: Vec3, c: Vec3, d: Vec3| [[a, b, c], [a, c, d]];
+        let v = Vec3::new;
+        // A 4 × 4 floor facing +y, and a unit cube on it (outward faces) at x, z in 1..2.
+        let mut triangles: Vec<[Vec3; 3]> =
+            quad(v(0., 0., 0.), v(0., 0., 4.), v(4., 0., 4.), v(4., 0., 0.)).to_vec();
+        let (lo, hi) = (v(1., 0., 1.), v(2., 1., 2.));
+        let corner = |x: bool, y: bool, z: bool| {
+            v([lo.x, hi.x][x as usize], [lo.y, hi.y][y as usize], [lo.z, hi.z][z as usize])
+        };
+        let (f, t) = (false, true);
+        for face in [
+            quad(corner(f, f, f), corner(t, f, f), corner(t, f, t), corner(f, f, t)), // bottom, −y
+            quad(corner(f, t, f), corner(f, t, t), corner(t, t, t), corner(t, t, f)), // top, +y
+            quad(corner(f, f, f), corner(f, f, t), corner(f, t, t), corner(f, t, f)), // −x
+            quad(corner(t, f, f), corner(t, t, f), corner(t, t, t), corner(t, f, t)), // +x
+            quad(corner(f, f, f), corner(f, t, f), corner(t, t, f), corner(t, f, f)), // −z
+            quad(corner(f, f, t), corner(t, f, t), corner(t, t, t), corner(f, t, t)), // +z
+        ] {
+            triangles.extend(face);
+        }
+        let albedo = vec![Vec3::splat(0.5); triangles.len()];
+        let set = sample_surfaces(&triangles, &albedo, 0.05, MAX_SURFELS);
+        let total = set.position.len() + set.buried;
+        // 22 units² of surface, 2 of them buried (the floor under the box, the box's bottom).
+        assert_eq!(total, 8800);
+        assert!((780..=820).contains(&set.buried), "{} of {total} samples buried", set.buried);
+        for (p, n) in set.position.iter().zip(&set.normal) {
+            let under = p.y.abs() < 1e-6 && (1.0..=2.0).contains(&p.x) && (1.0..=2.0).contains(&p.z);
+            assert!(!under, "a sample under the box was kept at {p}, normal {n}");
+        }
+        assert!(set.normal.iter().filter(|n| n.y < -0.99).count() == 0, "the box's bottom kept samples");
+        // The floor but its covered unit, and the box's top: 16 units² at 400 samples a unit².
+        let up = set.normal.iter().filter(|n| n.y > 0.99).count();
+        assert!((6300..=6500).contains(&up), "{up} samples face up");
     }
 }
