@@ -69,7 +69,8 @@ pub struct SurfelSet {
 /// count), and a triangle gets as many as the running sum of areas says (so small triangles get
 /// one now and then, each standing for its neighbours' area too). Within a triangle the points
 /// are the plastic-number low-discrepancy sequence (R2) folded onto it: evenly spread, and the
-/// same on every run.
+/// same on every run. Buried samples ([`buried`]) are left out and counted: what they stand for
+/// receives no light.
 pub fn sample_surfaces(triangles: &[[Vec3; 3]], albedo: &[Vec3], spacing: f32, max: usize) -> SurfelSet {
     let areas: Vec<f64> =
         triangles.iter().map(|t| 0.5 * (t[1] - t[0]).cross(t[2] - t[0]).length() as f64).collect();
