@@ -24,6 +24,10 @@
 //!    weighted by max(0, −n·dir_f) (the thesis) or (1 − n·dir_f)/2 ([`Receiver`]), or with
 //!    directional transfer of the ambient cube weighted n_a², times albedo/π (tricubic B-spline
 //!    by default, trilinear as in the thesis: [`VolumeFilter`]). [`crate::techniques::birsm::birsm_gather`].
+//! 7. **Bounces** (with [`BirsmSettings::bounces`] > 1; the thesis' future work): the light of
+//!    bounce b, reflected by samples of the scene's surfaces, is injected and propagated again
+//!    (steps 2–5 on a coarser volume) as the source of bounce b + 1; the gather reads the sum.
+//!    [`bounce`](mod@bounce).
 //!
 //! [`reference`](mod@reference) is the same computation in plain Rust, the shaders' golden model.
 //!
@@ -197,8 +201,10 @@ pub struct BirsmSettings {
     /// Bounces B of indirect light: with B > 1 the light that bounce b brings to the scene's
     /// surfaces is reflected (albedo/π) from a fixed set of surface samples ([`bounce`]) and
     /// propagated again as the source of bounce b + 1; the gather reads the sum. Needs
-    /// [`BirsmSettings::directional`] (the ambient cube). Default 1 (measured in docs/birsm.md,
-    /// "More than one bounce"); range 1..=4.
+    /// [`BirsmSettings::directional`] (the ambient cube). Default 1: what the thesis, RSM and LPV
+    /// compute; 2 came within 0.311 / 0.567 of the full light of Mitsuba on `cornell` / `room`
+    /// (one bounce 0.534 / 0.833) for 3–8 % more frame time (docs/birsm.md, "More than one
+    /// bounce"). Range 1..=4.
     pub bounces: u32,
 }
 
