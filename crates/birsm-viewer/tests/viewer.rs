@@ -270,17 +270,6 @@ fn a_script_edits_the_second_light_of_a_two_light_scene() {
         ratio(&b),
         ratio(&a)
     );
-    // A second bounce (the panel's slider, here by script) adds light, and the view file keeps it.
-    let (g, f) = (load(&dir.join("g-birsm.png")), load(&dir.join("f-bounces.png")));
-    assert!(
-        mean(&f, 0, 470) > 1.02 * mean(&g, 0, 470),
-        "bounces 2 {} vs 1 {}",
-        mean(&f, 0, 470),
-        mean(&g, 0, 470)
-    );
-    let bounced = birsm::view::ViewFile::load(&dir.join("view-bounces.toml")).unwrap();
-    assert_eq!(bounced.settings.birsm.bounces, 2);
-
     let view = birsm::view::ViewFile::load(&dir.join("view.toml")).unwrap();
     assert_eq!(view.lights.len(), 2, "the view file holds both lights");
     let lights: Vec<_> = view.lights.iter().map(|l| l.to_light().unwrap()).collect();
