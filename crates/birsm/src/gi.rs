@@ -19,7 +19,8 @@ use crate::passes::rsm_gather::{RsmGatherPass, INDIRECT_FORMAT};
 use crate::passes::{Target, READABLE_TARGET};
 use crate::scene::{Aabb, Camera, Light};
 use crate::settings::{validate_size, IndirectOn, RenderSettings, Technique};
-use crate::techniques::birsm::gpu::{BirsmPasses, BirsmResources, Bounces};
+use crate::techniques::birsm::bounce::bounce_settings;
+use crate::techniques::birsm::gpu::{BirsmPasses, BirsmResources};
 use crate::techniques::birsm::opacity::{opacity_resolution, Opacity};
 use crate::techniques::birsm::{BirsmSettings, SceneVolume};
 use crate::techniques::lpv::gpu::{LpvPasses, LpvResources};
@@ -666,10 +667,9 @@ impl Gi {
             )),
             Technique::Birsm => {
                 let volume = SceneVolume::new(&self.light_view.bounds());
-                let bounce_settings = (s.birsm.bounces > 1).then(|| Bounces::settings(&s.birsm));
+                let bounce_grid = (s.birsm.bounces > 1).then(|| bounce_settings(&s.birsm));
                 // The grids occlusion needs: bounce 1's, and the bounces' (often the same).
-                let grids: Vec<_> =
-                    [Some(&s.birsm), bounce_settings.as_ref()].into_iter().flatten().collect();
+                let grids: Vec<_> = [Some(&s.birsm), bounce_grid.as_ref()].into_iter().flatten().collect();
                 let mut opacities = Vec::new();
                 for b in grids.iter().filter(|b| b.occlusion) {
                     let key = (b.slices, opacity_resolution(b));

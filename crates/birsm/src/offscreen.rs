@@ -155,17 +155,7 @@ impl Offscreen {
     /// BIRSM's slice images at mip `level`, per family (`None` unless the technique is birsm).
     pub fn read_birsm_slices(&self, level: u32) -> Result<Option<[Vec<[f32; 4]>; 6]>> {
         let Some(b) = self.renderer.birsm_resources() else { return Ok(None) };
-        let mut out: [Vec<[f32; 4]>; 6] = Default::default();
-        for (f, texture) in b.stages.slices.flux.textures.iter().enumerate() {
-            out[f] = read_rgba16f_level(
-                &self.gpu.device,
-                &self.gpu.queue,
-                texture,
-                level,
-                b.stages.slices.slices,
-            )?;
-        }
-        Ok(Some(out))
+        self.read_families(&b.stages.slices.flux.textures, level, b.stages.slices.slices).map(Some)
     }
 
     /// BIRSM's moment slice images at mip `level`, per family (`None` unless the technique is
@@ -174,17 +164,7 @@ impl Offscreen {
         let Some(b) = self.renderer.birsm_resources().filter(|b| b.settings.directional) else {
             return Ok(None);
         };
-        let mut out: [Vec<[f32; 4]>; 6] = Default::default();
-        for (f, texture) in b.stages.slices.moments.textures.iter().enumerate() {
-            out[f] = read_rgba16f_level(
-                &self.gpu.device,
-                &self.gpu.queue,
-                texture,
-                level,
-                b.stages.slices.slices,
-            )?;
-        }
-        Ok(Some(out))
+        self.read_families(&b.stages.slices.moments.textures, level, b.stages.slices.slices).map(Some)
     }
 
     /// BIRSM's moment volumes per family, like [`Self::read_birsm_volume`] (`None` without
@@ -193,23 +173,28 @@ impl Offscreen {
         let Some(b) = self.renderer.birsm_resources().filter(|b| b.settings.directional) else {
             return Ok(None);
         };
-        let mut out: [Vec<[f32; 4]>; 6] = Default::default();
-        for (f, texture) in b.stages.light.moment_textures.iter().enumerate() {
-            out[f] =
-                read_rgba16f_level(&self.gpu.device, &self.gpu.queue, texture, 0, b.stages.light.slices)?;
-        }
-        Ok(Some(out))
+        self.read_families(&b.stages.light.moment_textures, 0, b.stages.light.slices).map(Some)
     }
 
     /// BIRSM's light volume per family, texels `(slice · V + y) · V + x`.
     pub fn read_birsm_volume(&self) -> Result<Option<[Vec<[f32; 4]>; 6]>> {
         let Some(b) = self.renderer.birsm_resources() else { return Ok(None) };
+        self.read_families(&b.stages.light.textures, 0, b.stages.light.slices).map(Some)
+    }
+
+    /// The six families' `rgba16float` textures at mip `level`, `layers` layers (or depth
+    /// slices) each.
+    fn read_families(
+        &self,
+        textures: &[wgpu::Texture],
+        level: u32,
+        layers: u32,
+    ) -> Result<[Vec<[f32; 4]>; 6]> {
         let mut out: [Vec<[f32; 4]>; 6] = Default::default();
-        for (f, texture) in b.stages.light.textures.iter().enumerate() {
-            out[f] =
-                read_rgba16f_level(&self.gpu.device, &self.gpu.queue, texture, 0, b.stages.light.slices)?;
+        for (f, texture) in textures.iter().enumerate() {
+            out[f] = read_rgba16f_level(&self.gpu.device, &self.gpu.queue, texture, level, layers)?;
         }
-        Ok(Some(out))
+        Ok(out)
     }
 
     /// LPV's grids after the last frame (`None` unless the technique is lpv): the two light

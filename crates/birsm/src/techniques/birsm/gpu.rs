@@ -332,15 +332,10 @@ pub struct Bounces {
 }
 
 impl Bounces {
-    /// The settings of the bounces' light volume ([`bounce_settings`]).
-    pub fn settings(settings: &BirsmSettings) -> BirsmSettings {
-        bounce_settings(settings)
-    }
-
     /// The samples' spacing: a cell of the bounces' cube (the geometric mean of its sides) over
     /// [`SAMPLES_PER_CELL`].
     pub fn spacing(volume: &SceneVolume, settings: &BirsmSettings) -> f32 {
-        let cell = volume.size / Self::settings(settings).slices as f32;
+        let cell = volume.size / bounce_settings(settings).slices as f32;
         (cell.x * cell.y * cell.z).cbrt() / SAMPLES_PER_CELL
     }
 
@@ -365,7 +360,7 @@ impl Bounces {
             queue,
             passes,
             opacity,
-            &Self::settings(settings),
+            &bounce_settings(settings),
             volume,
             surfels.vpls(),
             bound,
@@ -423,7 +418,7 @@ pub type Surfaces<'a> = (&'a [[glam::Vec3; 3]], &'a [glam::Vec3]);
 
 impl BirsmResources {
     /// Allocates and binds everything for `settings` (validated) over the scene box `volume`;
-    /// `opacity` is the scene's for this slicing and for the bounces' ([`Bounces::settings`]),
+    /// `opacity` is the scene's for this slicing and for the bounces' ([`bounce_settings`]),
     /// needed with [`BirsmSettings::occlusion`]; `surfaces` are sampled for the bounces
     /// ([`BirsmSettings::bounces`] > 1).
     #[allow(clippy::too_many_arguments)]
