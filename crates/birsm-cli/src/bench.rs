@@ -166,6 +166,17 @@ fn table_rows() -> Vec<(&'static str, RenderSettings, bool)> {
         ("birsm-8", birsm(BirsmSettings { slices: 8, transfers: 8, ..plain.clone() }), true),
         ("birsm-thesis", with(Technique::Birsm).with_preset(Preset::Thesis), true),
         ("birsm-previous", birsm(BirsmSettings { transfers: 24, ..plain.clone() }), true),
+        // The previous default as it gathered then: trilinear, at every pixel.
+        (
+            "birsm-previous-gather",
+            birsm(BirsmSettings {
+                transfers: 24,
+                filter: VolumeFilter::Trilinear,
+                gather: GatherResolution::Full,
+                ..plain.clone()
+            }),
+            true,
+        ),
         ("birsm-plain", birsm(plain.clone()), true),
         ("birsm-directional", birsm(BirsmSettings { occlusion: false, ..Default::default() }), true),
         ("birsm-occlusion", birsm(BirsmSettings { directional: false, ..Default::default() }), true),

@@ -87,46 +87,50 @@ fn axis_light(vp: texture_3d<f32>, vn: texture_3d<f32>, c: vec3<f32>, wp: f32, w
 
 // Each entry point passes constants, which the compiler folds: no pipeline carries another's
 // reads. The family and cube entry points bind different group-1 resources, so each calls its
-// own shading function. The `_half` ones shade one pixel of each 2 × 2 block (its top-left)
+// own shading function. The `_half` ones shade one sample per 2 × 2 block (`block_sample`)
 // into a half-resolution target, writing irradiance E (alpha 1 on geometry) for `fs_upsample`.
 @fragment
 fn fs_trilinear(in: FullscreenOut) -> @location(0) vec4<f32> {
-    return shade_families(in, false, false);
+    return shade_families(receiver(in), false);
 }
 
 @fragment
 fn fs_cubic(in: FullscreenOut) -> @location(0) vec4<f32> {
-    return shade_families(in, true, false);
+    return shade_families(receiver(in), true);
 }
 
 @fragment
 fn fs_cube_trilinear(in: FullscreenOut) -> @location(0) vec4<f32> {
-    return shade_cube(in, false, false);
+    return shade_cube(receiver(in), false);
 }
 
 @fragment
 fn fs_cube_cubic(in: FullscreenOut) -> @location(0) vec4<f32> {
-    return shade_cube(in, true, false);
+    return shade_cube(receiver(in), true);
 }
 
 @fragment
 fn fs_half_trilinear(in: FullscreenOut) -> HalfOut {
-    return HalfOut(shade_families(in, false, true), sample_plane(in));
+    let b = block_sample(in);
+    return HalfOut(shade_families(b.receiver, false), b.plane);
 }
 
 @fragment
 fn fs_half_cubic(in: FullscreenOut) -> HalfOut {
-    return HalfOut(shade_families(in, true, true), sample_plane(in));
+    let b = block_sample(in);
+    return HalfOut(shade_families(b.receiver, true), b.plane);
 }
 
 @fragment
 fn fs_cube_half_trilinear(in: FullscreenOut) -> HalfOut {
-    return HalfOut(shade_cube(in, false, true), sample_plane(in));
+    let b = block_sample(in);
+    return HalfOut(shade_cube(b.receiver, false), b.plane);
 }
 
 @fragment
 fn fs_cube_half_cubic(in: FullscreenOut) -> HalfOut {
-    return HalfOut(shade_cube(in, true, true), sample_plane(in));
+    let b = block_sample(in);
+    return HalfOut(shade_cube(b.receiver, true), b.plane);
 }
 
 // What a half-resolution sample writes: irradiance E (alpha 1 on geometry) and the plane of its
@@ -136,15 +140,9 @@ struct HalfOut {
     @location(1) plane: vec4<f32>,
 };
 
-fn sample_plane(in: FullscreenOut) -> vec4<f32> {
-    let pixel = min(2 * vec2<i32>(in.clip.xy), vec2<i32>(textureDimensions(gbuffer_position)) - 1);
-    let n = textureLoad(gbuffer_normal, pixel, 0).xyz;
-    return vec4<f32>(n, dot(n, textureLoad(gbuffer_position, pixel, 0).xyz));
-}
-
-// The pixel's G-buffer: normalized volume position p, normal n, and albedo/π times the shadow
-// mask (zero where nothing is to be lit). At half resolution (`half`) the block's top-left
-// pixel, unmasked and without albedo: the upsample applies both at every pixel.
+// A receiver: normalized volume position p, normal n, and albedo/π times the shadow mask (1 for
+// a half-resolution sample: the upsample applies both at every pixel); `lit` false where nothing
+// is to be lit.
 struct Receiver {
     p: vec3<f32>,
     n: vec3<f32>,
@@ -152,15 +150,17 @@ struct Receiver {
     lit: bool,
 };
 
-fn receiver(in: FullscreenOut, half: bool) -> Receiver {
-    var pixel = vec2<i32>(in.clip.xy);
-    if half {
-        pixel = min(2 * pixel, vec2<i32>(textureDimensions(gbuffer_position)) - 1);
-    }
+fn volume_position(x: vec3<f32>) -> vec3<f32> {
+    return (x - params.volume_min.xyz) * params.volume_inv_size.xyz;
+}
+
+// The pixel's own G-buffer (the full-resolution gather).
+fn receiver(in: FullscreenOut) -> Receiver {
+    let pixel = vec2<i32>(in.clip.xy);
     let position = textureLoad(gbuffer_position, pixel, 0);
     var r: Receiver;
     var mask = 1.0;
-    if params.shadowed == 1u && !half {
+    if params.shadowed == 1u {
         mask = 1.0 - textureLoad(direct, pixel, 0).a;
     }
     r.lit = position.w != 0.0 && mask > 0.0;
@@ -168,16 +168,53 @@ fn receiver(in: FullscreenOut, half: bool) -> Receiver {
         return r;
     }
     r.n = textureLoad(gbuffer_normal, pixel, 0).xyz;
-    r.reflectance = vec3<f32>(1.0);
-    if !half {
-        r.reflectance = textureLoad(gbuffer_albedo, pixel, 0).rgb * INV_PI * mask;
-    }
-    r.p = (position.xyz - params.volume_min.xyz) * params.volume_inv_size.xyz;
+    r.reflectance = textureLoad(gbuffer_albedo, pixel, 0).rgb * INV_PI * mask;
+    r.p = volume_position(position.xyz);
     return r;
 }
 
-fn shade_cube(in: FullscreenOut, cubic: bool, half: bool) -> vec4<f32> {
-    let r = receiver(in, half);
+// A half-resolution sample: block (i, j)'s pixels 2i..2i+1 × 2j..2j+1 that lie on the surface
+// of its top-left one (within a pixel footprint of that pixel's plane, normals within 25°),
+// averaged — on one surface the block's centre, 2i + ½, where the upsample puts the sample.
+struct BlockSample {
+    receiver: Receiver,
+    plane: vec4<f32>,
+};
+
+fn block_sample(in: FullscreenOut) -> BlockSample {
+    let size = vec2<i32>(textureDimensions(gbuffer_position));
+    let corner = min(2 * vec2<i32>(in.clip.xy), size - 1);
+    let p0 = textureLoad(gbuffer_position, corner, 0);
+    var b: BlockSample;
+    b.receiver.lit = p0.w != 0.0;
+    if !b.receiver.lit {
+        return b;
+    }
+    let n0 = textureLoad(gbuffer_normal, corner, 0).xyz;
+    let tolerance = params.camera.w * distance(params.camera.xyz, p0.xyz);
+    var x = p0.xyz;
+    var n = n0;
+    var count = 1.0;
+    for (var k = 1; k < 4; k++) {
+        let q = min(corner + vec2<i32>(k & 1, k >> 1u), size - 1);
+        let pq = textureLoad(gbuffer_position, q, 0);
+        let nq = textureLoad(gbuffer_normal, q, 0).xyz;
+        if pq.w != 0.0 && abs(dot(n0, pq.xyz - p0.xyz)) <= tolerance && dot(nq, n0) >= 0.9 {
+            x += pq.xyz;
+            n += nq;
+            count += 1.0;
+        }
+    }
+    x /= count;
+    n = normalize(n);
+    b.receiver.p = volume_position(x);
+    b.receiver.n = n;
+    b.receiver.reflectance = vec3<f32>(1.0);
+    b.plane = vec4<f32>(n, dot(n, x));
+    return b;
+}
+
+fn shade_cube(r: Receiver, cubic: bool) -> vec4<f32> {
     if !r.lit {
         return vec4<f32>(0.0);
     }
@@ -185,8 +222,7 @@ fn shade_cube(in: FullscreenOut, cubic: bool, half: bool) -> vec4<f32> {
     return vec4<f32>(r.reflectance * e, 1.0);
 }
 
-fn shade_families(in: FullscreenOut, cubic: bool, half: bool) -> vec4<f32> {
-    let r = receiver(in, half);
+fn shade_families(r: Receiver, cubic: bool) -> vec4<f32> {
     if !r.lit {
         return vec4<f32>(0.0);
     }
@@ -212,16 +248,20 @@ fn shade_families(in: FullscreenOut, cubic: bool, half: bool) -> vec4<f32> {
 @group(1) @binding(8) var half_irradiance: texture_2d<f32>;
 @group(1) @binding(9) var half_plane: texture_2d<f32>;
 
-// Half-resolution upsample: each pixel takes the half-resolution samples around it with the
-// weights of a quadratic B-spline over the sample grid (3 × 3 taps; per axis (1/8, 3/4, 1/8) on
-// a sample's own pixel, (1/2, 1/2, 0) between two: the result has a continuous first
-// derivative, so the 2-pixel grid leaves no kinks, where bilinear weights would), each times how
-// surely the sample lies on the pixel's surface — the pixel's distance from the sample's plane
-// against the pixel footprint there (exactly 0 on a common plane, at any angle) and the
-// agreement of the normals, cos⁸ — and applies its own albedo and shadow mask. A small floor on
-// the weight of every sample on geometry keeps a pixel whose surface none of the nine hit from
-// going black. Golden model: none; tests/birsm.rs compares it against the full-resolution
-// gather.
+// Half-resolution upsample: each pixel takes the 2 × 2 half-resolution samples nearest to it,
+// treating sample i as the centre of its 2 × 2 block of pixels (2i + ½), with weights 3/4 on
+// the nearer and 1/4 on the farther sample per axis: the corner-cutting (Chaikin) step, which
+// turns the sample grid into the control points, at pixel spacing, of the same quadratic
+// B-spline. Every pixel's second difference along an axis is then a quarter of the samples'
+// own, at even and odd pixels alike, so the 2-pixel grid leaves no kinks (bilinear weights
+// between samples at 2i alternate between 0 and half the samples': a kink ratio of 6.5 across
+// cornell's back wall; docs/birsm.md "The gather at half resolution").
+// Each weight is times how surely the sample lies on the pixel's surface — the pixel's distance
+// from the sample's plane against the pixel footprint there (exactly 0 on a common plane, at
+// any angle) and the agreement of the normals, cos⁸ — and the pixel applies its own albedo and
+// shadow mask. A small floor on the weight of every sample on geometry keeps a pixel whose
+// surface none of the four hit from going black. Golden model: none; tests/birsm.rs compares it
+// against the full-resolution gather.
 const UPSAMPLE_FLOOR: f32 = 1e-4;
 
 @fragment
@@ -239,20 +279,18 @@ fn fs_upsample(in: FullscreenOut) -> @location(0) vec4<f32> {
     let n = textureLoad(gbuffer_normal, pixel, 0).xyz;
     let inv_footprint = 1.0 / max(params.camera.w * distance(params.camera.xyz, x), 1e-6);
     let low = vec2<i32>(textureDimensions(half_irradiance));
-    // Per axis: an even pixel 2i sits on sample i (taps i - 1, i, i + 1), an odd one 2i + 1
-    // halfway between i and i + 1 (taps i, i + 1, i + 2, the last of weight 0).
+    // Per axis: pixel 2i takes samples i - 1 and i (weights 1/4, 3/4), pixel 2i + 1 samples i
+    // and i + 1 (3/4, 1/4).
     let odd = (pixel & vec2<i32>(1)) == vec2<i32>(1);
-    let first = pixel / 2 - select(vec2<i32>(1), vec2<i32>(0), odd);
-    let w0 = select(vec2<f32>(0.125), vec2<f32>(0.5), odd);
-    let w1 = select(vec2<f32>(0.75), vec2<f32>(0.5), odd);
-    let w2 = select(vec2<f32>(0.125), vec2<f32>(0.0), odd);
+    let first = (pixel - 1) >> vec2<u32>(1u);
+    let w0 = select(vec2<f32>(0.25), vec2<f32>(0.75), odd);
     var sum = vec3<f32>(0.0);
     var weight = 0.0;
-    for (var k = 0; k < 9; k++) {
-        let o = vec2<i32>(k % 3, k / 3);
+    for (var k = 0; k < 4; k++) {
+        let o = vec2<i32>(k & 1, k >> 1u);
         let s = clamp(first + o, vec2<i32>(0), low - 1);
-        let wx = select(select(w2.x, w1.x, o.x == 1), w0.x, o.x == 0);
-        let wy = select(select(w2.y, w1.y, o.y == 1), w0.y, o.y == 0);
+        let wx = select(w0.x, 1.0 - w0.x, o.x == 1);
+        let wy = select(w0.y, 1.0 - w0.y, o.y == 1);
         let e = textureLoad(half_irradiance, s, 0);
         let plane = textureLoad(half_plane, s, 0);
         let d = (dot(plane.xyz, x) - plane.w) * inv_footprint;
