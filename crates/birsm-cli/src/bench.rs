@@ -426,7 +426,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     Ok(())
 }
 
-const PASSES: [&str; 15] = birsm::renderer::PASS_NAMES;
+const PASSES: [&str; 16] = birsm::renderer::PASS_NAMES;
 
 fn markdown(r: &Report) -> String {
     let mut s = format!(
@@ -462,8 +462,10 @@ fn markdown(r: &Report) -> String {
         if let Some(v) = &row.sweep_value {
             s += &format!("{v} | ");
         }
-        s +=
-            &format!("{:.1} | {:.1} | {:.2} | {:.2} |", row.median_ms, row.p95_ms, row.fps, row.ratio_vs_rsm);
+        // No rsm row (`--rows` without it): no ratio.
+        let ratio =
+            if row.ratio_vs_rsm.is_finite() { format!("{:.2}", row.ratio_vs_rsm) } else { "–".into() };
+        s += &format!("{:.1} | {:.1} | {:.2} | {ratio} |", row.median_ms, row.p95_ms, row.fps);
         for p in &passes {
             s += &row.passes_ms.get(*p).map(|t| format!(" {t:.1} |")).unwrap_or(" – |".into());
         }

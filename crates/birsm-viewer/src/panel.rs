@@ -109,7 +109,7 @@ pub struct PanelState {
 pub const HISTORY: usize = 120;
 
 /// Pass names in frame order, which also fixes their colours in the graph.
-const PASS_ORDER: [&str; 15] = birsm::renderer::PASS_NAMES;
+const PASS_ORDER: [&str; 16] = birsm::renderer::PASS_NAMES;
 
 fn pass_colour(name: &str) -> Color32 {
     const PALETTE: [Color32; PASS_ORDER.len()] = [
@@ -124,6 +124,7 @@ fn pass_colour(name: &str) -> Color32 {
         Color32::from_rgb(160, 220, 120),
         Color32::from_rgb(190, 140, 90),
         Color32::from_rgb(255, 160, 120),
+        Color32::from_rgb(255, 200, 170),
         Color32::from_rgb(150, 110, 230),
         Color32::from_rgb(120, 230, 220),
         Color32::from_rgb(200, 200, 255),

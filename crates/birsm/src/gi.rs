@@ -22,7 +22,7 @@ use crate::settings::{validate_size, IndirectOn, RenderSettings, Technique};
 use crate::techniques::birsm::bounce::bounce_settings;
 use crate::techniques::birsm::gpu::{BirsmPasses, BirsmResources};
 use crate::techniques::birsm::opacity::{opacity_resolution, Opacity};
-use crate::techniques::birsm::{BirsmSettings, SceneVolume};
+use crate::techniques::birsm::{BirsmSettings, GatherResolution, SceneVolume};
 use crate::techniques::lpv::gpu::{LpvPasses, LpvResources};
 use crate::techniques::lpv::{LpvGrid, LpvSettings};
 use crate::techniques::rsm::gpu::RsmResources;
@@ -810,6 +810,9 @@ impl Gi {
                 }
                 // Gather from the light volume (or the ambient cube).
                 rec.pass("birsm_gather", |e| b.encode_gather(e, &self.birsm, out, filter.0, resolution));
+                if resolution == GatherResolution::Half {
+                    rec.pass("birsm_upsample", |e| b.encode_upsample(e, &self.birsm, out));
+                }
             }
             Resources::Lpv(l) => {
                 // Injection (and the geometry volume) → propagation.

@@ -23,7 +23,7 @@ use std::sync::Arc;
 
 /// Every pass the frame recipe can run, in frame order, by the name
 /// [`Renderer::last_frame_passes`] and the per-pass timings use.
-pub const PASS_NAMES: [&str; 15] = [
+pub const PASS_NAMES: [&str; 16] = [
     "shadow",
     "rsm",
     "gbuffer",
@@ -35,6 +35,7 @@ pub const PASS_NAMES: [&str; 15] = [
     "birsm_cube",
     "bounce",
     "birsm_gather",
+    "birsm_upsample",
     "lpv_inject",
     "lpv_propagate",
     "lpv_gather",

@@ -269,7 +269,10 @@ fn a_static_light_skips_injection_and_propagation() {
     assert!(first.contains(&"rsm") && first.contains(&"inject") && first.contains(&"propagate"), "{first:?}");
     frame.scene.camera.position += Vec3::new(40.0, -20.0, 30.0);
     frame.render().unwrap();
-    assert_eq!(frame.renderer.last_frame_passes(), ["gbuffer", "lighting", "birsm_gather", "composite"]);
+    assert_eq!(
+        frame.renderer.last_frame_passes(),
+        ["gbuffer", "lighting", "birsm_gather", "birsm_upsample", "composite"]
+    );
     let cached = frame.read_linear().unwrap();
     let mut moved = scene.clone();
     moved.camera = frame.scene.camera;
@@ -281,7 +284,10 @@ fn a_static_light_skips_injection_and_propagation() {
     trilinear.birsm.filter = VolumeFilter::Trilinear;
     frame.renderer.set_settings(trilinear.clone()).unwrap();
     frame.render().unwrap();
-    assert_eq!(frame.renderer.last_frame_passes(), ["gbuffer", "lighting", "birsm_gather", "composite"]);
+    assert_eq!(
+        frame.renderer.last_frame_passes(),
+        ["gbuffer", "lighting", "birsm_gather", "birsm_upsample", "composite"]
+    );
     let mut moved = scene.clone();
     moved.camera = frame.scene.camera;
     let fresh = render(&gpu, moved, trilinear.clone(), (64, 64)).read_linear().unwrap();
@@ -319,7 +325,10 @@ fn a_static_light_skips_injection_and_propagation() {
     );
     frame.scene.camera.position += Vec3::new(-10.0, 5.0, 0.0);
     frame.render().unwrap();
-    assert_eq!(frame.renderer.last_frame_passes(), ["gbuffer", "lighting", "birsm_gather", "composite"]);
+    assert_eq!(
+        frame.renderer.last_frame_passes(),
+        ["gbuffer", "lighting", "birsm_gather", "birsm_upsample", "composite"]
+    );
     let fresh = render(&gpu, frame.scene.clone(), two, (64, 64)).read_linear().unwrap();
     assert_eq!(frame.read_linear().unwrap(), fresh, "the cached bounces differ from a fresh render");
 }

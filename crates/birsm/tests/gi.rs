@@ -146,9 +146,9 @@ fn bad_host_input_is_an_error() {
         gi.encode(&mut encoder, &camera, &scene.lights, &out).unwrap();
         gpu.queue.submit([encoder.finish()]);
         let expected: &[&str] = if frame == 0 {
-            &["rsm", "inject", "mips", "propagate", "birsm_cube", "birsm_gather"]
+            &["rsm", "inject", "mips", "propagate", "birsm_cube", "birsm_gather", "birsm_upsample"]
         } else {
-            &["birsm_gather"]
+            &["birsm_gather", "birsm_upsample"]
         };
         assert_eq!(gi.last_passes(), expected, "frame {frame}");
     }

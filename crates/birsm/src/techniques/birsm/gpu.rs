@@ -548,7 +548,8 @@ impl BirsmResources {
         }
     }
 
-    /// Records the gather into `out`.
+    /// Records the gather into `out` (at half resolution: into the half-resolution targets,
+    /// for [`Self::encode_upsample`]).
     pub fn encode_gather(
         &self,
         encoder: &mut wgpu::CommandEncoder,
@@ -559,8 +560,18 @@ impl BirsmResources {
     ) {
         let cubic = filter == VolumeFilter::Cubic;
         let (frame, volume) = (&self.gather_frame_group, &self.gather_volume_group);
-        let half = (resolution == GatherResolution::Half).then_some((&self.half.0, &self.half.1));
+        let half = (resolution == GatherResolution::Half).then_some(&self.half.0);
         passes.gather.encode(encoder, out, frame, volume, cubic, self.stages.cube.is_some(), half);
+    }
+
+    /// Records the upsample of a half-resolution gather into `out`.
+    pub fn encode_upsample(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        passes: &BirsmPasses,
+        out: &wgpu::TextureView,
+    ) {
+        passes.gather.encode_upsample(encoder, out, &self.gather_frame_group, &self.half.1);
     }
 }
 

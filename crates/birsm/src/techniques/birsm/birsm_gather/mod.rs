@@ -208,9 +208,8 @@ impl BirsmGatherPass {
     }
 
     /// Records the gather into `out`, with the tricubic reconstruction when `cubic`, from the
-    /// ambient cube (`volume` from [`Self::bind_cube`]) when `cube`; with `half` (the
-    /// half-resolution target and its [`Self::bind_half`] group) at half resolution, then the
-    /// upsample into `out`.
+    /// ambient cube (`volume` from [`Self::bind_cube`]) when `cube`; with `half`, into the
+    /// half-resolution targets instead, for [`Self::encode_upsample`].
     #[allow(clippy::too_many_arguments)]
     pub fn encode(
         &self,
@@ -220,7 +219,7 @@ impl BirsmGatherPass {
         volume: &wgpu::BindGroup,
         cubic: bool,
         cube: bool,
-        half: Option<(&HalfTargets, &wgpu::BindGroup)>,
+        half: Option<&HalfTargets>,
     ) {
         let pipeline = &self.pipelines[half.is_some() as usize][cube as usize][cubic as usize];
         match half {
@@ -231,7 +230,7 @@ impl BirsmGatherPass {
                 &[frame, volume],
                 &[out],
             ),
-            Some((targets, group)) => {
+            Some(targets) => {
                 let views = [&targets.irradiance.view, &targets.plane.view];
                 crate::passes::draw_fullscreen(
                     encoder,
@@ -240,14 +239,25 @@ impl BirsmGatherPass {
                     &[frame, volume],
                     &views,
                 );
-                crate::passes::draw_fullscreen(
-                    encoder,
-                    "birsm_gather_upsample_pass",
-                    &self.upsample,
-                    &[frame, group],
-                    &[out],
-                );
             }
         }
+    }
+
+    /// Records the upsample of the half-resolution samples (their [`Self::bind_half`] group)
+    /// into `out`.
+    pub fn encode_upsample(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        out: &wgpu::TextureView,
+        frame: &wgpu::BindGroup,
+        half: &wgpu::BindGroup,
+    ) {
+        crate::passes::draw_fullscreen(
+            encoder,
+            "birsm_gather_upsample_pass",
+            &self.upsample,
+            &[frame, half],
+            &[out],
+        );
     }
 }
