@@ -37,6 +37,9 @@ use wgpu::util::DeviceExt;
 /// alpha 1 where the gather ran. Render-attachment usage.
 pub const OUTPUT_FORMAT: wgpu::TextureFormat = INDIRECT_FORMAT;
 
+/// Texels (vec4) per row of [`Gi::light_table`]: one light view's [`LIGHT_VIEW_STRIDE`] bytes.
+pub const LIGHT_TABLE_WIDTH: u32 = (LIGHT_VIEW_STRIDE / 16) as u32;
+
 /// The camera as the GI reads it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GiCamera {
@@ -494,6 +497,8 @@ pub struct Gi {
     lpv: LpvPasses,
     /// The light views' parameter blocks ([`LightUniform`], [`LIGHT_VIEW_STRIDE`] apart).
     light: wgpu::Buffer,
+    /// The same blocks as a texture, a row per view ([`Gi::light_table`]).
+    light_table: crate::passes::Target,
     last_lights: Vec<LightUniform>,
     /// Which RSM layers this frame redraws (set by `prepare`), and how many the last frame drew.
     rsm_redraw: Vec<bool>,
@@ -544,6 +549,13 @@ impl Gi {
             usage: crate::passes::PARAMS_USAGE,
             mapped_at_creation: false,
         });
+        let light_table = crate::passes::Target::new(
+            device,
+            "birsm_light_table",
+            (LIGHT_TABLE_WIDTH, MAX_LIGHT_VIEWS as u32),
+            wgpu::TextureFormat::Rgba32Float,
+            wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        );
         let light_view = LightView::new(device, geometry, &light, settings.rsm.resolution)?;
         light_view.check(settings)?;
         let mut gi = Self {
@@ -555,6 +567,7 @@ impl Gi {
             birsm: BirsmPasses::new(device),
             lpv: LpvPasses::new(device),
             light,
+            light_table,
             last_lights: vec![bytemuck::Zeroable::zeroed()],
             rsm_redraw: vec![true],
             rsm_views_drawn: 0,
@@ -741,6 +754,16 @@ impl Gi {
         let s = &self.settings;
         let views = LightUniform::views(lights, &bounds, s.shadow_map_resolution(), &s.shadow);
         self.queue.write_buffer(&self.light, 0, bytemuck::cast_slice(&views));
+        self.queue.write_texture(
+            self.light_table.texture.as_image_copy(),
+            bytemuck::cast_slice(&views),
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(LIGHT_VIEW_STRIDE as u32),
+                rows_per_image: None,
+            },
+            wgpu::Extent3d { width: LIGHT_TABLE_WIDTH, height: views.len() as u32, depth_or_array_layers: 1 },
+        );
         let shadowed = s.indirect_on == IndirectOn::Shadowed;
         let (flux_scale, size) = (views[0].flux_scale(), self.frame.size);
         let (eye, pixel_angle) = (camera.position, camera.pixel_angle(size.1));
@@ -880,6 +903,15 @@ impl Gi {
     /// [`LIGHT_VIEW_STRIDE`] bytes), written by [`Gi::prepare`].
     pub fn light_buffer(&self) -> &wgpu::Buffer {
         &self.light
+    }
+
+    /// The same blocks as an `Rgba32Float` texture, [`LIGHT_TABLE_WIDTH`] texels a row, a row
+    /// per light view (`passes/lighting/lighting.wgsl` `light_view`). A full-screen pass that
+    /// reads every view at every pixel reads it here: lavapipe loads a storage buffer lane by
+    /// lane with bounds checks, which made the direct light's pass 4.5× as slow as reading
+    /// constants (docs/bench.md).
+    pub fn light_table(&self) -> &wgpu::TextureView {
+        &self.light_table.view
     }
 
     /// The light views of the last [`Gi::prepare`], in the order of the RSM's layers.

@@ -380,12 +380,5 @@ fn bind_lighting(
         Some(rsm) => (&rsm.depth.view, &rsm.shadow_sampler),
         None => (&shadow.depth.view, &shadow.sampler),
     };
-    passes.lighting.bind(
-        device,
-        targets.gbuffer.views(),
-        view,
-        sampler,
-        gi.light_buffer(),
-        &uniforms.lighting,
-    )
+    passes.lighting.bind(device, targets.gbuffer.views(), view, sampler, gi.light_table(), &uniforms.lighting)
 }

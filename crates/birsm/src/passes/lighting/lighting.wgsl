@@ -16,10 +16,36 @@ struct LightingParams {
 @group(0) @binding(2) var gbuffer_albedo: texture_2d<f32>;
 @group(0) @binding(3) var shadow_map: texture_depth_2d_array;
 @group(0) @binding(4) var shadow_sampler: sampler_comparison;
-@group(0) @binding(5) var<storage, read> lights: array<Light>;
+// The light views, a row of 16 texels each: the bytes of `Light` (gi.rs `Gi::light_table`).
+@group(0) @binding(5) var light_table: texture_2d<f32>;
 @group(0) @binding(6) var<storage, read> params: LightingParams;
 
 const INV_PI: f32 = 0.31830988618379067;
+
+// Light view v from the table: texel i of row v is vec4 i of `Light` (its padding is not read).
+fn light_view(v: u32) -> Light {
+    let row = i32(v);
+    var light: Light;
+    light.view_proj = view_proj(v);
+    light.position = textureLoad(light_table, vec2<i32>(4, row), 0);
+    light.direction = textureLoad(light_table, vec2<i32>(5, row), 0);
+    light.color = textureLoad(light_table, vec2<i32>(6, row), 0);
+    light.spot = textureLoad(light_table, vec2<i32>(7, row), 0);
+    light.shadow = textureLoad(light_table, vec2<i32>(8, row), 0);
+    light.shadow2 = textureLoad(light_table, vec2<i32>(9, row), 0);
+    light.view = textureLoad(light_table, vec2<i32>(10, row), 0);
+    return light;
+}
+
+fn view_proj(v: u32) -> mat4x4<f32> {
+    let row = i32(v);
+    return mat4x4<f32>(
+        textureLoad(light_table, vec2<i32>(0, row), 0),
+        textureLoad(light_table, vec2<i32>(1, row), 0),
+        textureLoad(light_table, vec2<i32>(2, row), 0),
+        textureLoad(light_table, vec2<i32>(3, row), 0),
+    );
+}
 
 @fragment
 fn fs_main(in: FullscreenOut) -> @location(0) vec4<f32> {
@@ -36,15 +62,16 @@ fn fs_main(in: FullscreenOut) -> @location(0) vec4<f32> {
     // One iteration per light: a point light's six faces follow each other from face 0, of
     // which only the one holding x is read (a loop over all six views would run every face's
     // shadow lookup on a CPU rasteriser, which executes both sides of a branch).
-    let views = u32(lights[0].view.x);
+    let views = u32(textureLoad(light_table, vec2<i32>(10, 0), 0).x);
     var next = 0u;
     while next < views {
         var v = next;
-        var light = lights[v];
+        var light = light_view(v);
         next += 1u;
         if light_is_point_face(light) {
+            // The six faces differ in their view-projection alone (uniforms.rs `LightUniform::views`).
             v += cube_face(shadow_point(light, x, n) - light.position.xyz);
-            light = lights[v];
+            light.view_proj = view_proj(v);
             next += 5u;
         }
         let l = light_dir_from(light, x);

@@ -4,7 +4,7 @@
 //! (`shaders/light.wgsl`).
 //!
 //! Input: the G-buffer, the light views' depth maps (one layer each: the shadow maps or the
-//! RSM's depth), the light buffer (every view), [`LightingParams`].
+//! RSM's depth), the light table (every view, [`crate::gi::Gi::light_table`]), [`LightingParams`].
 //! Output: a `Rgba32Float` target of linear radiance with the shadow mask `V` in alpha.
 
 use super::gbuffer::GBufferViews;
@@ -61,7 +61,7 @@ impl LightingPass {
                     ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
                     count: None,
                 },
-                super::params_entry(5, fragment),
+                super::texture_entry(5, fragment),
                 super::params_entry(6, fragment),
             ],
         });
@@ -85,7 +85,7 @@ impl LightingPass {
         gbuffer: GBufferViews<'_>,
         shadow_map: &wgpu::TextureView,
         shadow_sampler: &wgpu::Sampler,
-        light: &wgpu::Buffer,
+        light_table: &wgpu::TextureView,
         params: &wgpu::Buffer,
     ) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -97,7 +97,7 @@ impl LightingPass {
                 super::view_entry(2, gbuffer.albedo),
                 super::view_entry(3, shadow_map),
                 wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::Sampler(shadow_sampler) },
-                super::buffer_entry(5, light),
+                super::view_entry(5, light_table),
                 super::buffer_entry(6, params),
             ],
         })
