@@ -628,6 +628,7 @@ impl Gi {
             Resources::Rsm(r) => {
                 *r = RsmResources::new(
                     d,
+                    &self.queue,
                     &self.rsm_gather,
                     &self.settings.rsm,
                     self.light_view.views(),
@@ -671,6 +672,7 @@ impl Gi {
             Technique::Direct => Resources::Direct,
             Technique::Rsm => Resources::Rsm(RsmResources::new(
                 d,
+                &self.queue,
                 &self.rsm_gather,
                 &s.rsm,
                 self.light_view.views(),

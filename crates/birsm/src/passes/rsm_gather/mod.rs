@@ -16,6 +16,10 @@ use crate::shaders;
 /// Format of the indirect image and of the low-resolution irradiance.
 pub const INDIRECT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 
+/// Samples per row of the sample-pattern texture (`[du, dv, weight, 0]` per texel, sample i at
+/// (i mod PATTERN_ROW, i / PATTERN_ROW); WGSL `PATTERN_ROW` in `rsm_kernel.wgsl`).
+pub const PATTERN_ROW: u32 = 64;
+
 /// Mirror of WGSL `RsmGatherParams`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -101,7 +105,7 @@ impl RsmGatherPass {
                 super::layers_entry(0, fragment),
                 super::layers_entry(1, fragment),
                 super::layers_entry(2, fragment),
-                super::storage_entry(3, fragment),
+                texture_entry(3, fragment),
             ],
         });
         let lowres_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -151,7 +155,7 @@ impl RsmGatherPass {
         &self,
         device: &wgpu::Device,
         rsm: RsmViews<'_>,
-        pattern: &wgpu::Buffer,
+        pattern: &wgpu::TextureView,
     ) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("birsm_rsm_gather_rsm_bind_group"),
@@ -160,7 +164,7 @@ impl RsmGatherPass {
                 super::view_entry(0, rsm.position),
                 super::view_entry(1, rsm.normal),
                 super::view_entry(2, rsm.flux),
-                super::buffer_entry(3, pattern),
+                super::view_entry(3, pattern),
             ],
         })
     }

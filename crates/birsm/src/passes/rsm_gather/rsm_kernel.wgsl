@@ -26,7 +26,9 @@ struct RsmGatherParams {
 @group(1) @binding(1) var rsm_normal: texture_2d_array<f32>;
 @group(1) @binding(2) var rsm_flux: texture_2d_array<f32>;
 // [du, dv, weight, 0] per sample: offset in RSM uv, weight in texels.
-@group(1) @binding(3) var<storage, read> pattern: array<vec4<f32>>;
+// Sample i at texel (i mod PATTERN_ROW, i / PATTERN_ROW) (rsm_gather/mod.rs `PATTERN_ROW`).
+@group(1) @binding(3) var pattern: texture_2d<f32>;
+const PATTERN_ROW: u32 = 64u;
 
 const PI: f32 = 3.141592653589793;
 
@@ -75,7 +77,7 @@ fn rsm_view_irradiance(light: Light, layer: u32, params: RsmGatherParams, x: vec
     let uv = rsm_uv(light, x);
     let fres = f32(res);
     for (var i = 0u; i < params.samples; i++) {
-        let s = pattern[i];
+        let s = textureLoad(pattern, vec2<i32>(vec2<u32>(i % PATTERN_ROW, i / PATTERN_ROW)), 0);
         let t = (uv + s.xy) * fres;
         if any(t < vec2<f32>(0.0)) || any(t >= vec2<f32>(fres)) {
             continue;

@@ -5,7 +5,7 @@
 use super::{sample_pattern, RsmSettings};
 use crate::passes::gbuffer::GBufferViews;
 use crate::passes::rsm::RsmViews;
-use crate::passes::rsm_gather::{LowresTargets, RsmGatherParams, RsmGatherPass};
+use crate::passes::rsm_gather::{LowresTargets, RsmGatherParams, RsmGatherPass, PATTERN_ROW};
 use wgpu::util::DeviceExt;
 
 /// What the `rsm` technique allocates for one RSM, settings and frame size (the sample pattern
@@ -24,8 +24,10 @@ pub struct RsmResources {
 impl RsmResources {
     /// Allocates and binds the gather of `rsm` for `settings` (validated) into a frame with
     /// `gbuffer` and the shadow mask `direct`; `light` is the light's parameter block.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         device: &wgpu::Device,
+        queue: &wgpu::Queue,
         pass: &RsmGatherPass,
         settings: &RsmSettings,
         rsm: RsmViews<'_>,
@@ -33,11 +35,29 @@ impl RsmResources {
         gbuffer: GBufferViews<'_>,
         direct: &wgpu::TextureView,
     ) -> Self {
-        let pattern = sample_pattern(settings.samples, settings.radius, settings.resolution);
-        let pattern = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("birsm_rsm_gather_pattern"),
-            contents: bytemuck::cast_slice(&pattern),
-            usage: wgpu::BufferUsages::STORAGE,
+        // A texture, not a storage buffer: lavapipe loads a storage buffer lane by lane with
+        // bounds checks, which cost more than the sample's three RSM reads.
+        let mut texels = sample_pattern(settings.samples, settings.radius, settings.resolution);
+        let rows = texels.len().div_ceil(PATTERN_ROW as usize).max(1);
+        texels.resize(rows * PATTERN_ROW as usize, [0.0; 4]);
+        let pattern = device.create_texture_with_data(
+            queue,
+            &wgpu::TextureDescriptor {
+                label: Some("birsm_rsm_gather_pattern"),
+                size: wgpu::Extent3d { width: PATTERN_ROW, height: rows as u32, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba32Float,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            bytemuck::cast_slice(&texels),
+        );
+        let pattern = pattern.create_view(&wgpu::TextureViewDescriptor {
+            label: Some("birsm_rsm_gather_pattern_view"),
+            ..Default::default()
         });
         let params = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("birsm_rsm_gather_params"),
