@@ -222,25 +222,11 @@ impl BirsmGatherPass {
         half: Option<&HalfTargets>,
     ) {
         let pipeline = &self.pipelines[half.is_some() as usize][cube as usize][cubic as usize];
-        match half {
-            None => crate::passes::draw_fullscreen(
-                encoder,
-                "birsm_gather_pass",
-                pipeline,
-                &[frame, volume],
-                &[out],
-            ),
-            Some(targets) => {
-                let views = [&targets.irradiance.view, &targets.plane.view];
-                crate::passes::draw_fullscreen(
-                    encoder,
-                    "birsm_gather_half_pass",
-                    pipeline,
-                    &[frame, volume],
-                    &views,
-                );
-            }
-        }
+        let (label, views) = match half {
+            None => ("birsm_gather_pass", vec![out]),
+            Some(t) => ("birsm_gather_half_pass", vec![&t.irradiance.view, &t.plane.view]),
+        };
+        crate::passes::draw_fullscreen(encoder, label, pipeline, &[frame, volume], &views);
     }
 
     /// Records the upsample of the half-resolution samples (their [`Self::bind_half`] group)
