@@ -398,6 +398,24 @@ fn crafted_bad_models_give_clear_errors() {
             )],
             "requires the glTF extension KHR_draco_mesh_compression",
         ),
+        // Component types the gltf reader has no arm for (it panicked with "entered unreachable
+        // code"; found by tests/fuzz.rs).
+        (
+            "float-indices",
+            vec![(
+                "m.gltf",
+                triangle_gltf(None, TRI, [0, 1, 2], |d| d["accessors"][1]["componentType"] = 5126.into()),
+            )],
+            "indices: accessor of Scalar F32, where glTF allows Scalar of [U8, U16, U32]",
+        ),
+        (
+            "byte-positions",
+            vec![(
+                "m.gltf",
+                triangle_gltf(None, TRI, [0, 1, 2], |d| d["accessors"][0]["componentType"] = 5121.into()),
+            )],
+            "positions: accessor of Vec3 U8, where glTF allows Vec3 of [F32]",
+        ),
         (
             "escape",
             vec![("m.gltf", triangle_gltf(Some("../outside.bin"), TRI, [0, 1, 2], |_| {}))],

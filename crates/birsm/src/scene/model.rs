@@ -449,6 +449,25 @@ fn check_accessor(a: &gltf::Accessor, buffers: &[Vec<u8>], what: &str) -> Result
         .ok_or_else(|| format!("{what}: accessor of {} elements overruns its buffer view", a.count()))
 }
 
+/// The component types and shape the `gltf` reader accepts for an attribute (it panics on any
+/// other: `unreachable!` in `Reader::read_indices` and `read_tex_coords`, wrong-size reads in
+/// `read_positions`).
+fn check_accessor_type(
+    a: &gltf::Accessor,
+    what: &str,
+    types: &[gltf::accessor::DataType],
+    dimensions: gltf::accessor::Dimensions,
+) -> Result<(), String> {
+    if !types.contains(&a.data_type()) || a.dimensions() != dimensions {
+        return Err(format!(
+            "{what}: accessor of {:?} {:?}, where glTF allows {dimensions:?} of {types:?}",
+            a.dimensions(),
+            a.data_type()
+        ));
+    }
+    Ok(())
+}
+
 fn gltf_primitive(
     prim: &gltf::Primitive,
     buffers: &[Vec<u8>],
@@ -460,12 +479,24 @@ fn gltf_primitive(
     let positions_accessor =
         prim.get(&gltf::Semantic::Positions).ok_or_else(|| format!("primitive '{name}' has no positions"))?;
     check_accessor(&positions_accessor, buffers, &name)?;
+    use gltf::accessor::{DataType, Dimensions};
+    check_accessor_type(
+        &positions_accessor,
+        &format!("primitive '{name}' positions"),
+        &[DataType::F32],
+        Dimensions::Vec3,
+    )?;
     if positions_accessor.count() > limits.max_vertices {
         return Err(format!("primitive '{name}' has more than {} vertices", limits.max_vertices));
     }
     for semantic in [gltf::Semantic::Normals, gltf::Semantic::TexCoords(0)] {
         if let Some(a) = prim.get(&semantic) {
             check_accessor(&a, buffers, &name)?;
+            let (types, dimensions): (&[DataType], _) = match semantic {
+                gltf::Semantic::Normals => (&[DataType::F32], Dimensions::Vec3),
+                _ => (&[DataType::U8, DataType::U16, DataType::F32], Dimensions::Vec2),
+            };
+            check_accessor_type(&a, &format!("primitive '{name}' {semantic:?}"), types, dimensions)?;
             if a.count() != positions_accessor.count() {
                 return Err(format!(
                     "primitive '{name}': {semantic:?} has {} elements for {} positions",
@@ -477,6 +508,8 @@ fn gltf_primitive(
     }
     if let Some(a) = prim.indices() {
         check_accessor(&a, buffers, &name)?;
+        let types = [DataType::U8, DataType::U16, DataType::U32];
+        check_accessor_type(&a, &format!("primitive '{name}' indices"), &types, Dimensions::Scalar)?;
         if a.count() / 3 > limits.max_triangles {
             return Err(format!("primitive '{name}' has more than {} triangles", limits.max_triangles));
         }
