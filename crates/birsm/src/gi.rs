@@ -909,9 +909,9 @@ impl Gi {
 
     /// The same blocks as an `Rgba32Float` texture, [`LIGHT_TABLE_WIDTH`] texels a row, a row
     /// per light view (`passes/lighting/lighting.wgsl` `light_view`). A full-screen pass that
-    /// reads every view at every pixel reads it here: lavapipe loads a storage buffer lane by
-    /// lane with bounds checks, which made the direct light's pass 4.5× as slow as reading
-    /// constants (docs/bench.md).
+    /// reads every view at every pixel reads it here: lavapipe loads a storage buffer at a
+    /// per-pixel index lane by lane with bounds checks; read from the buffer, the direct light's
+    /// pass took 228–237 ms on `cornell` against 87–107 ms from this texture (docs/bench.md).
     pub fn light_table(&self) -> &wgpu::TextureView {
         &self.light_table.view
     }

@@ -449,9 +449,9 @@ fn check_accessor(a: &gltf::Accessor, buffers: &[Vec<u8>], what: &str) -> Result
         .ok_or_else(|| format!("{what}: accessor of {} elements overruns its buffer view", a.count()))
 }
 
-/// The component types and shape the `gltf` reader accepts for an attribute (it panics on any
-/// other: `unreachable!` in `Reader::read_indices` and `read_tex_coords`, wrong-size reads in
-/// `read_positions`).
+/// The component types and shape the `gltf` reader accepts for an attribute: on others it
+/// panics (`unreachable!` in `Reader::read_indices` and `read_tex_coords`) or reads the bytes
+/// as f32s (`read_positions`, `read_normals`).
 fn check_accessor_type(
     a: &gltf::Accessor,
     what: &str,
@@ -489,13 +489,13 @@ fn gltf_primitive(
     if positions_accessor.count() > limits.max_vertices {
         return Err(format!("primitive '{name}' has more than {} vertices", limits.max_vertices));
     }
-    for semantic in [gltf::Semantic::Normals, gltf::Semantic::TexCoords(0)] {
+    let attributes: [(_, &[DataType], _); 2] = [
+        (gltf::Semantic::Normals, &[DataType::F32], Dimensions::Vec3),
+        (gltf::Semantic::TexCoords(0), &[DataType::U8, DataType::U16, DataType::F32], Dimensions::Vec2),
+    ];
+    for (semantic, types, dimensions) in attributes {
         if let Some(a) = prim.get(&semantic) {
             check_accessor(&a, buffers, &name)?;
-            let (types, dimensions): (&[DataType], _) = match semantic {
-                gltf::Semantic::Normals => (&[DataType::F32], Dimensions::Vec3),
-                _ => (&[DataType::U8, DataType::U16, DataType::F32], Dimensions::Vec2),
-            };
             check_accessor_type(&a, &format!("primitive '{name}' {semantic:?}"), types, dimensions)?;
             if a.count() != positions_accessor.count() {
                 return Err(format!(

@@ -69,7 +69,8 @@ fn fs_main(in: FullscreenOut) -> @location(0) vec4<f32> {
         var light = light_view(v);
         next += 1u;
         if light_is_point_face(light) {
-            // The six faces differ in their view-projection alone (uniforms.rs `LightUniform::views`).
+            // Of what this pass reads, the six faces differ in their view-projection alone
+            // (uniforms.rs `LightUniform::views`).
             v += cube_face(shadow_point(light, x, n) - light.position.xyz);
             light.view_proj = view_proj(v);
             next += 5u;
