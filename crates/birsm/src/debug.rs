@@ -142,7 +142,8 @@ pub enum DebugView {
     RsmFlux,
     /// The RSM's normals.
     RsmNormals,
-    /// BIRSM's slice images (mip 2), one row per family ([`slice_montage`]).
+    /// BIRSM's slice images (level 2, or their first level where that is coarser), one row per
+    /// family ([`slice_montage`]).
     Slices,
     /// A cross-section of each family's BIRSM light volume ([`volume_sections`]).
     Volume,
@@ -207,11 +208,13 @@ pub fn debug_image(frame: &crate::offscreen::Offscreen, view: DebugView) -> crat
             unit(layer_grid(HdrImage { width: res, height, pixels }))
         }
         DebugView::Slices => {
-            let (Some(stacks), Some(b)) = (frame.read_birsm_slices(2)?, frame.renderer.birsm_resources())
+            // Level 2, or the images' first level where that is coarser.
+            let level = frame.birsm_first_slice_level().unwrap_or(0).max(2);
+            let (Some(stacks), Some(b)) = (frame.read_birsm_slices(level)?, frame.renderer.birsm_resources())
             else {
                 return Err(needs("birsm"));
             };
-            slice_montage(&stacks, b.stages.slices.slices, (b.stages.slices.resolution >> 2).max(1))
+            slice_montage(&stacks, b.stages.slices.slices, (b.settings.slice_resolution >> level).max(1))
         }
         DebugView::Volume => {
             let (Some(volume), Some(b)) = (frame.read_birsm_volume()?, frame.renderer.birsm_resources())

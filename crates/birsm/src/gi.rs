@@ -1084,13 +1084,23 @@ mod tests {
             mirror!(
                 "InjectParams",
                 InjectParams,
-                [volume_min, volume_inv_size, slices, resolution, dominant, rsm_resolution, scale, moments]
+                [
+                    volume_min,
+                    volume_inv_size,
+                    slices,
+                    resolution,
+                    dominant,
+                    rsm_resolution,
+                    scale,
+                    moments,
+                    grid
+                ]
             ),
             mirror!("ResolveParams", ResolveParams, [slices, resolution, negative, axis, scale, aspect]),
             mirror!(
                 "PropagateParams",
                 PropagateParams,
-                [axis, negative, slices, transfers, sizes, opacity, groups]
+                [axis, negative, slices, transfers, sizes, opacity, groups, images]
             ),
             mirror!("CubeParams", CubeParams, [family_scale, aspect, cells, normal, hemisphere, cube_pad]),
             mirror!(

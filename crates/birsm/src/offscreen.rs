@@ -152,19 +152,40 @@ impl Offscreen {
             .collect())
     }
 
-    /// BIRSM's slice images at mip `level`, per family (`None` unless the technique is birsm).
+    /// BIRSM's slice images at slice level `level`, per family (`None` unless the technique is
+    /// birsm); an error below the images' first level
+    /// ([`crate::techniques::birsm::injection_level`], [`Self::birsm_first_slice_level`]).
     pub fn read_birsm_slices(&self, level: u32) -> Result<Option<[Vec<[f32; 4]>; 6]>> {
         let Some(b) = self.renderer.birsm_resources() else { return Ok(None) };
-        self.read_families(&b.stages.slices.flux.textures, level, b.stages.slices.slices).map(Some)
+        let mip = self.slice_mip(level)?;
+        self.read_families(&b.stages.slices.flux.textures, mip, b.stages.slices.slices).map(Some)
     }
 
-    /// BIRSM's moment slice images at mip `level`, per family (`None` unless the technique is
-    /// birsm with [`crate::techniques::birsm::BirsmSettings::directional`]).
+    /// The first slice level BIRSM's slice images hold (`None` unless the technique is birsm):
+    /// levels below it are never read, so never made.
+    pub fn birsm_first_slice_level(&self) -> Option<u32> {
+        self.renderer.birsm_resources().map(|b| b.stages.slices.first_level)
+    }
+
+    /// The texture mip of slice level `level`.
+    fn slice_mip(&self, level: u32) -> Result<u32> {
+        let first = self.birsm_first_slice_level().unwrap_or(0);
+        level.checked_sub(first).ok_or_else(|| {
+            Error::Readback(format!(
+                "slice level {level} is not made: the slice images start at level {first}"
+            ))
+        })
+    }
+
+    /// BIRSM's moment slice images at slice level `level`, per family (`None` unless the
+    /// technique is birsm with [`crate::techniques::birsm::BirsmSettings::directional`]), as
+    /// [`Self::read_birsm_slices`].
     pub fn read_birsm_slice_moments(&self, level: u32) -> Result<Option<[Vec<[f32; 4]>; 6]>> {
         let Some(b) = self.renderer.birsm_resources().filter(|b| b.settings.directional) else {
             return Ok(None);
         };
-        self.read_families(&b.stages.slices.moments.textures, level, b.stages.slices.slices).map(Some)
+        let mip = self.slice_mip(level)?;
+        self.read_families(&b.stages.slices.moments.textures, mip, b.stages.slices.slices).map(Some)
     }
 
     /// BIRSM's moment volumes per family, like [`Self::read_birsm_volume`] (`None` without

@@ -36,8 +36,11 @@ fn injection_conserves_the_rsm_flux() {
         let settings = birsm_settings(BirsmSettings { injection, ..small() }, 128);
         let frame = render(&gpu, scene, settings, (32, 32));
         let rsm_total: Vec3 = frame.read_rsm_vpls().unwrap().iter().map(|v| v.flux).sum();
-        let slices = frame.read_birsm_slices(0).unwrap().unwrap();
-        let slice_total: Vec3 = slices.iter().flatten().map(|t| Vec3::new(t[0], t[1], t[2])).sum();
+        // The images' first level holds the mean of its level-0 texels.
+        let first = frame.birsm_first_slice_level().unwrap();
+        let slices = frame.read_birsm_slices(first).unwrap().unwrap();
+        let slice_total: Vec3 = slices.iter().flatten().map(|t| Vec3::new(t[0], t[1], t[2])).sum::<Vec3>()
+            * 4f32.powi(first as i32);
         assert!(rsm_total.min_element() > 1.0, "the RSM is dark: {rsm_total}");
         let err = (slice_total / rsm_total - Vec3::ONE).abs().max_element();
         assert!(err < 0.005, "{injection:?}: slices {slice_total} vs RSM {rsm_total}");
@@ -73,8 +76,11 @@ fn gpu_matches_the_golden_model() {
     let mut stacks = reference::inject_rsm(&vpls, 64, &volume, b);
     reference::build_mips(&mut stacks);
     // Relative, plus a little of the channel's largest value, plus three f16 subnormal steps.
-    let close =
-        |gpu: f32, cpu: f32, scale: f32| (gpu - cpu).abs() <= 2e-3 * cpu.abs() + 1e-3 * scale + 1.8e-7;
+    // Each mip level rounds to f16 again: slice level `first + m` gets m × 2^-10 more.
+    let mip_rounding = std::cell::Cell::new(0.0f32);
+    let close = |gpu: f32, cpu: f32, scale: f32| {
+        (gpu - cpu).abs() <= (2e-3 + mip_rounding.get()) * cpu.abs() + 1e-3 * scale + 1.8e-7
+    };
     // `loose` channels are differences of nearly equal sums (the variance L·σ² = M2 − |M1|²/L),
     // which amplify the f16 rounding of their inputs: up to 3 % of their largest value.
     let compare = |what: &str,
@@ -101,9 +107,15 @@ fn gpu_matches_the_golden_model() {
     };
     let widen = |t: &[f32; 3]| [t[0], t[1], t[2], 0.0];
     let moments = stacks.moments.as_ref().expect("moments are injected by default");
-    for level in [0u32, 2, 5] {
+    // From the first level the images hold (level 1 here: `injection_level`) to the last.
+    let first = frame.birsm_first_slice_level().unwrap();
+    assert_eq!(first, stacks.flux[0].first_level as u32);
+    assert!(first > 0, "the test covers injection into a level above 0");
+    assert!(frame.read_birsm_slices(first - 1).is_err(), "level {} is not made", first - 1);
+    for level in [first, first + 2, 5] {
         let gpu_slices = frame.read_birsm_slices(level).unwrap().unwrap();
-        let l = level as usize;
+        let l = (level - first) as usize;
+        mip_rounding.set(l as f32 / 1024.0);
         compare(
             &format!("slices level {level}"),
             &gpu_slices,
@@ -114,6 +126,7 @@ fn gpu_matches_the_golden_model() {
         let gpu_moments = frame.read_birsm_slice_moments(level).unwrap().unwrap();
         compare(&format!("moments level {level}"), &gpu_moments, &|f| moments[f].levels[l].clone(), 4, 4);
     }
+    mip_rounding.set(0.0);
     let opacity = Opacity::build(&scene.triangles(), &volume, b);
     let volumes: [FamilyVolume; 6] = reference::propagate(&stacks, Some(&opacity), &volume, b);
     for (f, v) in volumes.iter().enumerate() {

@@ -5,7 +5,7 @@
 
 use super::opacity::Opacity;
 use super::reference::{family_irradiance_scale, fixed_point_scale, transfer_lods};
-use super::{merge_cells, transfer_groups};
+use super::{injection_level, merge_cells, transfer_groups};
 use super::{
     moment_aspect, moment_unit, BirsmSettings, GatherResolution, Injection, Receiver, SceneVolume,
     VolumeFilter, MOMENT_SCALE_DIVISOR,
@@ -116,7 +116,8 @@ impl LightStages {
         vpls: RsmViews<'_>,
         vpl_bound: u32,
     ) -> Self {
-        let slices = SliceImages::new(device, settings);
+        let first_level = injection_level(&volume, settings);
+        let slices = SliceImages::new(device, settings, first_level);
         let light = LightVolume::new(device, settings);
         let scene_opacity = opacity.filter(|_| settings.occlusion);
         // The opacity grid's resolution, the slice-image level its level 0 is, and its levels
@@ -140,15 +141,16 @@ impl LightStages {
             rsm_resolution: vpls.resolution,
             scale: [scale, moment_scale, 0.0, 0.0],
             moments: (aspect / unit).extend(0.0).to_array(),
+            grid: [slices.resolution, first_level, 0, 0],
         };
         let inject_buffer = uniform(device, "birsm_inject_params", bytemuck::bytes_of(&inject_params));
         let resolve_buffers: [wgpu::Buffer; 6] = std::array::from_fn(|f| {
             let p = ResolveParams {
                 slices: settings.slices,
-                resolution: settings.slice_resolution,
+                resolution: slices.resolution,
                 negative: (f % 2) as u32,
                 axis: (f / 2) as u32,
-                scale: [scale, moment_scale, unit, 0.0],
+                scale: [scale, moment_scale, unit, 0.25f32.powi(first_level as i32)],
                 aspect: aspect.extend(slices.sparse() as u32 as f32).to_array(),
             };
             uniform(device, "birsm_inject_resolve_params", bytemuck::bytes_of(&p))
@@ -179,6 +181,7 @@ impl LightStages {
                 ],
                 opacity: opacity_grid,
                 groups: planes.families[f],
+                images: [first_level, slices.resolution, 0, 0],
             };
             uniform(device, "birsm_propagate_params", bytemuck::bytes_of(&p))
         });

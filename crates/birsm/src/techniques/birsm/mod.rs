@@ -257,7 +257,9 @@ impl BirsmSettings {
         }
     }
 
-    /// Bytes of one axis's injection buffer (both signs, [`Self::injection_words`] u32 each).
+    /// An upper bound on the bytes of one axis's injection buffer (both signs,
+    /// [`Self::injection_words`] u32 each): R² texels a slice; the buffer allocated has the
+    /// texels of [`injection_level`], a quarter as many per level.
     pub fn injection_buffer_bytes(&self) -> u64 {
         2 * self.slices as u64 * (self.slice_resolution as u64).pow(2) * self.injection_words() as u64 * 4
     }
@@ -484,8 +486,39 @@ pub fn transfer_groups(lods: &[f32], settings: &BirsmSettings) -> Vec<TransferGr
 /// block's spread, second order in its extent — nothing the propagation can see while the
 /// block is within half a texel of the levels it reads.
 pub fn merge_cells(volume: &SceneVolume, settings: &BirsmSettings) -> u32 {
+    settings.slice_resolution >> finest_level(volume, settings)
+}
+
+/// The finest mip level any transfer reads: min over the axes of ⌊lod_a(1)⌋.
+fn finest_level(volume: &SceneVolume, settings: &BirsmSettings) -> u32 {
     let finest = (0..3).map(|a| transfer_lod(volume, settings, a, 1).floor() as u32).min().unwrap_or(0);
-    settings.slice_resolution >> finest.min(settings.mip_levels() - 1)
+    finest.min(settings.mip_levels() - 1)
+}
+
+/// The slice-image level L that injection writes directly: the slice images hold levels
+/// L … log2 R only (R >> L texels per side at their finest), because the propagation reads
+/// nothing finer. Two reasons, both exact:
+/// - no transfer reads a level below the finest one, [`finest_level`];
+/// - the transfer groups at the volume's texels (`resolution` V, [`transfer_groups`]) read at
+///   the V² texel centres, and there a bilinear read of level L_V − 1 (L_V = log2(R / V), V a
+///   power of two) falls exactly between 2 × 2 texels: it *is* level L_V's box average. Coarser
+///   groups read levels above L_V + 1. So where the finest level is L_V − 1, the images start
+///   at L_V (`propagate.wgsl` reads level max(l, L)).
+///
+/// Injection still splats each VPL bilinearly over level 0's texels (the light moves
+/// continuously); it only sums those shares into the level-L texels they fall in
+/// (`inject.wgsl`), which reproduces level 0's box-filtered mips. With the default's R = 128
+/// and N = 32, L = 2: 32² texels instead of 128², and a VPL's in-plane splat reaches one texel
+/// of level 2 per axis three times in four, so it adds about 1.6 texels' sums instead of 4.
+pub fn injection_level(volume: &SceneVolume, settings: &BirsmSettings) -> u32 {
+    let finest = finest_level(volume, settings);
+    let v = settings.volume_resolution();
+    let volume_level = (settings.slice_resolution / v).trailing_zeros();
+    if v.is_power_of_two() && finest + 1 == volume_level {
+        volume_level
+    } else {
+        finest
+    }
 }
 
 /// Moments are kept in *moment space*: the scene box centred on the origin and scaled by its

@@ -39,36 +39,47 @@ pub fn fixed_point_scale(vpl_count: u32) -> f32 {
     ((u32::MAX as f64) / (vpl_count as f64 + 1.0)).floor() as f32
 }
 
-/// The slice images of one family: `levels[l]` holds N layers of (R >> l)² texels of C
-/// channels. Flux stacks (C = 3) hold RGB flux per level-0 texel (scaled units); moment stacks
-/// (C = 4) the moment-space first moments Σ L·q (x, y, z) and the in-plane second moment
-/// Σ L·(q_u² + q_v²) of the same light, L = r + g + b.
+/// The slice images of one family: `levels[m]` holds N layers of (R >> (L + m))² texels of C
+/// channels, slice level L + m, from the first level L that injection writes
+/// ([`super::injection_level`]). Flux stacks (C = 3) hold RGB flux per level-0 texel (scaled
+/// units); moment stacks (C = 4) the moment-space first moments Σ L·q (x, y, z) and the in-plane
+/// second moment Σ L·(q_u² + q_v²) of the same light, L = r + g + b, per level-0 texel alike.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SliceStack<const C: usize = 3> {
     /// Slices N.
     pub layers: usize,
-    /// Level-0 resolution R.
+    /// The first level L.
+    pub first_level: usize,
+    /// Level L's resolution, R >> L.
     pub resolution: usize,
-    /// Mip levels, finest first.
+    /// Levels L, L + 1, …, finest first.
     pub levels: Vec<Vec<[f32; C]>>,
 }
 
 impl<const C: usize> SliceStack<C> {
-    fn new(layers: usize, resolution: usize, mip_levels: usize) -> Self {
+    fn new(layers: usize, first_level: usize, resolution: usize, mip_levels: usize) -> Self {
         let levels = (0..mip_levels).map(|l| vec![[0.0; C]; layers * (resolution >> l).pow(2)]).collect();
-        Self { layers, resolution, levels }
+        Self { layers, first_level, resolution, levels }
     }
 
-    /// Texel (x, y) of `layer` at `level`.
+    /// The last level, log2 R.
+    pub fn last_level(&self) -> usize {
+        self.first_level + self.levels.len() - 1
+    }
+
+    /// Texel (x, y) of `layer` at slice level `level` (≥ L).
     pub fn get(&self, level: usize, layer: usize, x: usize, y: usize) -> [f32; C] {
-        let s = self.resolution >> level;
-        self.levels[level][(layer * s + y) * s + x]
+        let m = level - self.first_level;
+        let s = self.resolution >> m;
+        self.levels[m][(layer * s + y) * s + x]
     }
 
-    /// Bilinear read at uv ∈ \[0,1\]², texel centres at (i + ½)/S, zero outside the plane: light
-    /// spread beyond the scene box's side is lost, as it would be in the walls there.
+    /// Bilinear read at uv ∈ \[0,1\]² of slice level `level` (≥ L), texel centres at (i + ½)/S,
+    /// zero outside the plane: light spread beyond the scene box's side is lost, as it would be
+    /// in the walls there.
     pub fn bilinear(&self, level: usize, layer: usize, u: f32, v: f32) -> [f32; C] {
-        bilinear_zero(self.resolution >> level, u, v, |x, y| self.get(level, layer, x, y))
+        let s = self.resolution >> (level - self.first_level);
+        bilinear_zero(s, u, v, |x, y| self.get(level, layer, x, y))
     }
 }
 
@@ -215,21 +226,56 @@ pub fn inject_rsm(rsm: &[Vpl], side: usize, volume: &SceneVolume, settings: &Bir
     inject(&vpls, volume, settings, texels)
 }
 
-/// Step 2: scatter the VPLs into the six families' level-0 slice images (and allocate the mip
-/// levels, filled by [`build_mips`]), for an RSM of `rsm_texels` texels (the fixed-point
-/// scale). Each VPL's share of each axis ([`axis_weight`]) is splatted linearly over the two
-/// nearest slices and bilinearly over the four nearest texels (centres at (i + ½)/N and
-/// (i + ½)/R). With [`BirsmSettings::directional`], the share's luminance L = r + g + b also
-/// adds L·o and L·(o_u² + o_v²), o its moment-space offset from the texel's centre in units of
-/// [`moment_unit`] (fixed point, two's complement for the signed ones), which the resolve turns
-/// into absolute moments.
+/// Step 2: scatter the VPLs into the six families' slice images at their first level
+/// [`super::injection_level`] (and allocate the coarser levels, filled by [`build_mips`]), for
+/// an RSM of `rsm_texels` texels (the fixed-point scale): [`inject_at`] that level.
 pub fn inject(vpls: &[Vpl], volume: &SceneVolume, settings: &BirsmSettings, rsm_texels: u32) -> Slices {
-    let (n, r) = (settings.slices as usize, settings.slice_resolution as usize);
+    inject_at(vpls, volume, settings, rsm_texels, super::injection_level(volume, settings))
+}
+
+/// Step 2 into slice images that start at level `first_level`. Each VPL's share of each axis
+/// ([`axis_weight`]) is splatted linearly over the two nearest slices and bilinearly over the
+/// four nearest level-0 texels (centres at (i + ½)/N and (i + ½)/R); those shares are summed
+/// into the level-`first_level` texels they lie in, each holding the mean of its level-0
+/// texels (so `first_level` 0, then [`build_mips`], gives the same levels). With
+/// [`BirsmSettings::directional`], the share's luminance L = r + g + b also adds L·o and
+/// L·(o_u² + o_v²), o its moment-space offset from the centre of the texel it is summed into in
+/// units of [`moment_unit`] (fixed point, two's complement for the signed ones), which the
+/// resolve turns into absolute moments.
+pub fn inject_at(
+    vpls: &[Vpl],
+    volume: &SceneVolume,
+    settings: &BirsmSettings,
+    rsm_texels: u32,
+    first_level: u32,
+) -> Slices {
+    let (n, full) = (settings.slices as usize, settings.slice_resolution as usize);
+    let (shift, r) = (first_level as usize, full >> first_level);
     let scale = fixed_point_scale(rsm_texels);
     let moment_scale = scale / MOMENT_SCALE_DIVISOR;
     let aspect = moment_aspect(volume);
     let unit = moment_unit(settings);
+    let area = 0.25f32.powi(first_level as i32);
     let mut acc = vec![vec![[0u32; 7]; n * r * r]; 6];
+    // The two cells nearest to normalized coordinate c of `count` and their linear weights,
+    // clamped to the grid (as inject.wgsl `split`).
+    let split = |c: f32, count: usize| {
+        let x = c * count as f32 - 0.5;
+        let x0 = x.floor();
+        let clamp = |i: f32| (i as i64).clamp(0, count as i64 - 1) as usize;
+        [(clamp(x0), 1.0 - (x - x0)), (clamp(x0 + 1.0), x - x0)]
+    };
+    // The level-0 split mapped to the first level's texels, merged where both lie in one (as
+    // inject.wgsl `split_plane`).
+    let split_plane = |c: f32| {
+        let [(i0, w0), (i1, w1)] = split(c, full);
+        let (i0, i1) = (i0 >> shift, i1 >> shift);
+        if i0 == i1 {
+            [(i0, w0 + w1), (i1, 0.0)]
+        } else {
+            [(i0, w0), (i1, w1)]
+        }
+    };
     for vpl in vpls.iter().filter(|v| v.flux.max_element() > 0.0) {
         let p = volume.normalize(vpl.position);
         for axis in 0..3 {
@@ -241,17 +287,14 @@ pub fn inject(vpls: &[Vpl], volume: &SceneVolume, settings: &BirsmSettings, rsm_
             let (u, v) = plane_axes(axis);
             // Linear splat along the slice axis and bilinear in the plane: a VPL's flux moves
             // continuously between texels as the VPL moves, so the light volume does too.
-            let split = |c: f32, count: usize| {
-                let x = c * count as f32 - 0.5;
-                let x0 = x.floor();
-                let clamp = |i: f32| (i as i64).clamp(0, count as i64 - 1) as usize;
-                [(clamp(x0), 1.0 - (x - x0)), (clamp(x0 + 1.0), x - x0)]
-            };
             let f = family(axis, vpl.normal[axis] < 0.0);
             for (j, wj) in split(p[axis], n) {
-                for (iv, wv) in split(p[v], r) {
-                    for (iu, wu) in split(p[u], r) {
+                for (iv, wv) in split_plane(p[v]) {
+                    for (iu, wu) in split_plane(p[u]) {
                         let w = wj * wv * wu;
+                        if w <= 0.0 {
+                            continue;
+                        }
                         let texel = &mut acc[f][(j * r + iv) * r + iu];
                         for (t, flux) in texel.iter_mut().zip(share.to_array()) {
                             *t = t.wrapping_add((flux * w * scale + 0.5) as u32);
@@ -275,18 +318,18 @@ pub fn inject(vpls: &[Vpl], volume: &SceneVolume, settings: &BirsmSettings, rsm_
             }
         }
     }
-    let levels = settings.mip_levels() as usize;
+    let levels = (settings.mip_levels() - first_level) as usize;
     let flux = std::array::from_fn(|f| {
-        let mut stack = SliceStack::new(n, r, levels);
+        let mut stack = SliceStack::new(n, shift, r, levels);
         for (out, a) in stack.levels[0].iter_mut().zip(&acc[f]) {
-            *out = std::array::from_fn(|c| to_f16(a[c] as f32 / scale));
+            *out = std::array::from_fn(|c| to_f16(a[c] as f32 / scale * area));
         }
         stack
     });
     let moments = settings.directional.then(|| {
         std::array::from_fn(|f| {
             let (axis, (u, v)) = (f / 2, plane_axes(f / 2));
-            let mut stack = SliceStack::<4>::new(n, r, levels);
+            let mut stack = SliceStack::<4>::new(n, shift, r, levels);
             for (i, (out, a)) in stack.levels[0].iter_mut().zip(&acc[f]).enumerate() {
                 let (iu, iv, j) = (i % r, (i / r) % r, i / (r * r));
                 let mut centre = Vec3::ZERO;
@@ -301,7 +344,7 @@ pub fn inject(vpls: &[Vpl], volume: &SceneVolume, settings: &BirsmSettings, rsm_
                 let second = lum * (c[u] * c[u] + c[v] * c[v])
                     + 2.0 * unit * (c[u] * m1[u] + c[v] * m1[v])
                     + unit * unit * m2;
-                *out = [first.x, first.y, first.z, second].map(to_f16);
+                *out = [first.x, first.y, first.z, second].map(|m| to_f16(m * area));
             }
             stack
         })
@@ -319,8 +362,9 @@ pub fn build_mips(slices: &mut Slices) {
             for layer in 0..stack.layers {
                 for y in 0..s {
                     for x in 0..s {
-                        let c = [(0, 0), (1, 0), (0, 1), (1, 1)]
-                            .map(|(dx, dy)| stack.get(l - 1, layer, 2 * x + dx, 2 * y + dy));
+                        let c = [(0, 0), (1, 0), (0, 1), (1, 1)].map(|(dx, dy)| {
+                            stack.get(stack.first_level + l - 1, layer, 2 * x + dx, 2 * y + dy)
+                        });
                         next[(layer * s + y) * s + x] =
                             std::array::from_fn(|i| to_f16(0.25 * (c[0][i] + c[1][i] + c[2][i] + c[3][i])));
                     }
@@ -466,7 +510,7 @@ pub fn transfer<const C: usize>(
     transmittance: &dyn Fn(usize) -> f32,
 ) -> [f32; C] {
     let n = stack.layers as i64;
-    let max_level = stack.levels.len() - 1;
+    let max_level = stack.last_level();
     let mut sum = [0.0f32; C];
     for k in ks {
         let lod = lods[k as usize - 1];
@@ -478,7 +522,9 @@ pub fn transfer<const C: usize>(
         let base = lod.floor();
         let frac = lod - base;
         let reads: [[f32; C]; 4] = std::array::from_fn(|i| {
-            stack.bilinear((base as usize + i).min(max_level), source as usize, u, v)
+            // Levels below the first are read as it: exact at the volume's texel centres, where
+            // the groups that read them sit (`super::injection_level`).
+            stack.bilinear((base as usize + i).clamp(stack.first_level, max_level), source as usize, u, v)
         });
         let t = transmittance(k as usize);
         for (i, a) in KERNEL_WEIGHTS.iter().enumerate() {
@@ -767,6 +813,77 @@ mod tests {
         assert!(cub < 1.5, "the cubic bends smoothly there ({cub})");
     }
 
+    /// Injecting at [`super::super::injection_level`] gives the slice levels and the light
+    /// volume that injecting at level 0 and mip-mapping gives (to f16 rounding): on a cube box,
+    /// where level L_V − 1 collapses onto L_V; on a flat box and with a slice count that is no
+    /// power of two, where the images start at the finest level read.
+    #[test]
+    fn injecting_at_the_first_level_read_changes_nothing() {
+        let vpls: Vec<Vpl> = (0..600)
+            .map(|i| {
+                let t = i as f32 * 0.618;
+                Vpl {
+                    position: Vec3::new(t.fract(), (t * 1.7).fract(), (t * 2.3).fract()),
+                    normal: Vec3::new(t.sin(), t.cos(), (t * 0.3).sin()).normalize(),
+                    flux: Vec3::new(0.5, 0.25, 0.125) * (1.0 + t.fract()),
+                }
+            })
+            .collect();
+        let base = BirsmSettings { occlusion: false, ..Default::default() };
+        let flat = SceneVolume { min: Vec3::ZERO, size: Vec3::new(2.0, 1.0, 2.0) };
+        let cases = [
+            (
+                unit_volume(),
+                BirsmSettings { slices: 16, transfers: 16, slice_resolution: 64, ..base.clone() },
+                2,
+            ),
+            (flat, BirsmSettings { slices: 16, transfers: 16, slice_resolution: 128, ..base.clone() }, 1),
+            (unit_volume(), BirsmSettings { slices: 24, transfers: 24, slice_resolution: 64, ..base }, 1),
+        ];
+        // Channels from `loose` on are differences of nearly equal sums (the volume's L·σ²),
+        // which amplify the f16 rounding of their inputs (as in the GPU's golden-model test).
+        fn close<const C: usize>(what: &str, a: &[[f32; C]], b: &[[f32; C]], loose: usize) {
+            assert_eq!(a.len(), b.len(), "{what}");
+            for c in 0..C {
+                let max =
+                    a.iter().map(|t| t[c].abs()).fold(0.0, f32::max) * if c >= loose { 30.0 } else { 1.0 };
+                for (i, (x, y)) in a.iter().zip(b).enumerate() {
+                    let tolerance = 4e-3 * x[c].abs() + 2e-3 * max + 1e-6;
+                    assert!(
+                        (x[c] - y[c]).abs() <= tolerance,
+                        "{what} texel {i} channel {c}: {} vs {}",
+                        x[c],
+                        y[c]
+                    );
+                }
+            }
+        }
+        for (volume, settings, level) in cases {
+            let l = super::super::injection_level(&volume, &settings);
+            assert_eq!(l, level, "{settings:?}");
+            let mut fine = inject_at(&vpls, &volume, &settings, 4096, 0);
+            build_mips(&mut fine);
+            let mut coarse = inject(&vpls, &volume, &settings, 4096);
+            build_mips(&mut coarse);
+            let l = l as usize;
+            for f in 0..6 {
+                assert_eq!(coarse.flux[f].levels.len() + l, fine.flux[f].levels.len());
+                for m in 0..coarse.flux[f].levels.len() {
+                    let what = format!("{settings:?} family {f} level {}", l + m);
+                    close(&what, &fine.flux[f].levels[l + m], &coarse.flux[f].levels[m], 3);
+                    let (a, b) = (&fine.moments.as_ref().unwrap()[f], &coarse.moments.as_ref().unwrap()[f]);
+                    close(&format!("{what} moments"), &a.levels[l + m], &b.levels[m], 4);
+                }
+            }
+            let (a, b) =
+                (propagate(&fine, None, &volume, &settings), propagate(&coarse, None, &volume, &settings));
+            for f in 0..6 {
+                close(&format!("{settings:?} volume {f}"), &a[f].texels[..], &b[f].texels[..], 3);
+                close(&format!("{settings:?} volume moments {f}"), &a[f].moments[..], &b[f].moments[..], 4);
+            }
+        }
+    }
+
     #[test]
     fn injection_conserves_flux_and_mips_preserve_it() {
         let volume = unit_volume();
@@ -786,12 +903,13 @@ mod tests {
             let s = BirsmSettings { injection, ..settings.clone() };
             let mut stacks = inject(&vpls, &volume, &s, 64 * 64);
             build_mips(&mut stacks);
-            for level in 0..s.mip_levels() as usize {
+            let first = stacks.flux[0].first_level;
+            for level in first..s.mip_levels() as usize {
                 let texels_per_level0 = 4f32.powi(level as i32);
                 let sum: Vec3 = stacks
                     .flux
                     .iter()
-                    .flat_map(|st| st.levels[level].iter())
+                    .flat_map(|st| st.levels[level - first].iter())
                     .map(|t| Vec3::from(*t) * texels_per_level0)
                     .sum();
                 assert!(

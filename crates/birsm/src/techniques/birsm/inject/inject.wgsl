@@ -1,7 +1,9 @@
 // BIRSM injection (thesis §3.3, eqs. 3.3-3.5; docs/birsm.md "The method in short", step 2): every lit RSM texel adds its flux to
 // the slices of the families of its normal around p_a·N, at texels around (p_u·R, p_v·R), p being
 // its position in the scene's normalized [0,1]³ box (splatted linearly over the two nearest
-// slices and bilinearly over the four nearest texels, where the thesis took the one it falls in). `weighted`: shares
+// slices and bilinearly over the four nearest texels, where the thesis took the one it falls in).
+// Those level-0 shares are summed into the level-L texels they lie in: the slice images start at
+// level L (techniques/birsm/mod.rs `injection_level`; the propagation reads nothing finer). `weighted`: shares
 // n_a² to family sign(n_a)·a of each axis; `dominant`: all to the axis of the largest |n_a|.
 // Integer atomics in fixed point make the scatter exact and order-independent: the sum over all
 // slice texels equals the RSM's flux up to rounding, and repeated frames are bit-identical.
@@ -28,6 +30,9 @@ struct InjectParams {
     scale: vec4<f32>,
     // xyz: moment-space aspect (size / max size) divided by the moment unit.
     moments: vec4<f32>,
+    // x: the texels written per side, R >> L; y: the level L they are
+    // (techniques/birsm/mod.rs `injection_level`).
+    grid: vec4<u32>,
 };
 
 // The RSM (or the merged RSM), a layer per light view: invocation z reads layer z.
@@ -58,6 +63,20 @@ fn split(c: f32, count: u32) -> Split {
     out.index[1] = u32(clamp(i32(x0) + 1, 0, hi));
     out.weight[0] = 1.0 - (x - x0);
     out.weight[1] = x - x0;
+    return out;
+}
+
+// The level-0 split of in-plane coordinate c, its two texels mapped to the level-L texels they
+// lie in; where both lie in one, it takes the whole share (weight 1 and 0).
+fn split_plane(c: f32) -> Split {
+    var out = split(c, params.resolution);
+    let shift = params.grid.y;
+    out.index[0] = out.index[0] >> shift;
+    out.index[1] = out.index[1] >> shift;
+    if out.index[0] == out.index[1] {
+        out.weight[0] = out.weight[0] + out.weight[1];
+        out.weight[1] = 0.0;
+    }
     return out;
 }
 
@@ -97,7 +116,7 @@ fn cs_inject(@builtin(global_invocation_id) id: vec3<u32>) {
     let p = (textureLoad(rsm_position, texel, layer, 0).xyz - params.volume_min.xyz) * params.volume_inv_size.xyz;
     let n = textureLoad(rsm_normal, texel, layer, 0).xyz;
     let slices = params.slices;
-    let r = params.resolution;
+    let r = params.grid.x;
     // Ties go to the first axis (the golden model does the same).
     var dominant = 0u;
     if abs(n.z) > max(abs(n.x), abs(n.y)) {
@@ -117,12 +136,16 @@ fn cs_inject(@builtin(global_invocation_id) id: vec3<u32>) {
         // Linear splat over the two nearest slices, bilinear over the four nearest texels: the
         // injected light moves continuously with the VPL (no popping as it crosses a slice).
         let sj = split(p[axis], slices);
-        let su = split(p[(axis + 1u) % 3u], r);
-        let sv = split(p[(axis + 2u) % 3u], r);
+        let su = split_plane(p[(axis + 1u) % 3u]);
+        let sv = split_plane(p[(axis + 2u) % 3u]);
         for (var a = 0u; a < 2u; a++) {
             for (var b = 0u; b < 2u; b++) {
                 for (var c = 0u; c < 2u; c++) {
                     let share = w * sj.weight[a] * sv.weight[b] * su.weight[c];
+                    // Zero shares add nothing (most are the merged split's second texel).
+                    if share <= 0.0 {
+                        continue;
+                    }
                     let words = select(3u, 7u, DIRECTIONAL);
                     let index = (((sign * slices + sj.index[a]) * r + sv.index[b]) * r + su.index[c]) * words;
                     let value = vec3<u32>(flux * share * params.scale.x + 0.5);

@@ -65,16 +65,19 @@ impl SliceArray {
 pub struct SliceImages {
     /// Slices N per family.
     pub slices: u32,
-    /// Level-0 resolution R.
+    /// The slice-image level L of the textures' mip 0 ([`super::injection_level`]): mip m is
+    /// level L + m, R >> (L + m) texels per side.
+    pub first_level: u32,
+    /// Mip 0's resolution, R >> L.
     pub resolution: u32,
-    /// Mip levels.
+    /// Mips: levels L … log2 R.
     pub mip_levels: u32,
     /// Whether the moments are injected ([`BirsmSettings::directional`]).
     pub directional: bool,
     /// Fixed-point sums per axis, `[sign][slice][v][u][word]` u32, 3 or 7 words a texel
     /// ([`BirsmSettings::injection_words`]).
     pub accumulators: [wgpu::Buffer; 3],
-    /// The flux: R × R × N per family, full mip chain.
+    /// The flux: (R >> L)² × N per family, mips down to 1 × 1.
     pub flux: SliceArray,
     /// The moments (moment space: Σ L·q in RGB, Σ L·(q_u² + q_v²) in alpha), same shape; a
     /// 1 × 1 placeholder that no shader reads without [`BirsmSettings::directional`].
@@ -93,13 +96,15 @@ impl SliceImages {
 }
 
 impl SliceImages {
-    /// Allocates the slices for `settings` (validated).
-    pub fn new(device: &wgpu::Device, settings: &BirsmSettings) -> Self {
-        let (n, r, mips) = (settings.slices, settings.slice_resolution, settings.mip_levels());
+    /// Allocates the slices for `settings` (validated), from level `first_level` up
+    /// ([`super::injection_level`]).
+    pub fn new(device: &wgpu::Device, settings: &BirsmSettings, first_level: u32) -> Self {
+        let n = settings.slices;
+        let (r, mips) = (settings.slice_resolution >> first_level, settings.mip_levels() - first_level);
         let accumulators = std::array::from_fn(|a| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(&format!("birsm_inject_accumulator_{}", ["x", "y", "z"][a])),
-                size: settings.injection_buffer_bytes(),
+                size: settings.injection_buffer_bytes() >> (2 * first_level),
                 usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             })
@@ -121,6 +126,7 @@ impl SliceImages {
         });
         Self {
             slices: n,
+            first_level,
             resolution: r,
             mip_levels: mips,
             directional: settings.directional,
@@ -206,7 +212,7 @@ pub struct InjectParams {
     pub volume_inv_size: [f32; 4],
     /// Slices N.
     pub slices: u32,
-    /// Slice resolution R.
+    /// Slice resolution R (level 0, which each VPL is splatted over).
     pub resolution: u32,
     /// 1 = dominant-axis injection (the thesis).
     pub dominant: u32,
@@ -216,6 +222,8 @@ pub struct InjectParams {
     pub scale: [f32; 4],
     /// Moment-space aspect / moment unit.
     pub moments: [f32; 4],
+    /// The texels written: [R >> L, L ([`super::injection_level`]), 0, 0].
+    pub grid: [u32; 4],
 }
 
 /// Mirror of WGSL `ResolveParams`.
@@ -224,13 +232,14 @@ pub struct InjectParams {
 pub struct ResolveParams {
     /// Slices N.
     pub slices: u32,
-    /// Slice resolution R.
+    /// The slice images' finest resolution, R >> L.
     pub resolution: u32,
     /// 1 = the family travels along −a.
     pub negative: u32,
     /// Axis a of the family.
     pub axis: u32,
-    /// Fixed-point scale, the moments' scale, the moment unit.
+    /// Fixed-point scale, the moments' scale, the moment unit, 4^−L (a level-L texel holds the
+    /// mean of its level-0 texels).
     pub scale: [f32; 4],
     /// Moment-space aspect; w: 1 when level 0 is zeroed by a copy and empty texels are skipped.
     pub aspect: [f32; 4],

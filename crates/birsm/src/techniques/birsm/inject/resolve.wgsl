@@ -1,5 +1,5 @@
 // BIRSM injection, second half: converts one family's fixed-point sums to floating-point slice
-// images (level 0 of its mip chain): flux per level-0 texel, in the RSM's stored units, and with
+// images (level L, the first of their mip chain): flux per level-0 texel, in the RSM's stored units, and with
 // DIRECTIONAL the absolute moment-space moments of the same light (techniques/birsm/mod.rs
 // `moment_position`): M1 = L·c + h·m1 and M2 = L·(c_u² + c_v²) + 2h·(c_u·m1_u + c_v·m1_v) + h²·m2,
 // c the texel's centre, h the moment unit, m1 and m2 the sums relative to the centre.
@@ -10,12 +10,13 @@
 override DIRECTIONAL: bool = false;
 
 struct ResolveParams {
-    // slices: slices N; resolution: slice resolution R; negative: sign (0 = +axis, 1 = -axis); axis: axis.
+    // slices: slices N; resolution: the images' finest resolution R >> L; negative: sign (0 = +axis, 1 = -axis); axis: axis.
     slices: u32,
     resolution: u32,
     negative: u32,
     axis: u32,
-    // x: fixed-point scale; y: the moments' scale; z: the moment unit h.
+    // x: fixed-point scale; y: the moments' scale; z: the moment unit h; w: 4^-L (a level-L
+    // texel holds the mean of the level-0 texels it covers, as the mips do).
     scale: vec4<f32>,
     // xyz: moment-space aspect (size / max size); w: 1 = level 0 is zeroed, skip empty texels.
     aspect: vec4<f32>,
@@ -40,7 +41,8 @@ fn cs_resolve(@builtin(global_invocation_id) id: vec3<u32>) {
     if params.aspect.w == 1.0 && sums.x + sums.y + sums.z == 0.0 {
         return;
     }
-    let value = sums / params.scale.x;
+    let area = params.scale.w;
+    let value = sums / params.scale.x * area;
     textureStore(slices_out, vec2<i32>(id.xy), i32(id.z), vec4<f32>(value, 0.0));
     if DIRECTIONAL {
         let axis = params.axis;
@@ -61,6 +63,6 @@ fn cs_resolve(@builtin(global_invocation_id) id: vec3<u32>) {
         let h = params.scale.z;
         let first = c * lum + m1 * h;
         let second = lum * (c[u] * c[u] + c[v] * c[v]) + 2.0 * h * (c[u] * m1[u] + c[v] * m1[v]) + h * h * m2;
-        textureStore(moments_out, vec2<i32>(id.xy), i32(id.z), vec4<f32>(first, second));
+        textureStore(moments_out, vec2<i32>(id.xy), i32(id.z), vec4<f32>(first, second) * area);
     }
 }

@@ -215,6 +215,8 @@ pub struct PropagateParams {
     /// Transfer groups, first table entry, 0 (unused), group samples
     /// ([`TransferPlanes::families`]).
     pub groups: [u32; 4],
+    /// The slice images: their first level L, its resolution R >> L, 0, 0 ([`SliceImages`]).
+    pub images: [u32; 4],
 }
 
 /// The propagation pipelines.

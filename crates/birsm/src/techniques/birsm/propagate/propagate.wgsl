@@ -43,6 +43,9 @@ struct PropagateParams {
     // x: transfer groups; y: this axis' first entry in `groups`; z: unused (each family has its
     // own `planes`); w: the family's group samples P = Σ side² · N.
     groups: vec4<u32>,
+    // x: the slice images' first level L (their mip 0; techniques/birsm/mod.rs
+    // `injection_level`); y: its resolution R >> L.
+    images: vec4<u32>,
 };
 
 // One transfer group: x: cells n, plus 1 << 16 for a grid of (n + 1)² nodes at i / n (else the
@@ -67,14 +70,14 @@ struct Texels {
     moments: vec4<f32>,
 };
 
-fn texel(level: u32, layer: i32, c: vec2<i32>, s: i32) -> Texels {
+fn texel(mip: u32, layer: i32, c: vec2<i32>, s: i32) -> Texels {
     var t: Texels;
     if any(c < vec2<i32>(0)) || any(c >= vec2<i32>(s)) {
         return t;
     }
-    t.flux = textureLoad(slices, c, layer, i32(level)).rgb;
+    t.flux = textureLoad(slices, c, layer, i32(mip)).rgb;
     if DIRECTIONAL {
-        t.moments = textureLoad(moment_slices, c, layer, i32(level));
+        t.moments = textureLoad(moment_slices, c, layer, i32(mip));
     }
     return t;
 }
@@ -88,16 +91,18 @@ fn lerp_texels(a: Texels, b: Texels, f: f32) -> Texels {
     return t;
 }
 
+// A bilinear read of slice level `level` (≥ L), zero outside the plane.
 fn bilinear(level: u32, layer: i32, uv: vec2<f32>) -> Texels {
-    let s = i32(params.sizes.x >> level);
+    let mip = level - params.images.x;
+    let s = i32(params.images.y >> mip);
     let x = uv * f32(s) - 0.5;
     let x0 = floor(x);
     let f = x - x0;
     let i0 = vec2<i32>(x0);
-    let a = texel(level, layer, i0, s);
-    let b = texel(level, layer, i0 + vec2<i32>(1, 0), s);
-    let c = texel(level, layer, i0 + vec2<i32>(0, 1), s);
-    let d = texel(level, layer, i0 + vec2<i32>(1, 1), s);
+    let a = texel(mip, layer, i0, s);
+    let b = texel(mip, layer, i0 + vec2<i32>(1, 0), s);
+    let c = texel(mip, layer, i0 + vec2<i32>(0, 1), s);
+    let d = texel(mip, layer, i0 + vec2<i32>(1, 1), s);
     return lerp_texels(lerp_texels(a, b, f.x), lerp_texels(c, d, f.x), f.y);
 }
 
@@ -197,9 +202,11 @@ fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
         let lod = lods[params.sizes.w + u32(k - 1)];
         let base = floor(lod);
         let frac = lod - base;
+        // Levels below L are read as L: at the volume's texel centres, where the groups that
+        // read them sit, that is exact (techniques/birsm/mod.rs `injection_level`).
         var reads: array<Texels, 4>;
         for (var i = 0u; i < 4u; i++) {
-            reads[i] = bilinear(min(u32(base) + i, max_level), source, uv);
+            reads[i] = bilinear(clamp(u32(base) + i, params.images.x, max_level), source, uv);
         }
         var t = 1.0;
         if OCCLUSION {
