@@ -87,7 +87,7 @@ pub struct LightStages {
     resolve_groups: [wgpu::BindGroup; 6],
     mip_groups: [Vec<wgpu::BindGroup>; 6],
     moment_mip_groups: Option<[Vec<wgpu::BindGroup>; 6]>,
-    propagate_groups: [wgpu::BindGroup; 6],
+    propagate_groups: [[wgpu::BindGroup; 2]; 6],
     // Kept alive for the bind groups.
     _buffers: Vec<wgpu::Buffer>,
 }
@@ -181,7 +181,7 @@ impl LightStages {
                 ],
                 opacity: opacity_grid,
                 groups: planes.families[f],
-                images: [first_level, slices.resolution, 0, 0],
+                images: [first_level, slices.resolution, planes.samples[f], 0],
             };
             uniform(device, "birsm_propagate_params", bytemuck::bytes_of(&p))
         });

@@ -264,15 +264,14 @@ impl BirsmSettings {
         2 * self.slices as u64 * (self.slice_resolution as u64).pow(2) * self.injection_words() as u64 * 4
     }
 
-    /// An upper bound on the bytes of one family's buffer of transfer-group sums
-    /// (`techniques/birsm/propagate` `TransferPlanes`): the volume's V² samples per slice and one node
-    /// grid of c + 1 per side for every power of two c below V, 16 bytes a sample (32 with
-    /// moments).
-    pub fn propagation_buffer_bytes(&self) -> u64 {
-        let v = u64::from(self.volume_resolution());
-        let per_slice = v * v
-            + (0..v.ilog2() + 1).map(|i| 1u64 << i).filter(|c| *c < v).map(|c| (c + 1).pow(2)).sum::<u64>();
-        per_slice * u64::from(self.slices) * if self.directional { 32 } else { 16 }
+    /// An upper bound on the size of one family's atlas of transfer-group sums
+    /// (`techniques/birsm/propagate` `TransferPlanes`), texels wide, high and layers: the
+    /// groups side by side, the volume's V per side and one node grid of c + 1 for every power
+    /// of two c below V; a layer per slice, twice as many with moments.
+    pub fn propagation_atlas_size(&self) -> [u32; 3] {
+        let v = self.volume_resolution();
+        let width = v + (0..v.ilog2() + 1).map(|i| 1u32 << i).filter(|c| *c < v).map(|c| c + 1).sum::<u32>();
+        [width, v, self.slices * if self.directional { 2 } else { 1 }]
     }
 
     /// Checks the ranges and the device's limits.
@@ -318,12 +317,12 @@ impl BirsmSettings {
                 self.slices, limits.max_storage_buffer_binding_size
             ));
         }
-        let planes = self.propagation_buffer_bytes();
-        if planes > limits.max_storage_buffer_binding_size || planes > limits.max_buffer_size {
+        let [width, _, layers] = self.propagation_atlas_size();
+        if width > limits.max_texture_dimension_2d || layers > limits.max_texture_array_layers {
             return bad(format!(
-                "BIRSM {} slices of {r}² need {planes}-byte propagation buffers, more than this device's \
-                 max_storage_buffer_binding_size ({})",
-                self.slices, limits.max_storage_buffer_binding_size
+                "BIRSM {} slices need a {width}-texel-wide atlas of {layers} layers for the propagation, \
+                 beyond this device's texture limits ({}, {})",
+                self.slices, limits.max_texture_dimension_2d, limits.max_texture_array_layers
             ));
         }
         if self.slices > limits.max_texture_array_layers || r > limits.max_texture_dimension_2d {
@@ -688,8 +687,8 @@ mod tests {
     }
 
     #[test]
-    fn the_propagation_buffer_bound_holds_for_any_box() {
-        // Every family's group sums fit the bound, for boxes of any aspect (the lods differ per
+    fn the_propagation_atlas_bound_holds_for_any_box() {
+        // Every family's group sums fit the atlas bound, for boxes of any aspect (the lods differ per
         // axis) and sizes whose V is not a power of two.
         for (slices, r) in [(32u32, 128u32), (24, 64), (128, 128), (17, 512), (8, 16)] {
             let s = BirsmSettings { slices, transfers: slices, slice_resolution: r, ..Default::default() };
@@ -697,13 +696,11 @@ mod tests {
                 let volume = SceneVolume { min: Vec3::ZERO, size };
                 for axis in 0..3 {
                     let lods = reference::transfer_lods(&volume, &s, axis);
-                    let samples: u64 =
-                        transfer_groups(&lods, &s).iter().map(|g| u64::from(g.side()).pow(2)).sum();
-                    let bytes = samples * u64::from(slices) * 32;
-                    assert!(
-                        bytes <= s.propagation_buffer_bytes(),
-                        "{slices} slices of {r}², {size}, axis {axis}"
-                    );
+                    let groups = transfer_groups(&lods, &s);
+                    let width: u32 = groups.iter().map(|g| g.side()).sum();
+                    let height = groups.iter().map(|g| g.side()).max().unwrap();
+                    let [w, h, _] = s.propagation_atlas_size();
+                    assert!(width <= w && height <= h, "{slices} slices of {r}², {size}, axis {axis}");
                 }
             }
         }

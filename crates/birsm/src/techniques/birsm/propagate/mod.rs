@@ -146,53 +146,84 @@ impl OpacityTextures {
     }
 }
 
-/// The transfer groups of the three axes and the buffer their sums go to, between the two
+/// Format of the atlas of transfer-group sums.
+pub const PLANES_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+
+/// The transfer groups of the three axes and the atlas their sums go to, between the two
 /// stages of the propagation.
 #[derive(Debug)]
 pub struct TransferPlanes {
-    /// The groups of all axes: (cells | node grid << 16, first k, last k, first sample in the
-    /// family).
+    /// The groups of all axes: (cells | node grid << 16, first k, last k, the group's first
+    /// column in the atlas) and (its first sample in the family's P, 0, 0, 0).
     pub table: wgpu::Buffer,
-    /// The group sums, one buffer per family (vec4 flux and Δ, and moments after each with
-    /// moments), each within [`BirsmSettings::propagation_buffer_bytes`].
-    pub planes: [wgpu::Buffer; 6],
-    /// Per family: [groups, first table entry, 0 (unused), group samples P].
+    /// The group sums, one 2D array texture per family: the groups' sample grids side by
+    /// side, layer j the flux and Δ of receiving slice j, layer N + j its moments (with
+    /// moments); within [`BirsmSettings::propagation_atlas_size`]. A texture, not a storage
+    /// buffer: lavapipe loads a storage buffer at a per-invocation index lane by lane.
+    pub atlases: [wgpu::Texture; 6],
+    /// Their views, written by the first stage.
+    pub views: [wgpu::TextureView; 6],
+    /// Per family: [groups, first table entry, atlas width, atlas height].
     pub families: [[u32; 4]; 6],
+    /// Per family: its group samples P = Σ side² · N, an invocation each in the first stage.
+    pub samples: [u32; 6],
 }
 
 impl TransferPlanes {
     /// Lays out and allocates the sums of `groups` (one list per axis) for `settings`.
     pub fn new(device: &wgpu::Device, settings: &BirsmSettings, groups: &[Vec<TransferGroup>; 3]) -> Self {
-        let n = settings.slices;
-        let stride: u64 = if settings.directional { 2 } else { 1 };
-        let mut table: Vec<[u32; 4]> = Vec::new();
+        let layers = settings.propagation_atlas_size()[2];
+        let mut table: Vec<[[u32; 4]; 2]> = Vec::new();
         let mut families = [[0u32; 4]; 6];
+        let mut samples = [0u32; 6];
         for (a, axis) in groups.iter().enumerate() {
             let first_entry = table.len() as u32;
-            let mut samples = 0u32;
+            let (mut width, mut height, mut sample) = (0u32, 0u32, 0u32);
             for g in axis {
                 // x: cells, and 1 << 16 for a node grid.
-                table.push([g.resolution | (g.nodes as u32) << 16, g.first, g.last, samples]);
-                samples += g.side() * g.side() * n;
+                table.push([
+                    [g.resolution | (g.nodes as u32) << 16, g.first, g.last, width],
+                    [sample, 0, 0, 0],
+                ]);
+                width += g.side();
+                height = height.max(g.side());
+                sample += g.side() * g.side() * settings.slices;
             }
             // Both families of an axis share its table entries.
-            families[2 * a] = [axis.len() as u32, first_entry, 0, samples];
+            families[2 * a] = [axis.len() as u32, first_entry, width.max(1), height.max(1)];
             families[2 * a + 1] = families[2 * a];
+            samples[2 * a] = sample;
+            samples[2 * a + 1] = sample;
         }
         let table = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("birsm_propagate_groups"),
             contents: bytemuck::cast_slice(&table),
             usage: wgpu::BufferUsages::STORAGE,
         });
-        let planes = std::array::from_fn(|f| {
-            device.create_buffer(&wgpu::BufferDescriptor {
+        let atlases: [wgpu::Texture; 6] = std::array::from_fn(|f| {
+            device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(&format!("birsm_propagate_planes_{}", FAMILY_NAMES[f])),
-                size: 16 * u64::from(families[f][3].max(1)) * stride,
-                usage: wgpu::BufferUsages::STORAGE,
-                mapped_at_creation: false,
+                size: wgpu::Extent3d {
+                    width: families[f][2],
+                    height: families[f][3],
+                    depth_or_array_layers: layers,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: PLANES_FORMAT,
+                usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
             })
         });
-        Self { table, planes, families }
+        let views = std::array::from_fn(|f| {
+            atlases[f].create_view(&wgpu::TextureViewDescriptor {
+                label: Some(&format!("birsm_propagate_planes_{}_view", FAMILY_NAMES[f])),
+                dimension: Some(wgpu::TextureViewDimension::D2Array),
+                ..Default::default()
+            })
+        });
+        Self { table, atlases, views, families, samples }
     }
 }
 
@@ -212,10 +243,11 @@ pub struct PropagateParams {
     pub sizes: [u32; 4],
     /// Opacity: resolution R_o, level offset log2(R / R_o), its levels.
     pub opacity: [u32; 4],
-    /// Transfer groups, first table entry, 0 (unused), group samples
+    /// Transfer groups, first table entry, atlas width and height
     /// ([`TransferPlanes::families`]).
     pub groups: [u32; 4],
-    /// The slice images: their first level L, its resolution R >> L, 0, 0 ([`SliceImages`]).
+    /// The slice images: their first level L, its resolution R >> L ([`SliceImages`]); the
+    /// family's group samples P ([`TransferPlanes::samples`]); 0.
     pub images: [u32; 4],
 }
 
@@ -228,6 +260,10 @@ pub struct PropagatePass {
     collect: [wgpu::ComputePipeline; 4],
     /// Layout: slices, lods, params, volume.
     pub layout: wgpu::BindGroupLayout,
+    /// What a stage does not use in place of the planes: the other binding must hold a texture,
+    /// and one texture cannot be bound for writing and reading at once.
+    unused_write: wgpu::TextureView,
+    unused_read: wgpu::TextureView,
 }
 
 impl PropagatePass {
@@ -250,9 +286,39 @@ impl PropagatePass {
                 crate::passes::storage_texture_entry(5, wgpu::TextureViewDimension::D3),
                 crate::passes::texture_entry_dim(6, compute, wgpu::TextureViewDimension::D2Array, false),
                 crate::passes::storage_entry_rw(7, true),
-                crate::passes::storage_entry_rw(8, false),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 8,
+                    visibility: compute,
+                    ty: wgpu::BindingType::StorageTexture {
+                        access: wgpu::StorageTextureAccess::WriteOnly,
+                        format: PLANES_FORMAT,
+                        view_dimension: wgpu::TextureViewDimension::D2Array,
+                    },
+                    count: None,
+                },
+                crate::passes::texture_entry_dim(9, compute, wgpu::TextureViewDimension::D2Array, false),
             ],
         });
+        let unused = |label: &str| {
+            device
+                .create_texture(&wgpu::TextureDescriptor {
+                    label: Some(label),
+                    size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: PLANES_FORMAT,
+                    usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
+                    view_formats: &[],
+                })
+                .create_view(&wgpu::TextureViewDescriptor {
+                    label: Some(&format!("{label}_view")),
+                    dimension: Some(wgpu::TextureViewDimension::D2Array),
+                    ..Default::default()
+                })
+        };
+        let (unused_write, unused_read) =
+            (unused("birsm_propagate_planes_unused_write"), unused("birsm_propagate_planes_unused_read"));
         let module = shaders::module(device, "birsm_propagate_shader", Self::source());
         let pipelines = |entry: &str| -> [wgpu::ComputePipeline; 4] {
             std::array::from_fn(|i| {
@@ -264,10 +330,17 @@ impl PropagatePass {
                 crate::passes::compute_pipeline_with(device, &label, &module, entry, &[&layout], &constants)
             })
         };
-        Self { groups: pipelines("cs_groups"), collect: pipelines("cs_collect"), layout }
+        Self {
+            groups: pipelines("cs_groups"),
+            collect: pipelines("cs_collect"),
+            layout,
+            unused_write,
+            unused_read,
+        }
     }
 
-    /// Bind group of family `f`.
+    /// Bind groups of family `f`: for the first stage (writing the planes) and the second
+    /// (reading them).
     #[allow(clippy::too_many_arguments)]
     pub fn bind(
         &self,
@@ -279,22 +352,26 @@ impl PropagatePass {
         opacity: &OpacityTextures,
         planes: &TransferPlanes,
         f: usize,
-    ) -> wgpu::BindGroup {
-        device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some(&format!("birsm_propagate_bind_group_{}", FAMILY_NAMES[f])),
-            layout: &self.layout,
-            entries: &[
-                view_entry(0, &slices.flux.views[f]),
-                buffer_entry(1, lods),
-                buffer_entry(2, params),
-                view_entry(3, &out.views[f]),
-                view_entry(4, &slices.moments.views[f]),
-                view_entry(5, &out.moment_views[f]),
-                view_entry(6, &opacity.views[f / 2]),
-                buffer_entry(7, &planes.table),
-                buffer_entry(8, &planes.planes[f]),
-            ],
-        })
+    ) -> [wgpu::BindGroup; 2] {
+        let stage = |stage: usize, write: &wgpu::TextureView, read: &wgpu::TextureView| {
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some(&format!("birsm_propagate_bind_group_{}_stage_{stage}", FAMILY_NAMES[f])),
+                layout: &self.layout,
+                entries: &[
+                    view_entry(0, &slices.flux.views[f]),
+                    buffer_entry(1, lods),
+                    buffer_entry(2, params),
+                    view_entry(3, &out.views[f]),
+                    view_entry(4, &slices.moments.views[f]),
+                    view_entry(5, &out.moment_views[f]),
+                    view_entry(6, &opacity.views[f / 2]),
+                    buffer_entry(7, &planes.table),
+                    view_entry(8, write),
+                    view_entry(9, read),
+                ],
+            })
+        };
+        [stage(1, &planes.views[f], &self.unused_read), stage(2, &self.unused_write, &planes.views[f])]
     }
 
     /// Records the transfer of all six families, with moments and occlusion as asked: the group
@@ -304,24 +381,24 @@ impl PropagatePass {
         encoder: &mut wgpu::CommandEncoder,
         out: &LightVolume,
         planes: &TransferPlanes,
-        groups: &[wgpu::BindGroup; 6],
+        groups: &[[wgpu::BindGroup; 2]; 6],
         directional: bool,
         occlusion: bool,
     ) {
         let variant = 2 * directional as usize + occlusion as usize;
         let work: Vec<_> = groups
             .iter()
-            .zip(&planes.families)
-            .map(|(g, family)| {
-                // One invocation per group texel, in rows of at most 65535 workgroups.
-                let workgroups = family[3].div_ceil(64).max(1);
+            .zip(&planes.samples)
+            .map(|(g, samples)| {
+                // One invocation per group sample, in rows of at most 65535 workgroups.
+                let workgroups = samples.div_ceil(64).max(1);
                 let x = workgroups.min(65535);
-                (g, [x, workgroups.div_ceil(x), 1])
+                (&g[0], [x, workgroups.div_ceil(x), 1])
             })
             .collect();
         dispatch(encoder, "birsm_propagate_groups_pass", &self.groups[variant], &work);
         let (v, n) = (out.resolution.div_ceil(4), out.slices.div_ceil(4));
-        let work: Vec<_> = groups.iter().map(|g| (g, [v, v, n])).collect();
+        let work: Vec<_> = groups.iter().map(|g| (&g[1], [v, v, n])).collect();
         dispatch(encoder, "birsm_propagate_collect_pass", &self.collect[variant], &work);
     }
 }

@@ -40,18 +40,20 @@ struct PropagateParams {
     // x: opacity resolution R_o; y: level offset (slice level l reads opacity level l - y); z: its
     // levels.
     opacity: vec4<u32>,
-    // x: transfer groups; y: this axis' first entry in `groups`; z: unused (each family has its
-    // own `planes`); w: the family's group samples P = Σ side² · N.
+    // x: transfer groups; y: this axis' first entry in `groups`; z, w: the width and height of
+    // the family's atlas of group sums (`planes_out`).
     groups: vec4<u32>,
     // x: the slice images' first level L (their mip 0; techniques/birsm/mod.rs
-    // `injection_level`); y: its resolution R >> L.
+    // `injection_level`); y: its resolution R >> L; z: the family's group samples P.
     images: vec4<u32>,
 };
 
 // One transfer group: x: cells n, plus 1 << 16 for a grid of (n + 1)² nodes at i / n (else the
-// volume's n² texel centres); y: first k; z: last k; w: its first sample (within the family's P).
+// volume's n² texel centres); y: first k; z: last k; w: its first column in the atlas.
+// `first`: its first sample within the family's P = Σ side² · N (x; yzw unused).
 struct Group {
     v: vec4<u32>,
+    first: vec4<u32>,
 };
 
 @group(0) @binding(0) var slices: texture_2d_array<f32>;
@@ -62,8 +64,11 @@ struct Group {
 @group(0) @binding(5) var moment_volume: texture_storage_3d<rgba16float, write>;
 @group(0) @binding(6) var opacity: texture_2d_array<f32>;
 @group(0) @binding(7) var<storage, read> groups: array<Group>;
-// Group texels: flux (rgb, 0) and with DIRECTIONAL the moments after it.
-@group(0) @binding(8) var<storage, read_write> planes: array<vec4<f32>>;
+// The group sums, an atlas of the groups' sample grids side by side: layer j flux (rgb) and
+// the group's optical depth Δ (w) for receiving slice j, with DIRECTIONAL layer N + j the
+// moments. Written by `cs_groups` (`planes_out`), read by `cs_collect` (`planes_in`).
+@group(0) @binding(8) var planes_out: texture_storage_2d_array<rgba32float, write>;
+@group(0) @binding(9) var planes_in: texture_2d_array<f32>;
 
 struct Texels {
     flux: vec3<f32>,
@@ -125,13 +130,6 @@ fn depth(slice_level: u32, layer: i32, uv: vec2<f32>) -> f32 {
     return top + (bottom - top) * f.y;
 }
 
-fn stride() -> u32 {
-    if DIRECTIONAL {
-        return 2u;
-    }
-    return 1u;
-}
-
 // Slice `source` of transfer k (1-based) into slice j, or -1 outside the slices.
 fn source_slice(j: i32, k: i32) -> i32 {
     var source = j - k;
@@ -163,38 +161,41 @@ fn depth_term(j: i32, k: i32, uv: vec2<f32>) -> f32 {
     return depth(level, layer, uv);
 }
 
-// Stage 1: one texel of one transfer group (flattened over the family's groups).
+// Stage 1: one texel of one transfer group, flattened over the family's P samples (a run of
+// invocations shares a group and a slice).
 @compute @workgroup_size(64)
 fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) count: vec3<u32>) {
     let index = id.x + id.y * count.x * 64u;
-    if index >= params.groups.w {
+    if index >= params.images.z {
         return;
     }
-    var g = groups[params.groups.y].v;
+    var g = groups[params.groups.y];
     for (var i = 1u; i < params.groups.x; i++) {
-        let next = groups[params.groups.y + i].v;
-        if index < next.w {
+        let next = groups[params.groups.y + i];
+        if index < next.first.x {
             break;
         }
         g = next;
     }
-    let n = g.x & 0xffffu;
-    let nodes = (g.x >> 16u) == 1u;
+    let n = g.v.x & 0xffffu;
+    let nodes = (g.v.x >> 16u) == 1u;
     let s = n + select(0u, 1u, nodes);
-    let local = index - g.w;
-    let i = vec2<f32>(vec2<u32>(local % s, (local / s) % s));
+    let local = index - g.first.x;
+    let c = vec2<u32>(local % s, (local / s) % s);
+    let i = vec2<f32>(c);
     var uv = (i + 0.5) / f32(n);
     if nodes {
         uv = i / f32(n);
     }
-    let j = i32(local / (s * s));
+    let layer = local / (s * s);
+    let j = i32(layer);
     let max_level = params.sizes.z - 1u;
     var sum = vec3<f32>(0.0);
     var moments = vec4<f32>(0.0);
     // The optical depth of this group's transfers so far (those before the group attenuate it
     // in `cs_collect`, at the volume's texels).
     var optical_depth = 0.0;
-    for (var k = i32(g.y); k <= i32(g.z); k++) {
+    for (var k = i32(g.v.y); k <= i32(g.v.z); k++) {
         let source = source_slice(j, k);
         if source < 0 {
             break;
@@ -225,11 +226,11 @@ fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
             }
         }
     }
-    let at = index * stride();
     // w: the group's whole optical depth Δ_g, for the groups after it.
-    planes[at] = vec4<f32>(sum, optical_depth);
+    let at = vec2<u32>(g.v.w + c.x, c.y);
+    textureStore(planes_out, at, layer, vec4<f32>(sum, optical_depth));
     if DIRECTIONAL {
-        planes[at + 1u] = moments;
+        textureStore(planes_out, at, layer + params.slices, moments);
     }
 }
 
@@ -245,12 +246,12 @@ fn plane_sample(g: vec4<u32>, s: u32, c: vec2<i32>, j: u32) -> Sample {
     if any(c < vec2<i32>(0)) || any(c >= vec2<i32>(i32(s))) {
         return t;
     }
-    let at = (g.w + (j * s + u32(c.y)) * s + u32(c.x)) * stride();
-    let flux = planes[at];
+    let at = vec2<u32>(g.w + u32(c.x), u32(c.y));
+    let flux = textureLoad(planes_in, at, j, 0);
     t.texels.flux = flux.rgb;
     t.depth = flux.w;
     if DIRECTIONAL {
-        t.texels.moments = planes[at + 1u];
+        t.texels.moments = textureLoad(planes_in, at, j + params.slices, 0);
     }
     return t;
 }
