@@ -264,6 +264,8 @@ pub struct PropagatePass {
     /// and one texture cannot be bound for writing and reading at once.
     unused_write: wgpu::TextureView,
     unused_read: wgpu::TextureView,
+    /// Bilinear within a level (the level is chosen exactly), clamp-to-edge.
+    sampler: wgpu::Sampler,
 }
 
 impl PropagatePass {
@@ -278,11 +280,11 @@ impl PropagatePass {
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("birsm_propagate_layout"),
             entries: &[
-                crate::passes::texture_entry_dim(0, compute, wgpu::TextureViewDimension::D2Array, false),
+                crate::passes::texture_entry_dim(0, compute, wgpu::TextureViewDimension::D2Array, true),
                 crate::passes::storage_entry_rw(1, true),
                 params_entry(2, compute),
                 crate::passes::storage_texture_entry(3, wgpu::TextureViewDimension::D3),
-                crate::passes::texture_entry_dim(4, compute, wgpu::TextureViewDimension::D2Array, false),
+                crate::passes::texture_entry_dim(4, compute, wgpu::TextureViewDimension::D2Array, true),
                 crate::passes::storage_texture_entry(5, wgpu::TextureViewDimension::D3),
                 crate::passes::texture_entry_dim(6, compute, wgpu::TextureViewDimension::D2Array, false),
                 crate::passes::storage_entry_rw(7, true),
@@ -297,6 +299,7 @@ impl PropagatePass {
                     count: None,
                 },
                 crate::passes::texture_entry_dim(9, compute, wgpu::TextureViewDimension::D2Array, false),
+                crate::passes::sampler_entry(10, compute),
             ],
         });
         let unused = |label: &str| {
@@ -336,6 +339,13 @@ impl PropagatePass {
             layout,
             unused_write,
             unused_read,
+            sampler: device.create_sampler(&wgpu::SamplerDescriptor {
+                label: Some("birsm_propagate_slice_sampler"),
+                mag_filter: wgpu::FilterMode::Linear,
+                min_filter: wgpu::FilterMode::Linear,
+                mipmap_filter: wgpu::MipmapFilterMode::Nearest,
+                ..Default::default()
+            }),
         }
     }
 
@@ -368,6 +378,10 @@ impl PropagatePass {
                     buffer_entry(7, &planes.table),
                     view_entry(8, write),
                     view_entry(9, read),
+                    wgpu::BindGroupEntry {
+                        binding: 10,
+                        resource: wgpu::BindingResource::Sampler(&self.sampler),
+                    },
                 ],
             })
         };

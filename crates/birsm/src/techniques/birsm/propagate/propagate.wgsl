@@ -5,8 +5,9 @@
 // fraction of lod(k), as the thesis blends two levels), weighted to follow the kernel's long tail,
 // scaled down where wider than the plane; reads outside the plane are zero (the light left
 // through the box's side). Derivation: techniques/birsm/mod.rs `KERNEL_WIDTH_PER_DISTANCE`.
-// Filtering is done here with texel loads, so the result does not depend on the sampler's
-// precision.
+// The slices are read with the sampler's bilinear filter (one sample instead of four texel loads
+// and their bounds checks; `bilinear`). Its weights are as precise as the device's filtering:
+// float on lavapipe, 8 bits of sub-texel position on most GPUs (a read at most 1/512 texel off).
 // Two stages, so that the cost does not grow with T (a convolution pyramid): `cs_groups` sums
 // each group of transfers whose finest read is the same level on the nodes of a grid of twice
 // that level's resolution, (2R >> ⌊lod⌋ + 1)² per slice, where that is coarser than the volume,
@@ -69,23 +70,13 @@ struct Group {
 // moments. Written by `cs_groups` (`planes_out`), read by `cs_collect` (`planes_in`).
 @group(0) @binding(8) var planes_out: texture_storage_2d_array<rgba32float, write>;
 @group(0) @binding(9) var planes_in: texture_2d_array<f32>;
+// Bilinear within a level, clamp-to-edge (`bilinear`).
+@group(0) @binding(10) var slice_sampler: sampler;
 
 struct Texels {
     flux: vec3<f32>,
     moments: vec4<f32>,
 };
-
-fn texel(mip: u32, layer: i32, c: vec2<i32>, s: i32) -> Texels {
-    var t: Texels;
-    if any(c < vec2<i32>(0)) || any(c >= vec2<i32>(s)) {
-        return t;
-    }
-    t.flux = textureLoad(slices, c, layer, i32(mip)).rgb;
-    if DIRECTIONAL {
-        t.moments = textureLoad(moment_slices, c, layer, i32(mip));
-    }
-    return t;
-}
 
 fn lerp_texels(a: Texels, b: Texels, f: f32) -> Texels {
     var t: Texels;
@@ -96,19 +87,22 @@ fn lerp_texels(a: Texels, b: Texels, f: f32) -> Texels {
     return t;
 }
 
-// A bilinear read of slice level `level` (≥ L), zero outside the plane.
+// A bilinear read of slice level `level` (≥ L), zero outside the plane: the sampler's read
+// with clamp-to-edge times, per axis, the share of the two texels read that lies in the plane.
+// That is exact: within half a texel of an edge both of clamp-to-edge's taps are the edge texel,
+// and the zero beyond it weighs 1 − that share.
 fn bilinear(level: u32, layer: i32, uv: vec2<f32>) -> Texels {
     let mip = level - params.images.x;
-    let s = i32(params.images.y >> mip);
-    let x = uv * f32(s) - 0.5;
-    let x0 = floor(x);
-    let f = x - x0;
-    let i0 = vec2<i32>(x0);
-    let a = texel(mip, layer, i0, s);
-    let b = texel(mip, layer, i0 + vec2<i32>(1, 0), s);
-    let c = texel(mip, layer, i0 + vec2<i32>(0, 1), s);
-    let d = texel(mip, layer, i0 + vec2<i32>(1, 1), s);
-    return lerp_texels(lerp_texels(a, b, f.x), lerp_texels(c, d, f.x), f.y);
+    let s = f32(params.images.y >> mip);
+    let x = uv * s;
+    let inside = clamp(min(x + 0.5, s + 0.5 - x), vec2<f32>(0.0), vec2<f32>(1.0));
+    let w = inside.x * inside.y;
+    var t: Texels;
+    t.flux = w * textureSampleLevel(slices, slice_sampler, uv, layer, f32(mip)).rgb;
+    if DIRECTIONAL {
+        t.moments = w * textureSampleLevel(moment_slices, slice_sampler, uv, layer, f32(mip));
+    }
+    return t;
 }
 
 // The optical depth τ of slice `layer` at slice level `slice_level` (finer ones clamped to the
