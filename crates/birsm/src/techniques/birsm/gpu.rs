@@ -156,29 +156,15 @@ impl LightStages {
             uniform(device, "birsm_inject_resolve_params", bytemuck::bytes_of(&p))
         });
         let axis_lods: [Vec<f32>; 3] = std::array::from_fn(|a| transfer_lods(&volume, settings, a));
-        let planes = TransferPlanes::new(
-            device,
-            settings,
-            &std::array::from_fn(|a| transfer_groups(&axis_lods[a], settings)),
-        );
-        let lods: Vec<f32> = axis_lods.concat();
-        let lods_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("birsm_propagate_lods"),
-            contents: bytemuck::cast_slice(&lods),
-            usage: wgpu::BufferUsages::STORAGE,
-        });
+        let axis_groups = std::array::from_fn(|a| transfer_groups(&axis_lods[a], settings));
+        let planes = TransferPlanes::new(device, queue, settings, &axis_lods, &axis_groups);
         let propagate_buffers: [wgpu::Buffer; 6] = std::array::from_fn(|f| {
             let p = PropagateParams {
                 axis: (f / 2) as u32,
                 negative: (f % 2) as u32,
                 slices: settings.slices,
                 transfers: settings.transfers,
-                sizes: [
-                    settings.slice_resolution,
-                    settings.volume_resolution(),
-                    settings.mip_levels(),
-                    (f / 2) as u32 * settings.transfers,
-                ],
+                sizes: [settings.slice_resolution, settings.volume_resolution(), settings.mip_levels(), 0],
                 opacity: opacity_grid,
                 groups: planes.families[f],
                 images: [first_level, slices.resolution, planes.samples[f], 0],
@@ -220,16 +206,7 @@ impl LightStages {
         let moment_mip_groups =
             settings.directional.then(|| passes.mips.bind(device, &slices, &slices.moments));
         let propagate_groups = std::array::from_fn(|f| {
-            passes.propagate.bind(
-                device,
-                &slices,
-                &lods_buffer,
-                &propagate_buffers[f],
-                &light,
-                &opacity,
-                &planes,
-                f,
-            )
+            passes.propagate.bind(device, &slices, &propagate_buffers[f], &light, &opacity, &planes, f)
         });
         let cube =
             settings.directional.then(|| AmbientCube::new(device, "birsm_ambient_cube", settings.slices));
@@ -240,7 +217,7 @@ impl LightStages {
             let groups = std::array::from_fn(|b| passes.cube.bind(device, &light, &buffers[b], c, b));
             (buffers, groups)
         });
-        buffers.extend([inject_buffer, lods_buffer]);
+        buffers.push(inject_buffer);
         buffers.extend(resolve_buffers);
         buffers.extend(propagate_buffers);
         Self {

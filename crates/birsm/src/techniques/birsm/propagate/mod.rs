@@ -153,9 +153,13 @@ pub const PLANES_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 /// stages of the propagation.
 #[derive(Debug)]
 pub struct TransferPlanes {
-    /// The groups of all axes: (cells | node grid << 16, first k, last k, the group's first
-    /// column in the atlas) and (its first sample in the family's P, 0, 0, 0).
-    pub table: wgpu::Buffer,
+    /// The groups of all axes, a texel each in row 0: (cells | node grid << 16, first k, last
+    /// k, the group's first column in the atlas), and in row 1: (its first sample in the
+    /// family's P, 0, 0, 0). Like [`Self::lods`] a texture, not a storage buffer: lavapipe loads
+    /// a storage buffer at a computed index lane by lane.
+    pub table: wgpu::TextureView,
+    /// The transfer lods of every k, a row per axis.
+    pub lods: wgpu::TextureView,
     /// The group sums, one 2D array texture per family: the groups' sample grids side by
     /// side, layer j the flux and Δ of receiving slice j, layer N + j its moments (with
     /// moments); within [`BirsmSettings::propagation_atlas_size`]. A texture, not a storage
@@ -169,9 +173,46 @@ pub struct TransferPlanes {
     pub samples: [u32; 6],
 }
 
+/// A `width × height` texture of `format` holding `bytes`, and its view.
+fn data_texture(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    label: &str,
+    format: wgpu::TextureFormat,
+    [width, height]: [u32; 2],
+    bytes: &[u8],
+) -> wgpu::TextureView {
+    let texture = device.create_texture_with_data(
+        queue,
+        &wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d { width: width.max(1), height, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        },
+        wgpu::util::TextureDataOrder::LayerMajor,
+        bytes,
+    );
+    texture.create_view(&wgpu::TextureViewDescriptor {
+        label: Some(&format!("{label}_view")),
+        ..Default::default()
+    })
+}
+
 impl TransferPlanes {
-    /// Lays out and allocates the sums of `groups` (one list per axis) for `settings`.
-    pub fn new(device: &wgpu::Device, settings: &BirsmSettings, groups: &[Vec<TransferGroup>; 3]) -> Self {
+    /// Lays out and allocates the sums of `groups` (one list per axis, of the transfer lods
+    /// `lods`) for `settings`.
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        settings: &BirsmSettings,
+        lods: &[Vec<f32>; 3],
+        groups: &[Vec<TransferGroup>; 3],
+    ) -> Self {
         let layers = settings.propagation_atlas_size()[2];
         let mut table: Vec<[[u32; 4]; 2]> = Vec::new();
         let mut families = [[0u32; 4]; 6];
@@ -195,11 +236,24 @@ impl TransferPlanes {
             samples[2 * a] = sample;
             samples[2 * a + 1] = sample;
         }
-        let table = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("birsm_propagate_groups"),
-            contents: bytemuck::cast_slice(&table),
-            usage: wgpu::BufferUsages::STORAGE,
-        });
+        let texels: Vec<[u32; 4]> = table.iter().map(|e| e[0]).chain(table.iter().map(|e| e[1])).collect();
+        let table = data_texture(
+            device,
+            queue,
+            "birsm_propagate_groups",
+            wgpu::TextureFormat::Rgba32Uint,
+            [table.len() as u32, 2],
+            bytemuck::cast_slice(&texels),
+        );
+        let lods: Vec<f32> = lods.concat();
+        let lods = data_texture(
+            device,
+            queue,
+            "birsm_propagate_lods",
+            wgpu::TextureFormat::R32Float,
+            [settings.transfers, 3],
+            bytemuck::cast_slice(&lods),
+        );
         let atlases: [wgpu::Texture; 6] = std::array::from_fn(|f| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(&format!("birsm_propagate_planes_{}", FAMILY_NAMES[f])),
@@ -223,7 +277,7 @@ impl TransferPlanes {
                 ..Default::default()
             })
         });
-        Self { table, atlases, views, families, samples }
+        Self { table, lods, atlases, views, families, samples }
     }
 }
 
@@ -239,7 +293,7 @@ pub struct PropagateParams {
     pub slices: u32,
     /// Transfers T.
     pub transfers: u32,
-    /// R, V, mip levels, offset of the axis' lods.
+    /// R, V, mip levels, 0 (unused: [`TransferPlanes::lods`] has a row per axis).
     pub sizes: [u32; 4],
     /// Opacity: resolution R_o, level offset log2(R / R_o), its levels.
     pub opacity: [u32; 4],
@@ -281,13 +335,22 @@ impl PropagatePass {
             label: Some("birsm_propagate_layout"),
             entries: &[
                 crate::passes::texture_entry_dim(0, compute, wgpu::TextureViewDimension::D2Array, true),
-                crate::passes::storage_entry_rw(1, true),
+                crate::passes::texture_entry_dim(1, compute, wgpu::TextureViewDimension::D2, false),
                 params_entry(2, compute),
                 crate::passes::storage_texture_entry(3, wgpu::TextureViewDimension::D3),
                 crate::passes::texture_entry_dim(4, compute, wgpu::TextureViewDimension::D2Array, true),
                 crate::passes::storage_texture_entry(5, wgpu::TextureViewDimension::D3),
                 crate::passes::texture_entry_dim(6, compute, wgpu::TextureViewDimension::D2Array, false),
-                crate::passes::storage_entry_rw(7, true),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 7,
+                    visibility: compute,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Uint,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
                 wgpu::BindGroupLayoutEntry {
                     binding: 8,
                     visibility: compute,
@@ -356,7 +419,6 @@ impl PropagatePass {
         &self,
         device: &wgpu::Device,
         slices: &SliceImages,
-        lods: &wgpu::Buffer,
         params: &wgpu::Buffer,
         out: &LightVolume,
         opacity: &OpacityTextures,
@@ -369,13 +431,13 @@ impl PropagatePass {
                 layout: &self.layout,
                 entries: &[
                     view_entry(0, &slices.flux.views[f]),
-                    buffer_entry(1, lods),
+                    view_entry(1, &planes.lods),
                     buffer_entry(2, params),
                     view_entry(3, &out.views[f]),
                     view_entry(4, &slices.moments.views[f]),
                     view_entry(5, &out.moment_views[f]),
                     view_entry(6, &opacity.views[f / 2]),
-                    buffer_entry(7, &planes.table),
+                    view_entry(7, &planes.table),
                     view_entry(8, write),
                     view_entry(9, read),
                     wgpu::BindGroupEntry {

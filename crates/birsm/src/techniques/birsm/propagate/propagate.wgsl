@@ -58,13 +58,16 @@ struct Group {
 };
 
 @group(0) @binding(0) var slices: texture_2d_array<f32>;
-@group(0) @binding(1) var<storage, read> lods: array<f32>;
+// The transfer lods: texel (k - 1, axis). Textures rather than storage buffers here and for
+// `groups`: lavapipe loads a storage buffer at a computed index lane by lane.
+@group(0) @binding(1) var lods: texture_2d<f32>;
 @group(0) @binding(2) var<storage, read> params: PropagateParams;
 @group(0) @binding(3) var volume: texture_storage_3d<rgba16float, write>;
 @group(0) @binding(4) var moment_slices: texture_2d_array<f32>;
 @group(0) @binding(5) var moment_volume: texture_storage_3d<rgba16float, write>;
 @group(0) @binding(6) var opacity: texture_2d_array<f32>;
-@group(0) @binding(7) var<storage, read> groups: array<Group>;
+// The transfer groups: texel (entry, 0) is `v`, (entry, 1) `first`.
+@group(0) @binding(7) var groups: texture_2d<u32>;
 // The group sums, an atlas of the groups' sample grids side by side: layer j flux (rgb) and
 // the group's optical depth Δ (w) for receiving slice j, with DIRECTIONAL layer N + j the
 // moments. Written by `cs_groups` (`planes_out`), read by `cs_collect` (`planes_in`).
@@ -85,6 +88,14 @@ fn lerp_texels(a: Texels, b: Texels, f: f32) -> Texels {
         t.moments = a.moments + (b.moments - a.moments) * f;
     }
     return t;
+}
+
+fn lod_of(k: u32) -> f32 {
+    return textureLoad(lods, vec2<u32>(k - 1u, params.axis), 0).r;
+}
+
+fn group(entry: u32) -> Group {
+    return Group(textureLoad(groups, vec2<u32>(entry, 0u), 0), textureLoad(groups, vec2<u32>(entry, 1u), 0));
 }
 
 // A bilinear read of slice level `level` (≥ L), zero outside the plane: the sampler's read
@@ -151,7 +162,7 @@ fn depth_term(j: i32, k: i32, uv: vec2<f32>) -> f32 {
     if layer < 0 || layer >= i32(params.slices) {
         return 0.0;
     }
-    let level = min(u32(floor(lods[params.sizes.w + u32(d - 1)])), params.sizes.z - 1u);
+    let level = min(u32(floor(lod_of(u32(d)))), params.sizes.z - 1u);
     return depth(level, layer, uv);
 }
 
@@ -163,9 +174,9 @@ fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
     if index >= params.images.z {
         return;
     }
-    var g = groups[params.groups.y];
+    var g = group(params.groups.y);
     for (var i = 1u; i < params.groups.x; i++) {
-        let next = groups[params.groups.y + i];
+        let next = group(params.groups.y + i);
         if index < next.first.x {
             break;
         }
@@ -194,7 +205,7 @@ fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
         if source < 0 {
             break;
         }
-        let lod = lods[params.sizes.w + u32(k - 1)];
+        let lod = lod_of(u32(k));
         let base = floor(lod);
         let frac = lod - base;
         // Levels below L are read as L: at the volume's texel centres, where the groups that
@@ -271,7 +282,7 @@ fn cs_collect(@builtin(global_invocation_id) id: vec3<u32>) {
     // Σ Δ of the groups before: the optical depth of the slices their transfers crossed.
     var optical_depth = 0.0;
     for (var i = 0u; i < params.groups.x; i++) {
-        let g = groups[params.groups.y + i].v;
+        let g = textureLoad(groups, vec2<u32>(params.groups.y + i, 0u), 0);
         let n = g.x & 0xffffu;
         var c: Sample;
         if (g.x >> 16u) == 0u {
