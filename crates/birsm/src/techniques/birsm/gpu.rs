@@ -80,7 +80,7 @@ pub struct LightStages {
     /// Texels per side and layers of the VPL textures injected.
     vpls: (u32, u32),
     /// The cube's parameters per normal, and bind groups.
-    cube_work: Option<([wgpu::Buffer; 6], [wgpu::BindGroup; 6])>,
+    cube_work: Option<(wgpu::Buffer, wgpu::BindGroup)>,
     inject_group: wgpu::BindGroup,
     /// With [`BirsmSettings::rsm_block`] = 2: the reduced RSM and its bind groups.
     merge: Option<MergeGroups>,
@@ -211,11 +211,9 @@ impl LightStages {
         let cube =
             settings.directional.then(|| AmbientCube::new(device, "birsm_ambient_cube", settings.slices));
         let cube_work = cube.as_ref().map(|c| {
-            let buffers: [wgpu::Buffer; 6] = std::array::from_fn(|_| {
-                uniform(device, "birsm_cube_params", bytemuck::bytes_of(&CubeParams::zeroed()))
-            });
-            let groups = std::array::from_fn(|b| passes.cube.bind(device, &light, &buffers[b], c, b));
-            (buffers, groups)
+            let buffer = uniform(device, "birsm_cube_params", bytemuck::bytes_of(&CubeParams::zeroed()));
+            let group = passes.cube.bind(device, &light, &buffer, c);
+            (buffer, group)
         });
         buffers.push(inject_buffer);
         buffers.extend(resolve_buffers);
@@ -248,18 +246,16 @@ impl LightStages {
 
     /// Writes the ambient cube's per-frame parameters (the RSM's flux scale depends on the light).
     fn write_params(&self, queue: &wgpu::Queue, volume: &SceneVolume, flux_scale: f32) {
-        if let Some((buffers, _)) = &self.cube_work {
-            for (b, buffer) in buffers.iter().enumerate() {
-                let c = CubeParams {
-                    family_scale: self.family_scale(volume, flux_scale),
-                    aspect: moment_aspect(volume).extend(0.0).to_array(),
-                    cells: self.settings.slices,
-                    normal: b as u32,
-                    hemisphere: (self.settings.receiver == Receiver::Hemisphere) as u32,
-                    cube_pad: CUBE_PAD,
-                };
-                queue.write_buffer(buffer, 0, bytemuck::bytes_of(&c));
-            }
+        if let Some((buffer, _)) = &self.cube_work {
+            let c = CubeParams {
+                family_scale: self.family_scale(volume, flux_scale),
+                aspect: moment_aspect(volume).extend(0.0).to_array(),
+                cells: self.settings.slices,
+                hemisphere: (self.settings.receiver == Receiver::Hemisphere) as u32,
+                cube_pad: CUBE_PAD,
+                unused: 0,
+            };
+            queue.write_buffer(buffer, 0, bytemuck::bytes_of(&c));
         }
     }
 
@@ -286,8 +282,8 @@ impl LightStages {
 
     /// Records the ambient cube (with directional transfer; nothing without).
     pub fn encode_cube(&self, encoder: &mut wgpu::CommandEncoder, passes: &BirsmPasses) {
-        if let (Some(cube), Some((_, groups))) = (&self.cube, &self.cube_work) {
-            passes.cube.encode(encoder, cube, groups);
+        if let (Some(cube), Some((_, group))) = (&self.cube, &self.cube_work) {
+            passes.cube.encode(encoder, cube, group);
         }
     }
 }

@@ -1,6 +1,6 @@
 // BIRSM ambient cube (with directional transfer): for every cell of an N³ world-aligned grid,
-// the irradiance E_b of a receiver whose normal is one of ±X, ±Y, ±Z (one dispatch per
-// normal), from the six family volumes read at the cell's centre:
+// the irradiance E_b of a receiver whose normal is one of ±X, ±Y, ±Z (all six per invocation,
+// from one read of each volume), from the six family volumes read at the cell's centre:
 //     E_b = Σ_f scale_f · w(n_b, dir_f, r_f, σ²_f) · L_f,
 // w = techniques/birsm/mod.rs `directional_weight`: the mean source point p̄ = M1 / L (moment
 // volume) and the sources' in-plane variance σ² (the flux volume's alpha over its L) give
@@ -16,13 +16,13 @@ struct CubeParams {
     family_scale: vec4<f32>,
     // xyz: moment-space aspect (size / max size).
     aspect: vec4<f32>,
-    // cells: cells per axis N; normal: the normal, 2b + s (+X, -X, +Y, -Y, +Z, -Z); hemisphere: receiver weight,
-    // 0 = cosine max(0, -n·d), 1 = hemisphere (1 - n·d)/2; cube_pad: P, edge cells repeated on each
-    // side of a face's block in the atlas (techniques/birsm/birsm_cube `CUBE_PAD`).
+    // cells: cells per axis N; hemisphere: receiver weight, 0 = cosine max(0, -n·d),
+    // 1 = hemisphere (1 - n·d)/2; cube_pad: P, edge cells repeated on each side of a face's
+    // block in the atlas (techniques/birsm/birsm_cube `CUBE_PAD`).
     cells: u32,
-    normal: u32,
     hemisphere: u32,
     cube_pad: u32,
+    unused: u32,
 };
 
 // Families 2a + s: light travelling along +a (s = 0) or -a (s = 1).
@@ -60,14 +60,25 @@ fn directional_weight(n: vec3<f32>, dir: vec3<f32>, to_receiver: vec3<f32>, spre
     return kappa * point + (1.0 - kappa) * fallback;
 }
 
-// One family's irradiance (volume units) at volume coordinate c (its texture order).
-fn family(volume: texture_3d<f32>, moments: texture_3d<f32>, c: vec3<f32>, q: vec3<f32>, n: vec3<f32>, dir: vec3<f32>) -> vec3<f32> {
+// One family's light at a cell: flux (rgb) and L·σ², first moments and L.
+struct Source {
+    light: vec4<f32>,
+    moments: vec4<f32>,
+};
+
+// One family's volumes read at volume coordinate c (its texture order).
+fn source(volume: texture_3d<f32>, moments: texture_3d<f32>, c: vec3<f32>) -> Source {
+    return Source(textureSampleLevel(volume, volume_sampler, c, 0.0), textureSampleLevel(moments, volume_sampler, c, 0.0));
+}
+
+// That family's irradiance (volume units) at moment-space position q on normal n.
+fn irradiance(s: Source, q: vec3<f32>, n: vec3<f32>, dir: vec3<f32>) -> vec3<f32> {
     var fallback = max(-dot(n, dir), 0.0);
     if params.hemisphere == 1u {
         fallback = 0.5 * (1.0 - dot(n, dir));
     }
-    let l = textureSampleLevel(volume, volume_sampler, c, 0.0);
-    let m = textureSampleLevel(moments, volume_sampler, c, 0.0);
+    let l = s.light;
+    let m = s.moments;
     var w = fallback;
     let lum = l.r + l.g + l.b;
     if m.w > 0.0 && lum > 0.0 {
@@ -83,21 +94,29 @@ fn cs_cube(@builtin(global_invocation_id) id: vec3<u32>) {
     if any(id >= vec3<u32>(size, size, size + 2u * pad)) {
         return;
     }
-    // Atlas depth id.z of this face's block is cell z = id.z - P, edge cells repeated.
+    // Atlas depth id.z of each face's block is cell z = id.z - P, edge cells repeated.
     let cell = vec3<u32>(id.xy, u32(clamp(i32(id.z) - i32(pad), 0, i32(size) - 1)));
     let p = (vec3<f32>(cell) + 0.5) / f32(size);
     let q = (p - vec3<f32>(0.5)) * params.aspect.xyz;
-    let b = params.normal;
-    var n = vec3<f32>(0.0);
-    n[b / 2u] = select(1.0, -1.0, b % 2u == 1u);
-    let x = vec3<f32>(1.0, 0.0, 0.0);
-    let y = vec3<f32>(0.0, 1.0, 0.0);
-    let z = vec3<f32>(0.0, 0.0, 1.0);
     // Slices along x read (y, z, x); along y (z, x, y); along z (x, y, z).
-    let lx = family(volume_px, moments_px, p.yzx, q, n, x) + family(volume_nx, moments_nx, p.yzx, q, n, -x);
-    let ly = family(volume_py, moments_py, p.zxy, q, n, y) + family(volume_ny, moments_ny, p.zxy, q, n, -y);
-    let lz = family(volume_pz, moments_pz, p.xyz, q, n, z) + family(volume_nz, moments_nz, p.xyz, q, n, -z);
-    let e = params.family_scale.x * lx + params.family_scale.y * ly + params.family_scale.z * lz;
-    let depth = b * (size + 2u * pad) + id.z;
-    textureStore(cube, vec3<i32>(vec3<u32>(id.xy, depth)), vec4<f32>(e, 0.0));
+    var sources = array<Source, 6>(
+        source(volume_px, moments_px, p.yzx),
+        source(volume_nx, moments_nx, p.yzx),
+        source(volume_py, moments_py, p.zxy),
+        source(volume_ny, moments_ny, p.zxy),
+        source(volume_pz, moments_pz, p.xyz),
+        source(volume_nz, moments_nz, p.xyz),
+    );
+    for (var b = 0u; b < 6u; b++) {
+        var n = vec3<f32>(0.0);
+        n[b / 2u] = select(1.0, -1.0, b % 2u == 1u);
+        var e = vec3<f32>(0.0);
+        for (var f = 0u; f < 6u; f++) {
+            var dir = vec3<f32>(0.0);
+            dir[f / 2u] = select(1.0, -1.0, f % 2u == 1u);
+            e += params.family_scale[f / 2u] * irradiance(sources[f], q, n, dir);
+        }
+        let depth = b * (size + 2u * pad) + id.z;
+        textureStore(cube, vec3<i32>(vec3<u32>(id.xy, depth)), vec4<f32>(e, 0.0));
+    }
 }

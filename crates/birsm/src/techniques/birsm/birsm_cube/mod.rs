@@ -10,9 +10,6 @@ use super::propagate::LightVolume;
 use crate::passes::{buffer_entry, dispatch, params_entry, texture_entry_dim, view_entry};
 use crate::shaders;
 
-/// Names of the six normals 2b + s, for labels.
-pub const NORMAL_NAMES: [&str; 6] = ["px", "nx", "py", "ny", "pz", "nz"];
-
 /// Replicated edge cells on each side of a face's block along z in the [`AmbientCube`] atlas:
 /// the tricubic read reaches two cells beyond the cell it falls in, and the gather clamps its
 /// coordinate to one cell outside the grid, so three reproduce clamp-to-edge exactly
@@ -72,12 +69,12 @@ pub struct CubeParams {
     pub aspect: [f32; 4],
     /// Cells per axis N.
     pub cells: u32,
-    /// The normal, 2b + s (+X, −X, +Y, −Y, +Z, −Z).
-    pub normal: u32,
     /// Receiver weight: 0 = cosine, 1 = hemisphere.
     pub hemisphere: u32,
     /// Atlas padding P ([`CUBE_PAD`]).
     pub cube_pad: u32,
+    /// Unused.
+    pub unused: u32,
 }
 
 /// The ambient-cube pipeline.
@@ -122,7 +119,6 @@ impl AmbientCubePass {
         light: &LightVolume,
         params: &wgpu::Buffer,
         out: &AmbientCube,
-        b: usize,
     ) -> wgpu::BindGroup {
         let mut entries: Vec<_> = (0..6).map(|f| view_entry(f as u32, &light.views[f])).collect();
         entries.push(wgpu::BindGroupEntry {
@@ -133,22 +129,16 @@ impl AmbientCubePass {
         entries.push(buffer_entry(13, params));
         entries.push(view_entry(14, &out.view));
         device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some(&format!("birsm_cube_bind_group_{}", NORMAL_NAMES[b])),
+            label: Some("birsm_cube_bind_group"),
             layout: &self.layout,
             entries: &entries,
         })
     }
 
-    /// Records the six normals.
-    pub fn encode(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        out: &AmbientCube,
-        groups: &[wgpu::BindGroup; 6],
-    ) {
+    /// Records the six normals, one dispatch for all.
+    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, out: &AmbientCube, group: &wgpu::BindGroup) {
         let g = out.size.div_ceil(4);
         let depth = AmbientCube::block(out.size).div_ceil(4);
-        let work: Vec<_> = groups.iter().map(|bg| (bg, [g, g, depth])).collect();
-        dispatch(encoder, "birsm_cube_pass", &self.pipeline, &work);
+        dispatch(encoder, "birsm_cube_pass", &self.pipeline, &[(group, [g, g, depth])]);
     }
 }
