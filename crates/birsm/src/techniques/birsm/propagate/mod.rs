@@ -147,7 +147,7 @@ impl OpacityTextures {
 }
 
 /// Format of the atlas of transfer-group sums.
-pub const PLANES_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+pub const PLANES_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
 /// The transfer groups of the three axes and the atlas their sums go to, between the two
 /// stages of the propagation.
@@ -361,7 +361,7 @@ impl PropagatePass {
                     },
                     count: None,
                 },
-                crate::passes::texture_entry_dim(9, compute, wgpu::TextureViewDimension::D2Array, false),
+                crate::passes::texture_entry_dim(9, compute, wgpu::TextureViewDimension::D2Array, true),
                 crate::passes::sampler_entry(10, compute),
             ],
         });

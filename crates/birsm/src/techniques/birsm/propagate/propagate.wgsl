@@ -71,7 +71,7 @@ struct Group {
 // The group sums, an atlas of the groups' sample grids side by side: layer j flux (rgb) and
 // the group's optical depth Δ (w) for receiving slice j, with DIRECTIONAL layer N + j the
 // moments. Written by `cs_groups` (`planes_out`), read by `cs_collect` (`planes_in`).
-@group(0) @binding(8) var planes_out: texture_storage_2d_array<rgba32float, write>;
+@group(0) @binding(8) var planes_out: texture_storage_2d_array<rgba16float, write>;
 @group(0) @binding(9) var planes_in: texture_2d_array<f32>;
 // Bilinear within a level, clamp-to-edge (`bilinear`).
 @group(0) @binding(10) var slice_sampler: sampler;
@@ -261,13 +261,6 @@ fn plane_sample(g: vec4<u32>, s: u32, c: vec2<i32>, j: u32) -> Sample {
     return t;
 }
 
-fn lerp_samples(a: Sample, b: Sample, f: f32) -> Sample {
-    var t: Sample;
-    t.texels = lerp_texels(a.texels, b.texels, f);
-    t.depth = a.depth + (b.depth - a.depth) * f;
-    return t;
-}
-
 // Stage 2: the sum of every group's bilinear read between its samples at a volume texel, each
 // attenuated by the optical depth Δ of the groups before it. The volume's own texel centres
 // (fine groups) are read directly; nodes (coarse groups) cover the plane.
@@ -288,15 +281,16 @@ fn cs_collect(@builtin(global_invocation_id) id: vec3<u32>) {
         if (g.x >> 16u) == 0u {
             c = plane_sample(g, n, vec2<i32>(id.xy), id.z);
         } else {
-            let x = uv * f32(n);
-            let x0 = floor(x);
-            let f = x - x0;
-            let i0 = vec2<i32>(x0);
-            let a = plane_sample(g, n + 1u, i0, id.z);
-            let b = plane_sample(g, n + 1u, i0 + vec2<i32>(1, 0), id.z);
-            let cc = plane_sample(g, n + 1u, i0 + vec2<i32>(0, 1), id.z);
-            let d = plane_sample(g, n + 1u, i0 + vec2<i32>(1, 1), id.z);
-            c = lerp_samples(lerp_samples(a, b, f.x), lerp_samples(cc, d, f.x), f.y);
+            // Bilinear between the group's nodes, by the sampler: node i sits at atlas column
+            // g.w + i, and uv·n lies in [0, n], so both taps are the group's own nodes.
+            let size = vec2<f32>(textureDimensions(planes_in));
+            let at = (vec2<f32>(f32(g.w), 0.0) + uv * f32(n) + 0.5) / size;
+            let flux = textureSampleLevel(planes_in, slice_sampler, at, id.z, 0.0);
+            c.texels.flux = flux.rgb;
+            c.depth = flux.w;
+            if DIRECTIONAL {
+                c.texels.moments = textureSampleLevel(planes_in, slice_sampler, at, id.z + params.slices, 0.0);
+            }
         }
         let t = exp(-optical_depth);
         sum.flux += t * c.texels.flux;
