@@ -76,7 +76,8 @@ fn gpu_matches_the_golden_model() {
     let mut stacks = reference::inject_rsm(&vpls, 64, &volume, b);
     reference::build_mips(&mut stacks);
     // Relative, plus a little of the channel's largest value, plus three f16 subnormal steps.
-    // Each mip level rounds to f16 again: slice level `first + m` gets m × 2^-10 more.
+    // Each mip level rounds to f16 again: slice level `first + m` gets m × 2^-10 more
+    // (`mip_rounding`, also used for the other f16 steps below).
     let mip_rounding = std::cell::Cell::new(0.0f32);
     let close = |gpu: f32, cpu: f32, scale: f32| {
         (gpu - cpu).abs() <= (2e-3 + mip_rounding.get()) * cpu.abs() + 1e-3 * scale + 1.8e-7
@@ -126,7 +127,9 @@ fn gpu_matches_the_golden_model() {
         let gpu_moments = frame.read_birsm_slice_moments(level).unwrap().unwrap();
         compare(&format!("moments level {level}"), &gpu_moments, &|f| moments[f].levels[l].clone(), 4, 4);
     }
-    mip_rounding.set(0.0);
+    // The propagation's group sums are stored in f16 once more (techniques/birsm/propagate
+    // `PLANES_FORMAT`) before they are added up: one more step of f16 rounding.
+    mip_rounding.set(1.0 / 1024.0);
     let opacity = Opacity::build(&scene.triangles(), &volume, b);
     let volumes: [FamilyVolume; 6] = reference::propagate(&stacks, Some(&opacity), &volume, b);
     for (f, v) in volumes.iter().enumerate() {

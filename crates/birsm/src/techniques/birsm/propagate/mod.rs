@@ -146,7 +146,8 @@ impl OpacityTextures {
     }
 }
 
-/// Format of the atlas of transfer-group sums.
+/// Format of the atlas of transfer-group sums: half floats, which every device filters, so the
+/// second stage reads the coarse groups between their nodes with the sampler.
 pub const PLANES_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
 /// The transfer groups of the three axes and the atlas their sums go to, between the two
