@@ -474,7 +474,7 @@ impl PropagatePass {
             })
             .collect();
         dispatch(encoder, "birsm_propagate_groups_pass", &self.groups[variant], &work);
-        let (v, n) = (out.resolution.div_ceil(4), out.slices.div_ceil(4));
+        let (v, n) = (out.resolution.div_ceil(8), out.slices);
         let work: Vec<_> = groups.iter().map(|g| (&g[1], [v, v, n])).collect();
         dispatch(encoder, "birsm_propagate_collect_pass", &self.collect[variant], &work);
     }

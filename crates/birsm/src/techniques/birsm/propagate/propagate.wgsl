@@ -264,7 +264,7 @@ fn plane_sample(g: vec4<u32>, s: u32, c: vec2<i32>, j: u32) -> Sample {
 // Stage 2: the sum of every group's bilinear read between its samples at a volume texel, each
 // attenuated by the optical depth Δ of the groups before it. The volume's own texel centres
 // (fine groups) are read directly; nodes (coarse groups) cover the plane.
-@compute @workgroup_size(4, 4, 4)
+@compute @workgroup_size(8, 8, 1)
 fn cs_collect(@builtin(global_invocation_id) id: vec3<u32>) {
     let v = params.sizes.y;
     if id.x >= v || id.y >= v || id.z >= params.slices {
