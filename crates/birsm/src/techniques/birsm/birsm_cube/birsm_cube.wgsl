@@ -87,7 +87,7 @@ fn irradiance(s: Source, q: vec3<f32>, n: vec3<f32>, dir: vec3<f32>) -> vec3<f32
     return w * l.rgb;
 }
 
-@compute @workgroup_size(4, 4, 4)
+@compute @workgroup_size(8, 8, 1)
 fn cs_cube(@builtin(global_invocation_id) id: vec3<u32>) {
     let size = params.cells;
     let pad = params.cube_pad;

@@ -137,8 +137,8 @@ impl AmbientCubePass {
 
     /// Records the six normals, one dispatch for all.
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, out: &AmbientCube, group: &wgpu::BindGroup) {
-        let g = out.size.div_ceil(4);
-        let depth = AmbientCube::block(out.size).div_ceil(4);
+        let g = out.size.div_ceil(8);
+        let depth = AmbientCube::block(out.size);
         dispatch(encoder, "birsm_cube_pass", &self.pipeline, &[(group, [g, g, depth])]);
     }
 }
