@@ -193,13 +193,23 @@ impl LightStages {
                 [&merged.position.view, &merged.normal.view, &merged.flux.view],
                 &slices,
                 &merged_buffer,
-                &merged.position.view,
+                (&merged.position.view, &merged.rest),
             );
             buffers.extend([reduce_buffer, merged_buffer]);
             MergeGroups { rsm: merged, reduce, inject }
         });
         let merged_view = merge.as_ref().map_or(vpls.position, |m| &m.rsm.position.view);
-        let inject_group = passes.inject.bind_inject(device, vpl_views, &slices, &inject_buffer, merged_view);
+        // Without the reduction the scatter's list of unmerged blocks is a placeholder.
+        let no_rest = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("birsm_inject_rest_unused"),
+            size: 16,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        let rest = merge.as_ref().map_or(&no_rest, |m| &m.rsm.rest);
+        let inject_group =
+            passes.inject.bind_inject(device, vpl_views, &slices, &inject_buffer, (merged_view, rest));
+        buffers.push(no_rest);
         let resolve_groups =
             std::array::from_fn(|f| passes.inject.bind_resolve(device, &slices, f, &resolve_buffers[f]));
         let mip_groups = passes.mips.bind(device, &slices, &slices.flux);

@@ -11,8 +11,10 @@
 // complement) and L·(o_u² + o_v²), o its moment-space offset from the texel's centre in units of
 // the moment unit (techniques/birsm/mod.rs `moment_unit`): seven words a texel instead of three.
 // With B = 2 the scatter reads the merged VPLs of reduce.wgsl (a quarter of the texels), and then,
-// with FALLBACK, the RSM again: each texel with the share (1 − α) of its block that was not
-// merged (most return at once: α = 1 on surfaces).
+// with FALLBACK (`cs_fallback`), the texels of the blocks reduce.wgsl listed as not wholly merged,
+// each with the share (1 − α) of its block that was not merged. The list keeps the SIMD lanes
+// full: run over all texels, most of which return at once, the few left each held a whole group
+// of lanes.
 // Golden model: techniques/birsm/reference.rs `inject_rsm`.
 
 override DIRECTIONAL: bool = false;
@@ -46,6 +48,9 @@ struct InjectParams {
 @group(0) @binding(6) var<storage, read> params: InjectParams;
 // With FALLBACK: reduce.wgsl's merged positions, α in w.
 @group(0) @binding(7) var merged: texture_2d_array<f32>;
+// With FALLBACK: the blocks not wholly merged (reduce.wgsl `rest`): the indirect dispatch's
+// workgroups (x, y, z), their count, then layer · blocks² + block per entry.
+@group(0) @binding(8) var<storage, read> rest: array<u32>;
 
 struct Split {
     index: array<u32, 2>,
@@ -100,8 +105,29 @@ fn cs_inject(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= res || id.y >= res {
         return;
     }
-    let texel = vec2<i32>(id.xy);
-    let layer = id.z;
+    scatter(vec2<i32>(id.xy), id.z);
+}
+
+// With FALLBACK: the texels of the listed blocks, four per block, in a grid-stride loop.
+@compute @workgroup_size(64)
+fn cs_fallback(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) count: vec3<u32>) {
+    let res = params.rsm_resolution;
+    let half = (res + 1u) / 2u;
+    let texels = 4u * rest[3];
+    for (var i = id.x; i < texels; i += count.x * 64u) {
+        let entry = rest[4u + i / 4u];
+        let layer = entry / (half * half);
+        let block = entry % (half * half);
+        let sub = i % 4u;
+        let texel = 2u * vec2<u32>(block % half, block / half) + vec2<u32>(sub & 1u, sub >> 1u);
+        if texel.x < res && texel.y < res {
+            scatter(vec2<i32>(texel), layer);
+        }
+    }
+}
+
+// One RSM texel's (or merged VPL's) scatter.
+fn scatter(texel: vec2<i32>, layer: u32) {
     var flux = textureLoad(rsm_flux, texel, layer, 0).rgb;
     if FALLBACK {
         let alpha = textureLoad(merged, texel / 2, layer, 0).w;

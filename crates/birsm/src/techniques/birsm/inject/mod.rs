@@ -153,6 +153,9 @@ pub struct MergedRsm {
     pub normal: LayeredTarget,
     /// Flux.
     pub flux: LayeredTarget,
+    /// The blocks not wholly merged: the fallback's indirect dispatch (x, y, z), their count,
+    /// then one u32 per block (`reduce.wgsl` `rest`).
+    pub rest: wgpu::Buffer,
 }
 
 impl MergedRsm {
@@ -168,6 +171,14 @@ impl MergedRsm {
             position: target("birsm_merged_rsm_position", wgpu::TextureFormat::Rgba32Float),
             normal: target("birsm_merged_rsm_normal", wgpu::TextureFormat::Rgba16Float),
             flux: target("birsm_merged_rsm_flux", wgpu::TextureFormat::Rgba16Float),
+            rest: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("birsm_merged_rsm_rest"),
+                size: 4 * (4 + u64::from(r) * u64::from(r) * u64::from(layers)),
+                usage: wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::INDIRECT
+                    | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }),
         }
     }
 }
@@ -294,6 +305,7 @@ impl InjectPass {
                 crate::passes::storage_entry_rw(5, false),
                 params_entry(6, compute),
                 layers_entry(7, compute),
+                crate::passes::storage_entry_rw(8, true),
             ],
         });
         let storage = |binding, format| wgpu::BindGroupLayoutEntry {
@@ -316,6 +328,7 @@ impl InjectPass {
                 storage(4, wgpu::TextureFormat::Rgba32Float),
                 storage(5, wgpu::TextureFormat::Rgba16Float),
                 storage(6, wgpu::TextureFormat::Rgba16Float),
+                crate::passes::storage_entry_rw(7, false),
             ],
         });
         let resolve_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -355,7 +368,7 @@ impl InjectPass {
             fallback: variants(
                 "birsm_inject_fallback",
                 &inject_module,
-                "cs_inject",
+                "cs_fallback",
                 &inject_layout,
                 &[("FALLBACK", 1.0)],
             ),
@@ -368,14 +381,15 @@ impl InjectPass {
     }
 
     /// Bind group of the scatter of the VPLs (position, normal, flux) `vpls`; `merged` is
-    /// [`MergedRsm::position`] with the reduction (any 2D-array float texture without).
+    /// [`MergedRsm::position`] and `rest` [`MergedRsm::rest`] with the reduction (any 2D-array
+    /// float texture and storage buffer without).
     pub fn bind_inject(
         &self,
         device: &wgpu::Device,
         vpls: [&wgpu::TextureView; 3],
         slices: &SliceImages,
         params: &wgpu::Buffer,
-        merged: &wgpu::TextureView,
+        (merged, rest): (&wgpu::TextureView, &wgpu::Buffer),
     ) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("birsm_inject_bind_group"),
@@ -389,6 +403,7 @@ impl InjectPass {
                 buffer_entry(5, &slices.accumulators[2]),
                 buffer_entry(6, params),
                 view_entry(7, merged),
+                buffer_entry(8, rest),
             ],
         })
     }
@@ -412,6 +427,7 @@ impl InjectPass {
                 view_entry(4, &merged.position.view),
                 view_entry(5, &merged.normal.view),
                 view_entry(6, &merged.flux.view),
+                buffer_entry(7, &merged.rest),
             ],
         })
     }
@@ -456,6 +472,8 @@ impl InjectPass {
             None => dispatch(encoder, "birsm_inject_pass", &self.inject[d], &[(inject, [g, g, layers])]),
             Some(m) => {
                 let h = m.rsm.resolution.div_ceil(8);
+                // The list's dispatch and count; its entries are overwritten.
+                encoder.clear_buffer(&m.rsm.rest, 0, Some(16));
                 dispatch(encoder, "birsm_inject_reduce_pass", &self.reduce, &[(&m.reduce, [h, h, layers])]);
                 dispatch(
                     encoder,
@@ -463,12 +481,13 @@ impl InjectPass {
                     &self.inject[d],
                     &[(&m.inject, [h, h, layers])],
                 );
-                dispatch(
-                    encoder,
-                    "birsm_inject_fallback_pass",
-                    &self.fallback[d],
-                    &[(inject, [g, g, layers])],
-                );
+                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("birsm_inject_fallback_pass"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&self.fallback[d]);
+                pass.set_bind_group(0, inject, &[]);
+                pass.dispatch_workgroups_indirect(&m.rsm.rest, 0);
             }
         }
         if let Some(zeros) = &slices.zeros {

@@ -28,6 +28,10 @@ struct ReduceParams {
 @group(0) @binding(4) var out_position: texture_storage_2d_array<rgba32float, write>;
 @group(0) @binding(5) var out_normal: texture_storage_2d_array<rgba16float, write>;
 @group(0) @binding(6) var out_flux: texture_storage_2d_array<rgba16float, write>;
+// The blocks not wholly merged (α < 1 with lit texels), for inject.wgsl `cs_fallback`: [0..3]
+// the indirect dispatch's workgroups (x, y, z), [3] their count, then layer · blocks² + block
+// each. Zeroed before the pass.
+@group(0) @binding(7) var<storage, read_write> rest: array<atomic<u32>>;
 
 // The cosines between a texel's normal and the block's mean over which α falls from 1 to 0.
 const FULL_COSINE: f32 = 0.99;
@@ -86,6 +90,15 @@ fn cs_reduce(@builtin(global_invocation_id) id: vec3<u32>) {
         let by_extent = clamp(2.0 - 2.0 * e, 0.0, 1.0);
         let by_normal = clamp((cosine - NO_COSINE) / (FULL_COSINE - NO_COSINE), 0.0, 1.0);
         alpha = by_extent * by_normal;
+    }
+    if lum > 0.0 && alpha < 1.0 {
+        let blocks = u32(half_res) * u32(half_res);
+        let e = atomicAdd(&rest[3], 1u);
+        atomicStore(&rest[4u + e], id.z * blocks + id.y * u32(half_res) + id.x);
+        // Workgroups of 64 for four texels a block, at most 65535 (the fallback loops).
+        atomicMax(&rest[0], min((4u * (e + 1u) + 63u) / 64u, 65535u));
+        atomicStore(&rest[1], 1u);
+        atomicStore(&rest[2], 1u);
     }
     textureStore(out_position, vec2<i32>(id.xy), id.z, vec4<f32>(mean, alpha));
     textureStore(out_normal, vec2<i32>(id.xy), id.z, vec4<f32>(n_mean, 0.0));
