@@ -771,6 +771,20 @@ mod tests {
         SceneVolume { min: Vec3::ZERO, size: Vec3::ONE }
     }
 
+    /// `n` VPLs spread over the unit box, with normals and fluxes of every kind.
+    fn scattered_vpls(n: usize) -> Vec<Vpl> {
+        (0..n)
+            .map(|i| {
+                let t = i as f32 * 0.618;
+                Vpl {
+                    position: Vec3::new(t.fract(), (t * 1.7).fract(), (t * 2.3).fract()),
+                    normal: Vec3::new(t.sin(), t.cos(), (t * 0.3).sin()).normalize(),
+                    flux: Vec3::new(0.5, 0.25, 0.125) * (1.0 + t.fract()),
+                }
+            })
+            .collect()
+    }
+
     #[test]
     fn the_cubic_reconstruction_is_smooth_and_keeps_what_it_smooths() {
         let w = bspline_weights(0.3);
@@ -819,16 +833,7 @@ mod tests {
     /// power of two, where the images start at the finest level read.
     #[test]
     fn injecting_at_the_first_level_read_changes_nothing() {
-        let vpls: Vec<Vpl> = (0..600)
-            .map(|i| {
-                let t = i as f32 * 0.618;
-                Vpl {
-                    position: Vec3::new(t.fract(), (t * 1.7).fract(), (t * 2.3).fract()),
-                    normal: Vec3::new(t.sin(), t.cos(), (t * 0.3).sin()).normalize(),
-                    flux: Vec3::new(0.5, 0.25, 0.125) * (1.0 + t.fract()),
-                }
-            })
-            .collect();
+        let vpls = scattered_vpls(600);
         let base = BirsmSettings { occlusion: false, ..Default::default() };
         let flat = SceneVolume { min: Vec3::ZERO, size: Vec3::new(2.0, 1.0, 2.0) };
         let cases = [
@@ -888,16 +893,7 @@ mod tests {
     fn injection_conserves_flux_and_mips_preserve_it() {
         let volume = unit_volume();
         let settings = BirsmSettings { slices: 8, transfers: 4, slice_resolution: 16, ..Default::default() };
-        let vpls: Vec<Vpl> = (0..500)
-            .map(|i| {
-                let t = i as f32 * 0.618;
-                Vpl {
-                    position: Vec3::new(t.fract(), (t * 1.7).fract(), (t * 2.3).fract()),
-                    normal: Vec3::new(t.sin(), t.cos(), (t * 0.3).sin()).normalize(),
-                    flux: Vec3::new(0.5, 0.25, 0.125) * (1.0 + t.fract()),
-                }
-            })
-            .collect();
+        let vpls = scattered_vpls(500);
         let total: Vec3 = vpls.iter().map(|v| v.flux).sum();
         for injection in [Injection::Weighted, Injection::Dominant] {
             let s = BirsmSettings { injection, ..settings.clone() };

@@ -204,6 +204,30 @@ fn data_texture(
     })
 }
 
+/// A `width × height × layers` atlas of group sums ([`PLANES_FORMAT`]) and its 2D-array view.
+fn planes_texture(
+    device: &wgpu::Device,
+    label: &str,
+    [width, height, layers]: [u32; 3],
+) -> (wgpu::Texture, wgpu::TextureView) {
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d { width, height, depth_or_array_layers: layers },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: PLANES_FORMAT,
+        usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
+        view_formats: &[],
+    });
+    let view = texture.create_view(&wgpu::TextureViewDescriptor {
+        label: Some(&format!("{label}_view")),
+        dimension: Some(wgpu::TextureViewDimension::D2Array),
+        ..Default::default()
+    });
+    (texture, view)
+}
+
 impl TransferPlanes {
     /// Lays out and allocates the sums of `groups` (one list per axis, of the transfer lods
     /// `lods`) for `settings`.
@@ -255,29 +279,13 @@ impl TransferPlanes {
             [settings.transfers, 3],
             bytemuck::cast_slice(&lods),
         );
-        let atlases: [wgpu::Texture; 6] = std::array::from_fn(|f| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(&format!("birsm_propagate_planes_{}", FAMILY_NAMES[f])),
-                size: wgpu::Extent3d {
-                    width: families[f][2],
-                    height: families[f][3],
-                    depth_or_array_layers: layers,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: PLANES_FORMAT,
-                usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
+        let (atlases, views) = (0..6)
+            .map(|f| {
+                let label = format!("birsm_propagate_planes_{}", FAMILY_NAMES[f]);
+                planes_texture(device, &label, [families[f][2], families[f][3], layers])
             })
-        });
-        let views = std::array::from_fn(|f| {
-            atlases[f].create_view(&wgpu::TextureViewDescriptor {
-                label: Some(&format!("birsm_propagate_planes_{}_view", FAMILY_NAMES[f])),
-                dimension: Some(wgpu::TextureViewDimension::D2Array),
-                ..Default::default()
-            })
-        });
+            .unzip::<_, _, Vec<_>, Vec<_>>();
+        let (atlases, views) = (atlases.try_into().unwrap(), views.try_into().unwrap());
         Self { table, lods, atlases, views, families, samples }
     }
 }
@@ -366,24 +374,7 @@ impl PropagatePass {
                 crate::passes::sampler_entry(10, compute),
             ],
         });
-        let unused = |label: &str| {
-            device
-                .create_texture(&wgpu::TextureDescriptor {
-                    label: Some(label),
-                    size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: PLANES_FORMAT,
-                    usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
-                    view_formats: &[],
-                })
-                .create_view(&wgpu::TextureViewDescriptor {
-                    label: Some(&format!("{label}_view")),
-                    dimension: Some(wgpu::TextureViewDimension::D2Array),
-                    ..Default::default()
-                })
-        };
+        let unused = |label: &str| planes_texture(device, label, [1, 1, 1]).1;
         let (unused_write, unused_read) =
             (unused("birsm_propagate_planes_unused_write"), unused("birsm_propagate_planes_unused_read"));
         let module = shaders::module(device, "birsm_propagate_shader", Self::source());
