@@ -187,8 +187,8 @@ pub struct BirsmSettings {
     /// preset has it off.
     pub occlusion: bool,
     /// RSM texels merged per side before injection, B: with 2, each 2 × 2 block of RSM texels
-    /// that lies on one surface (within half a texel of the finest mip level a transfer reads,
-    /// [`merge_cells`]; normals within 8°) is injected as
+    /// that lies on one surface (within half a texel of the finest slice level the propagation
+    /// tells apart, [`merge_cells`]; normals within 8°) is injected as
     /// one VPL, its flux at the luminance-weighted mean position and normal, and blocks across
     /// an edge texel by texel, blended between so that a moving light does not make them jump
     /// (`techniques/birsm/inject/reduce.wgsl`): the scatter handles up to a quarter as many VPLs.
