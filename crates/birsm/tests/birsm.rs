@@ -77,10 +77,10 @@ fn gpu_matches_the_golden_model() {
     reference::build_mips(&mut stacks);
     // Relative, plus a little of the channel's largest value, plus three f16 subnormal steps.
     // Each mip level rounds to f16 again: slice level `first + m` gets m × 2^-10 more
-    // (`mip_rounding`, also used for the other f16 steps below).
-    let mip_rounding = std::cell::Cell::new(0.0f32);
+    // (`extra_rounding`, which the f16 steps after the mips set too).
+    let extra_rounding = std::cell::Cell::new(0.0f32);
     let close = |gpu: f32, cpu: f32, scale: f32| {
-        (gpu - cpu).abs() <= (2e-3 + mip_rounding.get()) * cpu.abs() + 1e-3 * scale + 1.8e-7
+        (gpu - cpu).abs() <= (2e-3 + extra_rounding.get()) * cpu.abs() + 1e-3 * scale + 1.8e-7
     };
     // `loose` channels are differences of nearly equal sums (the variance L·σ² = M2 − |M1|²/L),
     // which amplify the f16 rounding of their inputs: up to 3 % of their largest value.
@@ -116,7 +116,7 @@ fn gpu_matches_the_golden_model() {
     for level in [first, first + 2, 5] {
         let gpu_slices = frame.read_birsm_slices(level).unwrap().unwrap();
         let l = (level - first) as usize;
-        mip_rounding.set(l as f32 / 1024.0);
+        extra_rounding.set(l as f32 / 1024.0);
         compare(
             &format!("slices level {level}"),
             &gpu_slices,
@@ -129,7 +129,7 @@ fn gpu_matches_the_golden_model() {
     }
     // The propagation's group sums are stored in f16 once more (techniques/birsm/propagate
     // `PLANES_FORMAT`) before they are added up: one more step of f16 rounding.
-    mip_rounding.set(1.0 / 1024.0);
+    extra_rounding.set(1.0 / 1024.0);
     let opacity = Opacity::build(&scene.triangles(), &volume, b);
     let volumes: [FamilyVolume; 6] = reference::propagate(&stacks, Some(&opacity), &volume, b);
     for (f, v) in volumes.iter().enumerate() {

@@ -42,7 +42,8 @@ struct PropagateParams {
     // levels.
     opacity: vec4<u32>,
     // x: transfer groups; y: this axis' first entry in `groups`; z, w: the width and height of
-    // the family's atlas of group sums (`planes_out`).
+    // the family's atlas of group sums (`planes_out`; not read here, `textureDimensions` has
+    // them).
     groups: vec4<u32>,
     // x: the slice images' first level L (their mip 0; techniques/birsm/mod.rs
     // `injection_level`); y: its resolution R >> L; z: the family's group samples P.
@@ -245,13 +246,11 @@ struct Sample {
     depth: f32,
 };
 
-// Sample c of slice j of group g (s samples per side), zero outside.
-fn plane_sample(g: vec4<u32>, s: u32, c: vec2<i32>, j: u32) -> Sample {
+// Sample c of slice j of a group at the volume's texels (c is the volume texel itself, so it
+// always lies in the group's grid; the coarse groups are read by the sampler in `cs_collect`).
+fn plane_sample(g: vec4<u32>, c: vec2<u32>, j: u32) -> Sample {
     var t: Sample;
-    if any(c < vec2<i32>(0)) || any(c >= vec2<i32>(i32(s))) {
-        return t;
-    }
-    let at = vec2<u32>(g.w + u32(c.x), u32(c.y));
+    let at = vec2<u32>(g.w + c.x, c.y);
     let flux = textureLoad(planes_in, at, j, 0);
     t.texels.flux = flux.rgb;
     t.depth = flux.w;
@@ -279,7 +278,7 @@ fn cs_collect(@builtin(global_invocation_id) id: vec3<u32>) {
         let n = g.x & 0xffffu;
         var c: Sample;
         if (g.x >> 16u) == 0u {
-            c = plane_sample(g, n, vec2<i32>(id.xy), id.z);
+            c = plane_sample(g, id.xy, id.z);
         } else {
             // Bilinear between the group's nodes, by the sampler: node i sits at atlas column
             // g.w + i, and uv·n lies in [0, n], so both taps are the group's own nodes.
