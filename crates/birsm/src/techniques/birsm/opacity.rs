@@ -59,7 +59,8 @@ pub struct OpacityAxis {
     pub resolution: usize,
     /// Slice-image level l is opacity level l − `level_offset` (log2(R / R_o)).
     pub level_offset: usize,
-    /// `levels[l]` holds N layers of (R_o >> l)² optical depths τ, index `(j · S + y) · S + x`.
+    /// `levels[l]` holds N layers of (R_o >> l)² optical depths τ (rounded to f16, as the GPU
+    /// stores them), index `(j · S + y) · S + x`.
     pub levels: Vec<Vec<f32>>,
 }
 
@@ -162,7 +163,9 @@ impl Opacity {
                         })
                         .collect();
                 }
-                out.push(t.iter().map(|t| -t.ln()).collect());
+                // Stored as f16, as the GPU's texture holds it (`OPACITY_FORMAT`), so that the
+                // model reads what the propagation reads.
+                out.push(t.iter().map(|t| super::reference::to_f16(-t.ln())).collect());
             }
             OpacityAxis { slices: n, resolution: r, level_offset, levels: out }
         });

@@ -82,7 +82,11 @@ impl LightVolume {
     }
 }
 
-/// The scene's opacity on the GPU: per axis an R × R × N `r32float` 2D array (layer = slice)
+/// Format of the opacity textures: τ in f16 (within 0.05 % of it; the CPU model reads the same
+/// rounded values), filterable, so that the propagation reads τ with one bilinear sample.
+pub const OPACITY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R16Float;
+
+/// The scene's opacity on the GPU: per axis an R × R × N [`OPACITY_FORMAT`] 2D array (layer = slice)
 /// with mips, the optical depths τ of [`Opacity`].
 #[derive(Debug)]
 pub struct OpacityTextures {
@@ -109,7 +113,7 @@ impl OpacityTextures {
                 mip_level_count: mips,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::R32Float,
+                format: OPACITY_FORMAT,
                 usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
                 view_formats: &[],
             });
@@ -123,10 +127,12 @@ impl OpacityTextures {
                             origin: wgpu::Origin3d::ZERO,
                             aspect: wgpu::TextureAspect::All,
                         },
-                        bytemuck::cast_slice(level),
+                        bytemuck::cast_slice(
+                            &level.iter().map(|&t| half::f16::from_f32(t)).collect::<Vec<_>>(),
+                        ),
                         wgpu::TexelCopyBufferLayout {
                             offset: 0,
-                            bytes_per_row: Some(4 * s),
+                            bytes_per_row: Some(2 * s),
                             rows_per_image: Some(s),
                         },
                         wgpu::Extent3d { width: s, height: s, depth_or_array_layers: n },
@@ -349,7 +355,7 @@ impl PropagatePass {
                 crate::passes::storage_texture_entry(3, wgpu::TextureViewDimension::D3),
                 crate::passes::texture_entry_dim(4, compute, wgpu::TextureViewDimension::D2Array, true),
                 crate::passes::storage_texture_entry(5, wgpu::TextureViewDimension::D3),
-                crate::passes::texture_entry_dim(6, compute, wgpu::TextureViewDimension::D2Array, false),
+                crate::passes::texture_entry_dim(6, compute, wgpu::TextureViewDimension::D2Array, true),
                 wgpu::BindGroupLayoutEntry {
                     binding: 7,
                     visibility: compute,

@@ -118,22 +118,11 @@ fn bilinear(level: u32, layer: i32, uv: vec2<f32>) -> Texels {
 }
 
 // The optical depth τ of slice `layer` at slice level `slice_level` (finer ones clamped to the
-// opacity's finest), bilinear with clamp-to-edge.
+// opacity's finest), bilinear with clamp-to-edge: the sampler's read, one sample instead of
+// four texel loads.
 fn depth(slice_level: u32, layer: i32, uv: vec2<f32>) -> f32 {
     let level = min(u32(max(i32(slice_level) - i32(params.opacity.y), 0)), params.opacity.z - 1u);
-    let s = i32(params.opacity.x >> level);
-    let x = uv * f32(s) - 0.5;
-    let x0 = floor(x);
-    let f = x - x0;
-    let i0 = vec2<i32>(x0);
-    let hi = vec2<i32>(s - 1);
-    let a = textureLoad(opacity, clamp(i0, vec2<i32>(0), hi), layer, i32(level)).r;
-    let b = textureLoad(opacity, clamp(i0 + vec2<i32>(1, 0), vec2<i32>(0), hi), layer, i32(level)).r;
-    let c = textureLoad(opacity, clamp(i0 + vec2<i32>(0, 1), vec2<i32>(0), hi), layer, i32(level)).r;
-    let d = textureLoad(opacity, clamp(i0 + vec2<i32>(1, 1), vec2<i32>(0), hi), layer, i32(level)).r;
-    let top = a + (b - a) * f.x;
-    let bottom = c + (d - c) * f.x;
-    return top + (bottom - top) * f.y;
+    return textureSampleLevel(opacity, slice_sampler, uv, layer, f32(level)).r;
 }
 
 // Slice `source` of transfer k (1-based) into slice j, or -1 outside the slices.
@@ -224,7 +213,12 @@ fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
         var kernel = array<f32, 3>(0.2329, 0.4950, 0.2721);
         for (var i = 0u; i < 3u; i++) {
             let beyond = max(lod + f32(i) - f32(max_level), 0.0);
-            let weight = t * kernel[i] * exp2(-2.0 * beyond);
+            // Light spread beyond the coarsest level: 4^-beyond of it stays in the plane (an
+            // exp2 only where that is so, most reads are within the levels).
+            var weight = t * kernel[i];
+            if beyond > 0.0 {
+                weight *= exp2(-2.0 * beyond);
+            }
             let c = lerp_texels(reads[i], reads[i + 1u], frac);
             sum += weight * c.flux;
             if DIRECTIONAL {
