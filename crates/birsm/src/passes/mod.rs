@@ -60,6 +60,39 @@ pub(crate) fn texture_2d(
     })
 }
 
+/// A `width × height` single-mip 2D texture of `format` holding `bytes` (rows of texels), and
+/// its view: constant tables that shaders read at computed indices, where lavapipe would load a
+/// storage buffer lane by lane.
+pub(crate) fn data_texture(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    label: &str,
+    format: wgpu::TextureFormat,
+    [width, height]: [u32; 2],
+    bytes: &[u8],
+) -> wgpu::TextureView {
+    let texture = wgpu::util::DeviceExt::create_texture_with_data(
+        device,
+        queue,
+        &wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d { width: width.max(1), height, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        },
+        wgpu::util::TextureDataOrder::LayerMajor,
+        bytes,
+    );
+    texture.create_view(&wgpu::TextureViewDescriptor {
+        label: Some(&format!("{label}_view")),
+        ..Default::default()
+    })
+}
+
 /// A single-mip 2D array texture, one layer per light view (shadow maps, RSMs).
 #[derive(Debug)]
 pub struct LayeredTarget {

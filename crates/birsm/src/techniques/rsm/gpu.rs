@@ -6,7 +6,6 @@ use super::{sample_pattern, RsmSettings};
 use crate::passes::gbuffer::GBufferViews;
 use crate::passes::rsm::RsmViews;
 use crate::passes::rsm_gather::{LowresTargets, RsmGatherParams, RsmGatherPass, PATTERN_ROW};
-use wgpu::util::DeviceExt;
 
 /// What the `rsm` technique allocates for one RSM, settings and frame size (the sample pattern
 /// lives in its bind group).
@@ -40,25 +39,14 @@ impl RsmResources {
         let mut texels = sample_pattern(settings.samples, settings.radius, settings.resolution);
         let rows = texels.len().div_ceil(PATTERN_ROW as usize).max(1);
         texels.resize(rows * PATTERN_ROW as usize, [0.0; 4]);
-        let pattern = device.create_texture_with_data(
+        let pattern = crate::passes::data_texture(
+            device,
             queue,
-            &wgpu::TextureDescriptor {
-                label: Some("birsm_rsm_gather_pattern"),
-                size: wgpu::Extent3d { width: PATTERN_ROW, height: rows as u32, depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::Rgba32Float,
-                usage: wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            },
-            wgpu::util::TextureDataOrder::LayerMajor,
+            "birsm_rsm_gather_pattern",
+            wgpu::TextureFormat::Rgba32Float,
+            [PATTERN_ROW, rows as u32],
             bytemuck::cast_slice(&texels),
         );
-        let pattern = pattern.create_view(&wgpu::TextureViewDescriptor {
-            label: Some("birsm_rsm_gather_pattern_view"),
-            ..Default::default()
-        });
         let params = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("birsm_rsm_gather_params"),
             size: std::mem::size_of::<RsmGatherParams>() as u64,

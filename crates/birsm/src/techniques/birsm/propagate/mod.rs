@@ -16,7 +16,6 @@ use super::opacity::Opacity;
 use super::{BirsmSettings, TransferGroup};
 use crate::passes::{buffer_entry, dispatch, params_entry, view_entry};
 use crate::shaders;
-use wgpu::util::DeviceExt;
 
 /// Format of the light volume.
 pub const VOLUME_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
@@ -180,52 +179,14 @@ pub struct TransferPlanes {
     pub samples: [u32; 6],
 }
 
-/// A `width × height` texture of `format` holding `bytes`, and its view.
-fn data_texture(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    label: &str,
-    format: wgpu::TextureFormat,
-    [width, height]: [u32; 2],
-    bytes: &[u8],
-) -> wgpu::TextureView {
-    let texture = device.create_texture_with_data(
-        queue,
-        &wgpu::TextureDescriptor {
-            label: Some(label),
-            size: wgpu::Extent3d { width: width.max(1), height, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        },
-        wgpu::util::TextureDataOrder::LayerMajor,
-        bytes,
-    );
-    texture.create_view(&wgpu::TextureViewDescriptor {
-        label: Some(&format!("{label}_view")),
-        ..Default::default()
-    })
-}
-
 /// A `width × height × layers` atlas of group sums ([`PLANES_FORMAT`]) and its 2D-array view.
 fn planes_texture(
     device: &wgpu::Device,
     label: &str,
     [width, height, layers]: [u32; 3],
 ) -> (wgpu::Texture, wgpu::TextureView) {
-    let texture = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some(label),
-        size: wgpu::Extent3d { width, height, depth_or_array_layers: layers },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: PLANES_FORMAT,
-        usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
-        view_formats: &[],
-    });
+    let usage = wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING;
+    let texture = crate::passes::texture_2d(device, label, (width, height), layers, PLANES_FORMAT, usage);
     let view = texture.create_view(&wgpu::TextureViewDescriptor {
         label: Some(&format!("{label}_view")),
         dimension: Some(wgpu::TextureViewDimension::D2Array),
@@ -268,7 +229,7 @@ impl TransferPlanes {
             samples[2 * a + 1] = sample;
         }
         let texels: Vec<[u32; 4]> = table.iter().map(|e| e[0]).chain(table.iter().map(|e| e[1])).collect();
-        let table = data_texture(
+        let table = crate::passes::data_texture(
             device,
             queue,
             "birsm_propagate_groups",
@@ -277,7 +238,7 @@ impl TransferPlanes {
             bytemuck::cast_slice(&texels),
         );
         let lods: Vec<f32> = lods.concat();
-        let lods = data_texture(
+        let lods = crate::passes::data_texture(
             device,
             queue,
             "birsm_propagate_lods",
