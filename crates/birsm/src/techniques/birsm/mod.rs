@@ -576,6 +576,10 @@ pub const MIN_AXIS_COSINE: f32 = 0.17;
 /// formula gives 0.96, 0.89, 0.79, 0.62, 0.51, 0.43, 0.33, 0.26 (test
 /// `the_spread_blend_follows_uniform_disks`). Without it (κ = |r| / √(|r|² + σ²)) a wall beside
 /// a large lit floor got half the light it should.
+///
+/// The spread part is the fallback times [`front_share`]: a plane of sources lies half in front
+/// of a receiver perpendicular to it wherever the receiver stands, but a finite spread whose mean
+/// lies behind the receiver's plane does not light it (a block's top beside its own sunlit side).
 pub fn directional_weight(n: Vec3, dir: Vec3, to_receiver: Vec3, spread: f32, fallback: f32) -> f32 {
     let len2 = to_receiver.length_squared();
     if len2 <= 0.0 {
@@ -584,8 +588,31 @@ pub fn directional_weight(n: Vec3, dir: Vec3, to_receiver: Vec3, spread: f32, fa
     let r = to_receiver / len2.sqrt();
     let kappa = spread_blend(spread.max(0.0) / len2);
     let point = (-n.dot(r)).max(0.0) / dir.dot(r).max(MIN_AXIS_COSINE);
-    kappa * point + (1.0 - kappa) * fallback
+    kappa * point + (1.0 - kappa) * fallback * front_share(n, dir, to_receiver, spread)
 }
+
+/// How much of the hemisphere weight of [`directional_weight`] the sources in front of the
+/// receiver's plane earn: min(1, 2·Φ(h / σ_n)), Φ the normal distribution.
+///
+/// The sources of a family's light lie upstream of the receiver, spread in the plane across
+/// the axis with variance σ² (`spread`, both in-plane axes together, so σ²/2 along each). A
+/// receiver with normal n sees those with n·(p − x) > 0. Taking them as normally distributed
+/// about their mean p̄, that fraction is Φ(h / σ_n), h = n·(p̄ − x) = −n·`to_receiver`, σ_n =
+/// |n − (n·dir)·dir|·σ/√2 the spread along the receiver's normal. Where the mean lies in the
+/// receiver's plane (h = 0) this is ½, which the hemisphere weight (1 − n·dir)/2 already is
+/// for a perpendicular receiver, so the share is 2Φ, capped at 1: it only takes light away, from
+/// receivers whose plane the sources lie behind. A head-on receiver (σ_n = 0) keeps all of it;
+/// one facing away from all its sources none. Φ is the logistic 1/(1 + e^(−1.702·x)), within
+/// 0.01 of the normal distribution.
+pub fn front_share(n: Vec3, dir: Vec3, to_receiver: Vec3, spread: f32) -> f32 {
+    let c = n.dot(dir);
+    let across = (1.0 - c * c).max(0.0).sqrt() * (0.5 * spread.max(0.0)).sqrt();
+    let ahead = -n.dot(to_receiver) / across.max(1e-6);
+    (2.0 / (1.0 + (-NORMAL_CDF_LOGISTIC * ahead).exp())).min(1.0)
+}
+
+/// The logistic approximation of the normal distribution, Φ(x) ≈ 1 / (1 + e^(−1.702·x)).
+pub const NORMAL_CDF_LOGISTIC: f32 = 1.702;
 
 /// κ(s) of [`directional_weight`].
 pub fn spread_blend(s: f32) -> f32 {
@@ -661,6 +688,28 @@ mod tests {
             assert!((got - needed).abs() < 0.07, "a = {a}: s = {s:.3}, κ {got:.3}, needed {needed:.3}");
         }
         assert_eq!(spread_blend(0.0), 1.0);
+    }
+
+    /// The hemisphere weight is kept where the sources' mean lies in a perpendicular receiver's
+    /// plane, taken away where it lies behind, by the normal distribution of the spread.
+    #[test]
+    fn sources_behind_the_receivers_plane_do_not_light_it() {
+        // Light travelling +Z; σ² = 0.02 in the plane, so σ_n = 0.1 along a perpendicular normal.
+        let (dir, spread) = (Vec3::Z, 0.02);
+        let at = |h: f32| Vec3::new(0.0, -h, 0.2);
+        // A receiver facing +Y at the sources' height, 1σ_n above them, 3σ_n above them.
+        assert!((front_share(Vec3::Y, dir, at(0.0), spread) - 1.0).abs() < 1e-6);
+        assert!((front_share(Vec3::Y, dir, at(-0.1), spread) - 2.0 * 0.1587).abs() < 0.02);
+        assert!(front_share(Vec3::Y, dir, at(-0.3), spread) < 0.02);
+        // Below them they lie in front of it: the hemisphere weight, never more.
+        assert_eq!(front_share(Vec3::Y, dir, at(0.3), spread), 1.0);
+        // Head-on it takes all of them, wherever their mean; facing away none.
+        assert_eq!(front_share(-dir, dir, at(-0.3), spread), 1.0);
+        assert!(front_share(dir, dir, at(0.0), spread) < 1e-6);
+        // In the whole weight: above the sources only the point-like part is left, which is 0 there.
+        let level = directional_weight(Vec3::Y, dir, at(0.0), spread, 0.5);
+        let above = directional_weight(Vec3::Y, dir, at(-0.3), spread, 0.5);
+        assert!(level > 0.1 && above < 0.02 * level, "level {level}, above {above}");
     }
 
     #[test]

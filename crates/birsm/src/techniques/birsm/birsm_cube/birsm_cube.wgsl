@@ -4,7 +4,7 @@
 //     E_b = Σ_f scale_f · w(n_b, dir_f, r_f, σ²_f) · L_f,
 // w = techniques/birsm/mod.rs `directional_weight`: the mean source point p̄ = M1 / L (moment
 // volume) and the sources' in-plane variance σ² (the flux volume's alpha over its L) give
-//     w = κ · max(0, -n·r̂) / max(dir·r̂, 0.17) + (1 - κ) · w_receiver,
+//     w = κ · max(0, -n·r̂) / max(dir·r̂, 0.17) + (1 - κ) · w_receiver · front,
 // r = x - p̄ in moment space, κ = 1 / (1 + 0.53·√s + 0.76·s), s = σ² / |r|².
 // The gather then needs, per pixel, at most three of the six volumes (one per axis, by the sign
 // of the normal's component), weighted n_a² (the "ambient cube" basis), instead of flux and
@@ -47,6 +47,17 @@ struct CubeParams {
 const MIN_AXIS_COSINE: f32 = 0.17;
 const SPREAD_SQRT: f32 = 0.53;
 const SPREAD_LINEAR: f32 = 0.76;
+// techniques/birsm/mod.rs `NORMAL_CDF_LOGISTIC`.
+const NORMAL_CDF_LOGISTIC: f32 = 1.702;
+
+// The share of the sources in front of the receiver's plane, min(1, 2Φ(h / σ_n)), h = n·(p̄ − x),
+// σ_n the sources' spread along n (techniques/birsm/mod.rs `front_share`).
+fn front_share(n: vec3<f32>, dir: vec3<f32>, to_receiver: vec3<f32>, spread: f32) -> f32 {
+    let c = dot(n, dir);
+    let across = sqrt(max(1.0 - c * c, 0.0)) * sqrt(0.5 * max(spread, 0.0));
+    let ahead = -dot(n, to_receiver) / max(across, 1e-6);
+    return min(1.0, 2.0 / (1.0 + exp(-NORMAL_CDF_LOGISTIC * ahead)));
+}
 
 fn directional_weight(n: vec3<f32>, dir: vec3<f32>, to_receiver: vec3<f32>, spread: f32, fallback: f32) -> f32 {
     let len2 = dot(to_receiver, to_receiver);
@@ -57,7 +68,7 @@ fn directional_weight(n: vec3<f32>, dir: vec3<f32>, to_receiver: vec3<f32>, spre
     let s = max(spread, 0.0) / len2;
     let kappa = 1.0 / (1.0 + SPREAD_SQRT * sqrt(s) + SPREAD_LINEAR * s);
     let point = max(-dot(n, r), 0.0) / max(dot(dir, r), MIN_AXIS_COSINE);
-    return kappa * point + (1.0 - kappa) * fallback;
+    return kappa * point + (1.0 - kappa) * fallback * front_share(n, dir, to_receiver, spread);
 }
 
 // One family's light at a cell: flux (rgb) and L·σ², first moments and L.
