@@ -183,6 +183,10 @@ struct SettingsArgs {
     /// injected as one VPL) or 1 (texel by texel) [default: 2; thesis: 1].
     #[arg(long)]
     birsm_rsm_block: Option<u32>,
+    /// BIRSM lookup offset: how far in front of its surface a receiver reads the light volume,
+    /// in cells along its normal (0..=2) [default: 1; thesis: 0].
+    #[arg(long, value_name = "CELLS")]
+    birsm_lookup_offset: Option<f32>,
     /// BIRSM bounces of indirect light, 1..=4: each bounce's light is reflected by the scene's
     /// surfaces and propagated again as the next one's source (needs directional transfer)
     /// [default: 1].
@@ -409,6 +413,7 @@ impl SettingsArgs {
         set(&mut b.directional, args.birsm_directional);
         set(&mut b.occlusion, args.birsm_occlusion);
         set(&mut b.rsm_block, args.birsm_rsm_block);
+        set(&mut b.lookup_offset, args.birsm_lookup_offset);
         set(&mut b.bounces, args.bounces);
         set(&mut b.intensity, args.birsm_intensity);
         let l = &mut s.lpv;

@@ -361,6 +361,10 @@ impl PanelState {
         });
         ui.checkbox(&mut b.directional, "directional (where the light came from)");
         ui.checkbox(&mut b.occlusion, "occlusion of propagated light");
+        ui.add(
+            Slider::new(&mut b.lookup_offset, ranges::BIRSM_LOOKUP_OFFSET)
+                .text("lookup offset (cells in front of the surface)"),
+        );
         // The bounces after the first are read from the ambient cube of directional transfer.
         if !b.directional {
             b.bounces = 1;

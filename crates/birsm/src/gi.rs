@@ -1106,7 +1106,16 @@ mod tests {
             mirror!(
                 "BirsmGatherParams",
                 BirsmGatherParams,
-                [volume_min, volume_inv_size, family_scale, shadowed, hemisphere, cube_pad, unused, camera]
+                [
+                    volume_min,
+                    volume_inv_size,
+                    family_scale,
+                    shadowed,
+                    hemisphere,
+                    cube_pad,
+                    lookup_offset,
+                    camera
+                ]
             ),
             mirror!(
                 "BounceParams",

@@ -29,6 +29,8 @@ pub const BIRSM_SLICE_RESOLUTION: RangeInclusive<u32> = 16..=512;
 pub const BIRSM_RSM_BLOCK: RangeInclusive<u32> = 1..=2;
 /// `BirsmSettings::bounces`: 1 (one bounce) to 4.
 pub const BIRSM_BOUNCES: RangeInclusive<u32> = 1..=4;
+/// `BirsmSettings::lookup_offset`, cells along the receiver's normal.
+pub const BIRSM_LOOKUP_OFFSET: RangeInclusive<f32> = 0.0..=2.0;
 /// `BirsmSettings::intensity` and `LpvSettings::intensity`.
 pub const INTENSITY: RangeInclusive<f32> = 0.0..=100.0;
 /// `LpvSettings::resolution`, cells per side.

@@ -182,6 +182,7 @@ impl RenderSettings {
                     occlusion: false,
                     rsm_block: 1,
                     gather: GatherResolution::Full,
+                    lookup_offset: 0.0,
                     bounces: 1,
                 };
                 self.indirect_on = IndirectOn::Shadowed;
@@ -283,6 +284,9 @@ mod tests {
             s.birsm.slice_resolution = v
         });
         check("BIRSM RSM block", &BIRSM_RSM_BLOCK, [Some(0), Some(3)], |s, v| s.birsm.rsm_block = v);
+        check("BIRSM lookup offset", &BIRSM_LOOKUP_OFFSET, [Some(-0.1), Some(2.1)], |s, v| {
+            s.birsm.lookup_offset = v
+        });
         check("BIRSM bounces", &BIRSM_BOUNCES, [Some(0), Some(5)], |s, v| s.birsm.bounces = v);
         check("BIRSM intensity", &INTENSITY, [Some(-0.1), Some(100.5)], |s, v| s.birsm.intensity = v);
         check("LPV resolution", &LPV_RESOLUTION, [Some(7), Some(129)], |s, v| s.lpv.resolution = v);

@@ -485,7 +485,7 @@ impl BirsmResources {
             shadowed: shadowed as u32,
             hemisphere: (self.settings.receiver == Receiver::Hemisphere) as u32,
             cube_pad: CUBE_PAD,
-            unused: 0,
+            lookup_offset: self.settings.lookup_offset,
             camera: camera.extend(pixel_angle).to_array(),
         };
         queue.write_buffer(&self.gather_params, 0, bytemuck::bytes_of(&p));
@@ -498,7 +498,7 @@ impl BirsmResources {
             let p = BounceParams {
                 volume_min: self.volume.min.extend(0.0).to_array(),
                 volume_inv_size: self.volume.size.recip().extend(0.0).to_array(),
-                scale: [scale, 0.0, 0.0, 0.0],
+                scale: [scale, self.settings.lookup_offset, 0.0, 0.0],
                 width: b.surfels.width,
                 cube_pad: CUBE_PAD,
                 unused0: 0,

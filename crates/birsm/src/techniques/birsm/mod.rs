@@ -198,6 +198,16 @@ pub struct BirsmSettings {
     /// The gather's resolution. Default [`GatherResolution::Half`]; the thesis preset uses
     /// [`GatherResolution::Full`].
     pub gather: GatherResolution,
+    /// How far in front of its surface a receiver reads the light volume, in cells along its
+    /// normal. A surface lies between cells: the cells behind it hold the light of what is behind
+    /// it (a solid's inside, a wall's far side, its own light splatted to both neighbouring
+    /// slices), which a read at the surface averages in — a block's foot beside a lit floor got
+    /// half the light. One cell is the smallest offset at which the cells wholly behind the
+    /// surface weigh at most 1/24 of the tricubic B-spline's read (its weight beyond one cell
+    /// from its centre) and nothing of the trilinear one's. Default 1; the thesis preset reads
+    /// at the surface, 0; range 0..=2. Measured in docs/birsm.md ("Reading in front of the
+    /// surface").
+    pub lookup_offset: f32,
     /// Bounces B of indirect light: with B > 1 the light that bounce b brings to the scene's
     /// surfaces is reflected (albedo/π) from a fixed set of surface samples ([`bounce`]) and
     /// propagated again as the source of bounce b + 1; the gather reads the sum. Needs
@@ -222,6 +232,7 @@ impl Default for BirsmSettings {
             occlusion: true,
             rsm_block: 2,
             gather: GatherResolution::Half,
+            lookup_offset: 1.0,
             bounces: 1,
         }
     }
@@ -229,10 +240,17 @@ impl Default for BirsmSettings {
 
 impl BirsmSettings {
     /// The settings the light volume depends on: all but the gather's [`VolumeFilter`] and
-    /// [`GatherResolution`], so that switching them keeps the volume (and the static-light
-    /// cache).
+    /// [`GatherResolution`], and its [`BirsmSettings::lookup_offset`] where there is one bounce
+    /// (the bounces after the first read their sources' light with it), so that switching them
+    /// keeps the volume (and the static-light cache).
     pub fn light_part(&self) -> BirsmSettings {
-        BirsmSettings { filter: VolumeFilter::default(), gather: GatherResolution::default(), ..self.clone() }
+        let lookup_offset = if self.bounces > 1 { self.lookup_offset } else { Self::default().lookup_offset };
+        BirsmSettings {
+            filter: VolumeFilter::default(),
+            gather: GatherResolution::default(),
+            lookup_offset,
+            ..self.clone()
+        }
     }
 
     /// The light volume's in-plane resolution: one texel per slice thickness, N (the transfer
@@ -304,6 +322,13 @@ impl BirsmSettings {
             return bad(format!(
                 "BIRSM bounces {} need directional transfer (the ambient cube the bounces are read from)",
                 self.bounces
+            ));
+        }
+        if !(self.lookup_offset.is_finite() && BIRSM_LOOKUP_OFFSET.contains(&self.lookup_offset)) {
+            return bad(format!(
+                "BIRSM lookup offset {} is not in {} (cells)",
+                self.lookup_offset,
+                text(&BIRSM_LOOKUP_OFFSET)
             ));
         }
         if !(self.intensity.is_finite() && INTENSITY.contains(&self.intensity)) {

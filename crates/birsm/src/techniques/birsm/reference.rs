@@ -736,7 +736,8 @@ pub fn gather(
     x: Vec3,
     n: Vec3,
 ) -> Vec3 {
-    let p = volume.normalize(x);
+    // In front of the surface by `lookup_offset` cells of the N³ grid.
+    let p = volume.normalize(x) + n * (settings.lookup_offset / settings.slices as f32);
     if settings.directional {
         let cube = cube.expect("the ambient cube, with directional transfer");
         let mut e = Vec3::ZERO;
@@ -981,6 +982,64 @@ mod tests {
         let edge_on = with(above, Vec3::X);
         assert!(edge_on < 0.15 * facing, "edge-on {edge_on} vs facing {facing}");
         assert!(without(above, Vec3::X) > 0.4 * without(above, -Vec3::Y));
+    }
+
+    /// A block's face beside a lit floor, where the floor's light ends at the block: read at the
+    /// surface, the tricubic read averages in the dark cells behind the face (the block's
+    /// inside); one cell in front of it (`lookup_offset`, the default) it gets the floor's light.
+    #[test]
+    fn a_face_beside_a_lit_floor_reads_the_light_in_front_of_it() {
+        let volume = unit_volume();
+        let base = BirsmSettings {
+            slices: 32,
+            transfers: 32,
+            slice_resolution: 64,
+            occlusion: false,
+            ..Default::default()
+        };
+        // 16 × 16 VPLs facing up on the floor from x = 0.1 to the face at x = 0.5, z 0.3..0.7.
+        let vpls: Vec<Vpl> = (0..256)
+            .map(|i| Vpl {
+                position: Vec3::new(
+                    0.1 + ((i % 16) as f32 + 0.5) * 0.4 / 16.0,
+                    0.5 / 32.0,
+                    0.3 + ((i / 16) as f32 + 0.5) * 0.4 / 16.0,
+                ),
+                normal: Vec3::Y,
+                flux: Vec3::splat(1.0 / 256.0),
+            })
+            .collect();
+        let exact = |x: Vec3, n: Vec3| {
+            vpls.iter()
+                .map(|e| {
+                    let d = x - e.position;
+                    let r2 = d.length_squared();
+                    let r = d / r2.sqrt();
+                    e.flux.x * e.normal.dot(r).max(0.0) * (-n.dot(r)).max(0.0) / (PI * r2)
+                })
+                .sum::<f32>()
+        };
+        let run = |lookup_offset: f32| {
+            let s = BirsmSettings { lookup_offset, ..base.clone() };
+            let mut slices = inject(&vpls, &volume, &s, 16);
+            build_mips(&mut slices);
+            let volumes = propagate(&slices, None, &volume, &s);
+            let cube = ambient_cube(&volumes, &volume, &s, 1.0);
+            move |x: Vec3, n: Vec3| gather(&volumes, Some(&cube), &volume, &s, 1.0, x, n).x
+        };
+        let (at, in_front) = (run(0.0), run(1.0));
+        for y in [1.5f32, 2.5, 4.0] {
+            let x = Vec3::new(0.5, y / 32.0, 0.5);
+            let (e, a, f) = (exact(x, -Vec3::X), at(x, -Vec3::X), in_front(x, -Vec3::X));
+            eprintln!("face, {y} slices up: exact {e:.4}, at the surface {a:.4}, one cell in front {f:.4}");
+            // Measured: 0.59 → 0.70, 0.85 → 0.94, 0.89 → 0.94 of the exact irradiance.
+            assert!(
+                f > a && (0.65..1.35).contains(&(f / e)),
+                "{y} slices up: {f} in front, {a} at, exact {e}"
+            );
+        }
+        let foot = Vec3::new(0.5, 1.5 / 32.0, 0.5);
+        assert!(at(foot, -Vec3::X) < 0.62 * exact(foot, -Vec3::X));
     }
 
     /// Behind a wall slab an emitter's receiver gets almost nothing with occlusion, all of it

@@ -24,7 +24,9 @@ struct BirsmGatherParams {
     shadowed: u32,
     hemisphere: u32,
     cube_pad: u32,
-    unused: u32,
+    // How far in front of its surface a receiver reads the volume, in cells along its normal
+    // (techniques/birsm/mod.rs `BirsmSettings::lookup_offset`).
+    lookup_offset: f32,
     // xyz: the camera's position; w: a pixel's footprint per unit of distance, 2·tan(fov_y/2) /
     // height (the half-resolution upsample's plane tolerance).
     camera: vec4<f32>,
@@ -218,7 +220,8 @@ fn shade_cube(r: Receiver, cubic: bool) -> vec4<f32> {
     if !r.lit {
         return vec4<f32>(0.0);
     }
-    let e = cube_irradiance(cube_atlas, volume_sampler, r.p, r.n, params.cube_pad, cubic);
+    let p = r.p + r.n * (params.lookup_offset / f32(textureDimensions(cube_atlas).x));
+    let e = cube_irradiance(cube_atlas, volume_sampler, p, r.n, params.cube_pad, cubic);
     return vec4<f32>(r.reflectance * e, 1.0);
 }
 
@@ -227,10 +230,12 @@ fn shade_families(r: Receiver, cubic: bool) -> vec4<f32> {
         return vec4<f32>(0.0);
     }
     let n = r.n;
+    // In front of the surface by `lookup_offset` slices (the volumes have N along their z).
+    let p = r.p + n * (params.lookup_offset / f32(textureDimensions(volume_px).z));
     // Slices along x read (y, z, x); along y (z, x, y); along z (x, y, z).
-    let cx = r.p.yzx;
-    let cy = r.p.zxy;
-    let cz = r.p.xyz;
+    let cx = p.yzx;
+    let cy = p.zxy;
+    let cz = p.xyz;
     // Weight of the families travelling along +x, +y, +z (index 0) and -x, -y, -z (index 1).
     var wp = max(-n, vec3<f32>(0.0));
     var wn = max(n, vec3<f32>(0.0));

@@ -28,7 +28,8 @@ pub struct BirsmGatherParams {
     /// The ambient cube atlas's edge cells on each side of a face's block ([`super::birsm_cube::CUBE_PAD`]).
     pub cube_pad: u32,
     /// Unused.
-    pub unused: u32,
+    /// [`BirsmSettings::lookup_offset`](crate::techniques::birsm::BirsmSettings::lookup_offset), cells.
+    pub lookup_offset: f32,
     /// Camera position; w: a pixel's footprint per unit of distance, 2·tan(fov_y/2) / height.
     pub camera: [f32; 4],
 }
