@@ -1102,7 +1102,7 @@ mod tests {
                 PropagateParams,
                 [axis, negative, slices, transfers, sizes, opacity, groups, images]
             ),
-            mirror!("CubeParams", CubeParams, [family_scale, aspect, cells, hemisphere, cube_pad, unused]),
+            mirror!("CubeParams", CubeParams, [family_scale, aspect, cells, hemisphere, cube_pad, occlusion]),
             mirror!(
                 "BirsmGatherParams",
                 BirsmGatherParams,

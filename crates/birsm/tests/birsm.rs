@@ -150,7 +150,7 @@ fn gpu_matches_the_golden_model() {
         moments: gpu_volume_moments[f].clone(),
         ..volumes[f].clone()
     });
-    let cube = reference::ambient_cube(&volumes, &volume, b, frame.renderer.rsm_flux_scale());
+    let cube = reference::ambient_cube(&volumes, &volume, b, frame.renderer.rsm_flux_scale(), Some(&opacity));
     let mut frame = frame;
     for filter in [VolumeFilter::Cubic, VolumeFilter::Trilinear] {
         let mut s = settings.clone();

@@ -222,7 +222,7 @@ impl LightStages {
             settings.directional.then(|| AmbientCube::new(device, "birsm_ambient_cube", settings.slices));
         let cube_work = cube.as_ref().map(|c| {
             let buffer = uniform(device, "birsm_cube_params", bytemuck::bytes_of(&CubeParams::zeroed()));
-            let group = passes.cube.bind(device, &light, &buffer, c);
+            let group = passes.cube.bind(device, &light, &buffer, c, &opacity);
             (buffer, group)
         });
         buffers.push(inject_buffer);
@@ -263,7 +263,7 @@ impl LightStages {
                 cells: self.settings.slices,
                 hemisphere: (self.settings.receiver == Receiver::Hemisphere) as u32,
                 cube_pad: CUBE_PAD,
-                unused: 0,
+                occlusion: self.settings.occlusion as u32,
             };
             queue.write_buffer(buffer, 0, bytemuck::bytes_of(&c));
         }

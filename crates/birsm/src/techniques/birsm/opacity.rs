@@ -83,7 +83,11 @@ impl OpacityAxis {
     /// Bilinear read of τ of slice `layer` at slice-image level `level` (finer ones clamped to
     /// the opacity's finest) and uv ∈ \[0,1\]², clamped to the plane's edge.
     pub fn depth(&self, level: usize, layer: usize, u: f32, v: f32) -> f32 {
-        let level = level.saturating_sub(self.level_offset).min(self.levels.len() - 1);
+        self.bilinear(level.saturating_sub(self.level_offset).min(self.levels.len() - 1), layer, u, v)
+    }
+
+    /// Bilinear read of τ at opacity level `level` (clamp-to-edge), as the sampler reads it.
+    fn bilinear(&self, level: usize, layer: usize, u: f32, v: f32) -> f32 {
         let s = (self.resolution >> level) as i64;
         let (x, y) = (u * s as f32 - 0.5, v * s as f32 - 0.5);
         let (x0, y0) = (x.floor(), y.floor());
@@ -96,6 +100,16 @@ impl OpacityAxis {
         let top = a + (b - a) * fx;
         let bottom = c + (d - c) * fx;
         top + (bottom - top) * fy
+    }
+
+    /// τ at fractional opacity level `level` (clamped to the levels): the two levels around it
+    /// blended by its fraction, as a sampler with a linear mip filter reads them.
+    pub fn sample(&self, level: f32, layer: usize, u: f32, v: f32) -> f32 {
+        let level = level.clamp(0.0, (self.levels.len() - 1) as f32);
+        let lo = level.floor() as usize;
+        let hi = (lo + 1).min(self.levels.len() - 1);
+        let (a, b) = (self.bilinear(lo, layer, u, v), self.bilinear(hi, layer, u, v));
+        a + (b - a) * (level - lo as f32)
     }
 
     /// Transmittance of slices `lo..=hi` at one slice-image level (1 when the range is empty).
@@ -132,6 +146,19 @@ impl OpacityAxis {
             .collect()
     }
 }
+
+/// Cells at either end of the segment from a cell to a family's mean source that
+/// [`Opacity::lateral_depth`] leaves out: the mean source lies on its own surface, and the
+/// ambient cube's cell serves receivers up to a cell and a half away (the gather reads one cell in
+/// front of a surface, `BirsmSettings::lookup_offset`, with a B-spline half a cell wide), so
+/// neither surface may block its own light.
+pub const LATERAL_MARGIN: f32 = 1.5;
+
+/// The diameter of [`Opacity::lateral_depth`]'s cone at the source, in standard deviations σ of
+/// the sources' in-plane spread: 2√2, the diameter of the uniform disk with that variance
+/// (σ² = a²/2 for radius a, both in-plane axes together) — the disks the spread blend κ is
+/// derived from (`directional_weight`).
+pub const CONE_DIAMETER_PER_SIGMA: f32 = 2.828_427;
 
 /// The opacity of a scene for one slicing: one [`OpacityAxis`] per axis.
 #[derive(Debug, Clone, PartialEq)]
@@ -170,6 +197,48 @@ impl Opacity {
             OpacityAxis { slices: n, resolution: r, level_offset, levels: out }
         });
         Self { axes }
+    }
+
+    /// Lateral occlusion (the ambient cube, birsm_cube.wgsl `lateral_depth`): the optical depth of
+    /// the surfaces parallel to `axis` between a cell at normalized box position `a` and its
+    /// family's mean source at `b`, whose in-plane spread is `sigma` (moment space: units of the
+    /// box's largest side). The propagation's occlusion sees only surfaces that face the family's
+    /// axis (coverage ∝ |n_axis|); a wall parallel to the flow, a partition beside which light
+    /// spreads sideways, blocks nothing there. Here every slice of the other two axes that the
+    /// segment crosses adds its τ times the share of its thickness crossed, read where the
+    /// segment is halfway through it, at the mip level of a cone from the cell (diameter 0) to the
+    /// source (diameter [`CONE_DIAMETER_PER_SIGMA`] · σ): spread sources are partly seen past a
+    /// blocker, a point source is not. [`LATERAL_MARGIN`] cells at either end are left out. The
+    /// two occlusions count different surfaces (by |n_axis| and by the other components), so
+    /// their attenuations multiply.
+    pub fn lateral_depth(&self, a: Vec3, b: Vec3, sigma: f32, axis: usize, cells: usize) -> f32 {
+        let n = cells as f32;
+        let d = (b - a) * n;
+        let len = d.abs().max_element();
+        if len <= 2.0 * LATERAL_MARGIN {
+            return 0.0;
+        }
+        let t0 = LATERAL_MARGIN / len;
+        let per_cell = self.axes[0].resolution as f32 / n;
+        let mut tau = 0.0;
+        for c in (0..3).filter(|c| *c != axis && d[*c] != 0.0) {
+            let (start, end) = (a[c] * n + d[c] * t0, a[c] * n + d[c] * (1.0 - t0));
+            let (lo, hi) = (start.min(end), start.max(end));
+            let (first, last) = ((lo.floor() as i64).max(0), (hi.ceil() as i64 - 1).min(cells as i64 - 1));
+            for i in first..=last {
+                let (s0, s1) = (lo.max(i as f32), hi.min(i as f32 + 1.0));
+                if s1 <= s0 {
+                    continue;
+                }
+                let t = (0.5 * (s0 + s1) - a[c] * n) / d[c];
+                let width = CONE_DIAMETER_PER_SIGMA * sigma * n * t;
+                let level = (width * per_cell).max(1.0).log2();
+                let p = a + (b - a) * t;
+                let (u, v) = plane_axes(c);
+                tau += (s1 - s0) * self.axes[c].sample(level, i as usize, p[u], p[v]);
+            }
+        }
+        tau
     }
 }
 

@@ -679,14 +679,17 @@ fn family_direction(f: usize) -> Vec3 {
 /// Step 4b (with directional transfer): the ambient cube, the irradiance of the six axis
 /// normals +X, −X, +Y, −Y, +Z, −Z (index 2b + s) at the centres of an N³ world-aligned grid
 /// (index `(z · N + y) · N + x`), each family read trilinearly at the centre and weighted by
-/// [`directional_weight`] (techniques/birsm/birsm_cube).
+/// [`directional_weight`] (techniques/birsm/birsm_cube); with `opacity` (occlusion) each family
+/// attenuated by [`Opacity::lateral_depth`] towards its mean source.
 pub fn ambient_cube(
     volumes: &[FamilyVolume; 6],
     volume: &SceneVolume,
     settings: &BirsmSettings,
     flux_scale: f32,
+    opacity: Option<&Opacity>,
 ) -> [FamilyVolume; 6] {
     let n = settings.slices as usize;
+    let aspect = moment_aspect(volume);
     std::array::from_fn(|b| {
         let mut normal = Vec3::ZERO;
         normal[b / 2] = if b % 2 == 1 { -1.0 } else { 1.0 };
@@ -703,14 +706,19 @@ pub fn ambient_cube(
                     let m = fv.moments_trilinear(p[u], p[v], p[axis]);
                     let fallback = receiver_weight(settings, normal, dir);
                     let lum = l[0] + l[1] + l[2];
-                    let w = if m[3] > 0.0 && lum > 0.0 {
+                    let (mut w, mut visible) = (fallback, 1.0);
+                    if m[3] > 0.0 && lum > 0.0 {
                         let mean = Vec3::new(m[0], m[1], m[2]) / m[3];
-                        directional_weight(normal, dir, q - mean, l[3] / lum, fallback)
-                    } else {
-                        fallback
-                    };
+                        w = directional_weight(normal, dir, q - mean, l[3] / lum, fallback);
+                        if let Some(o) = opacity {
+                            let sigma = (l[3] / lum).max(0.0).sqrt();
+                            let to = mean / aspect + Vec3::splat(0.5);
+                            visible =
+                                (-o.lateral_depth(q / aspect + Vec3::splat(0.5), to, sigma, axis, n)).exp();
+                        }
+                    }
                     e += Vec3::new(l[0], l[1], l[2])
-                        * (w * family_irradiance_scale(volume, settings, axis, flux_scale));
+                        * (visible * w * family_irradiance_scale(volume, settings, axis, flux_scale));
                 }
                 [e.x, e.y, e.z, 0.0].map(to_f16)
             })
@@ -959,7 +967,7 @@ mod tests {
             let mut slices = inject(&vpls, &volume, &s, 16);
             build_mips(&mut slices);
             let volumes = propagate(&slices, None, &volume, &s);
-            let cube = s.directional.then(|| ambient_cube(&volumes, &volume, &s, 1.0));
+            let cube = s.directional.then(|| ambient_cube(&volumes, &volume, &s, 1.0, None));
             move |x: Vec3, n: Vec3| gather(&volumes, cube.as_ref(), &volume, &s, 1.0, x, n).x
         };
         let (with, without) = (run(true), run(false));
@@ -1024,7 +1032,7 @@ mod tests {
             let mut slices = inject(&vpls, &volume, &s, 16);
             build_mips(&mut slices);
             let volumes = propagate(&slices, None, &volume, &s);
-            let cube = ambient_cube(&volumes, &volume, &s, 1.0);
+            let cube = ambient_cube(&volumes, &volume, &s, 1.0, None);
             move |x: Vec3, n: Vec3| gather(&volumes, Some(&cube), &volume, &s, 1.0, x, n).x
         };
         let (at, in_front) = (run(0.0), run(1.0));
@@ -1075,7 +1083,7 @@ mod tests {
         build_mips(&mut slices);
         let light = |o: Option<&Opacity>, x: Vec3| {
             let volumes = propagate(&slices, o, &volume, &s);
-            let cube = ambient_cube(&volumes, &volume, &s, 1.0);
+            let cube = ambient_cube(&volumes, &volume, &s, 1.0, None);
             gather(&volumes, Some(&cube), &volume, &s, 1.0, x, -Vec3::Y).x
         };
         let behind = Vec3::new(0.35, 0.7, 0.5);
@@ -1088,6 +1096,52 @@ mod tests {
         let beside = Vec3::new(0.85, 0.7, 0.5);
         let (o, b) = (light(Some(&empty), beside), light(Some(&slab), beside));
         assert!(b > 0.6 * o, "beside the slab: {b} of {o}");
+    }
+
+    /// A wall parallel to the flow (a partition standing on a lit floor) blocks the light that
+    /// spreads sideways past it: the propagation's occlusion cannot see it (it has no area
+    /// facing the family's axis), the ambient cube's lateral attenuation does.
+    #[test]
+    fn a_partition_blocks_the_light_spreading_past_it() {
+        let volume = unit_volume();
+        let s = BirsmSettings { slices: 32, transfers: 32, slice_resolution: 64, ..Default::default() };
+        // 8 × 8 VPLs facing up on the floor at x 0.2..0.34, z 0.43..0.57.
+        let vpls: Vec<Vpl> = (0..64)
+            .map(|i| Vpl {
+                position: Vec3::new(0.2 + (i % 8) as f32 / 50.0, 0.5 / 32.0, 0.43 + (i / 8) as f32 / 50.0),
+                normal: Vec3::Y,
+                flux: Vec3::splat(1.0 / 64.0),
+            })
+            .collect();
+        // The partition: the plane x = 0.5, y 0..0.6, across the box in z (two triangles).
+        let (a, b, c, d) = (
+            Vec3::new(0.5, 0.0, 0.0),
+            Vec3::new(0.5, 0.6, 0.0),
+            Vec3::new(0.5, 0.6, 1.0),
+            Vec3::new(0.5, 0.0, 1.0),
+        );
+        let wall = Opacity::build(&[[a, b, c], [a, c, d]], &volume, &s);
+        let empty = Opacity::build(&[], &volume, &s);
+        let mut slices = inject(&vpls, &volume, &s, 64);
+        build_mips(&mut slices);
+        let light = |o: &Opacity, lateral: bool, x: Vec3| {
+            let volumes = propagate(&slices, Some(o), &volume, &s);
+            let cube = ambient_cube(&volumes, &volume, &s, 1.0, lateral.then_some(o));
+            gather(&volumes, Some(&cube), &volume, &s, 1.0, x, -Vec3::X).x
+        };
+        // Beyond the wall, facing back towards the emitter: the straight line to it crosses the
+        // wall at a height of about 0.17.
+        let beyond = Vec3::new(0.7, 0.3, 0.5);
+        let open = light(&empty, true, beyond);
+        let (blocked, unseen) = (light(&wall, true, beyond), light(&wall, false, beyond));
+        eprintln!("beyond the partition: open {open:.4}, lateral {blocked:.4}, axial only {unseen:.4}");
+        assert!(open > 0.0);
+        assert!(unseen > 0.9 * open, "the propagation's occlusion alone: {unseen} of {open}");
+        assert!(blocked < 0.2 * open, "behind the partition: {blocked} of {open}");
+        // On the emitter's side of the wall nothing changes.
+        let near = Vec3::new(0.45, 0.3, 0.5);
+        let (o, w) = (light(&empty, true, near), light(&wall, true, near));
+        assert!(w > 0.9 * o, "before the partition: {w} of {o}");
     }
 
     /// The kernel test (docs/birsm.md, "Where we differ from the thesis"): a small emitter (a square of 4 × 4 VPLs at level-0 texel

@@ -6,6 +6,9 @@
 // volume) and the sources' in-plane variance σ² (the flux volume's alpha over its L) give
 //     w = κ · max(0, -n·r̂) / max(dir·r̂, 0.17) + (1 - κ) · w_receiver · front,
 // r = x - p̄ in moment space, κ = 1 / (1 + 0.53·√s + 0.76·s), s = σ² / |r|².
+// With occlusion each family's light is also attenuated by the surfaces parallel to its axis
+// between the cell and its mean source, which the propagation's occlusion cannot see
+// (`lateral_depth`; techniques/birsm/opacity.rs `Opacity::lateral_depth`).
 // The gather then needs, per pixel, at most three of the six volumes (one per axis, by the sign
 // of the normal's component), weighted n_a² (the "ambient cube" basis), instead of flux and
 // moments of all six families.
@@ -22,7 +25,8 @@ struct CubeParams {
     cells: u32,
     hemisphere: u32,
     cube_pad: u32,
-    unused: u32,
+    // 1: occlusion, the lateral attenuation (`lateral_depth`).
+    occlusion: u32,
 };
 
 // Families 2a + s: light travelling along +a (s = 0) or -a (s = 1).
@@ -42,11 +46,20 @@ struct CubeParams {
 @group(0) @binding(13) var<storage, read> params: CubeParams;
 // The atlas (techniques/birsm/birsm_cube `AmbientCube`): face b's block of N + 2P cells along z.
 @group(0) @binding(14) var cube: texture_storage_3d<rgba16float, write>;
+// The scene's opacity per axis (techniques/birsm/propagate `OpacityTextures`), read with the
+// sampler's trilinear mip filter (`opacity_sampler`).
+@group(0) @binding(15) var opacity_x: texture_2d_array<f32>;
+@group(0) @binding(16) var opacity_y: texture_2d_array<f32>;
+@group(0) @binding(17) var opacity_z: texture_2d_array<f32>;
+@group(0) @binding(18) var opacity_sampler: sampler;
 
 // techniques/birsm/mod.rs `MIN_AXIS_COSINE`, `SPREAD_SQRT`, `SPREAD_LINEAR`.
 const MIN_AXIS_COSINE: f32 = 0.17;
 const SPREAD_SQRT: f32 = 0.53;
 const SPREAD_LINEAR: f32 = 0.76;
+// techniques/birsm/opacity.rs `LATERAL_MARGIN`, `CONE_DIAMETER_PER_SIGMA`.
+const LATERAL_MARGIN: f32 = 1.5;
+const CONE_DIAMETER_PER_SIGMA: f32 = 2.828427;
 // techniques/birsm/mod.rs `NORMAL_CDF_LOGISTIC`.
 const NORMAL_CDF_LOGISTIC: f32 = 1.702;
 
@@ -98,15 +111,83 @@ fn irradiance(s: Source, q: vec3<f32>, n: vec3<f32>, dir: vec3<f32>) -> vec3<f32
     return w * l.rgb;
 }
 
+// τ of slice `layer` of the opacity of axis c at normalized position p (its plane coordinates:
+// x reads (y, z), y (z, x), z (x, y)), at fractional opacity level `level`.
+fn opacity_read(c: u32, p: vec3<f32>, layer: i32, level: f32) -> f32 {
+    if c == 0u {
+        return textureSampleLevel(opacity_x, opacity_sampler, p.yz, layer, level).r;
+    }
+    if c == 1u {
+        return textureSampleLevel(opacity_y, opacity_sampler, p.zx, layer, level).r;
+    }
+    return textureSampleLevel(opacity_z, opacity_sampler, p.xy, layer, level).r;
+}
+
+// The optical depth of the surfaces parallel to `axis` on the segment from the cell at `a` to
+// the mean source at `b` (normalized box coordinates), LATERAL_MARGIN cells from either end
+// left out: every slice of the two other axes the segment crosses, times the share of its
+// thickness crossed, read where the segment is halfway through it at the level of a cone whose
+// diameter grows from 0 at the cell to CONE_DIAMETER_PER_SIGMA · σ at the source
+// (techniques/birsm/opacity.rs `Opacity::lateral_depth`).
+fn lateral_depth(a: vec3<f32>, b: vec3<f32>, sigma: f32, axis: u32) -> f32 {
+    let n = f32(params.cells);
+    let d = (b - a) * n;
+    let len = max(abs(d.x), max(abs(d.y), abs(d.z)));
+    if len <= 2.0 * LATERAL_MARGIN {
+        return 0.0;
+    }
+    let t0 = LATERAL_MARGIN / len;
+    let per_cell = f32(textureDimensions(opacity_x).x) / n;
+    let max_level = f32(textureNumLevels(opacity_x) - 1u);
+    var tau = 0.0;
+    for (var c = 0u; c < 3u; c++) {
+        if c == axis || d[c] == 0.0 {
+            continue;
+        }
+        let ac = a[c] * n;
+        let start = ac + d[c] * t0;
+        let end = ac + d[c] * (1.0 - t0);
+        let lo = min(start, end);
+        let hi = max(start, end);
+        for (var i = max(i32(floor(lo)), 0); i <= min(i32(ceil(hi)) - 1, i32(params.cells) - 1); i++) {
+            let s0 = max(lo, f32(i));
+            let s1 = min(hi, f32(i + 1));
+            if s1 <= s0 {
+                continue;
+            }
+            let t = (0.5 * (s0 + s1) - ac) / d[c];
+            let width = CONE_DIAMETER_PER_SIGMA * sigma * n * t;
+            let level = clamp(log2(max(width * per_cell, 1.0)), 0.0, max_level);
+            tau += (s1 - s0) * opacity_read(c, a + (b - a) * t, i, level);
+        }
+    }
+    return tau;
+}
+
+// The transmittance of family light (travelling along `axis`) between the cell at moment-space
+// q and its mean source, through the surfaces parallel to the axis; 1 without occlusion.
+fn lateral_transmittance(s: Source, q: vec3<f32>, axis: u32) -> f32 {
+    let m = s.moments;
+    let lum = s.light.r + s.light.g + s.light.b;
+    if params.occlusion == 0u || m.w <= 0.0 || lum <= 0.0 {
+        return 1.0;
+    }
+    let sigma = sqrt(max(s.light.a / lum, 0.0));
+    let here = q / params.aspect.xyz + vec3<f32>(0.5);
+    let mean = m.xyz / m.w / params.aspect.xyz + vec3<f32>(0.5);
+    return exp(-lateral_depth(here, mean, sigma, axis));
+}
+
 @compute @workgroup_size(8, 8, 1)
 fn cs_cube(@builtin(global_invocation_id) id: vec3<u32>) {
     let size = params.cells;
     let pad = params.cube_pad;
-    if any(id >= vec3<u32>(size, size, size + 2u * pad)) {
+    if any(id >= vec3<u32>(size, size, size)) {
         return;
     }
-    // Atlas depth id.z of each face's block is cell z = id.z - P, edge cells repeated.
-    let cell = vec3<u32>(id.xy, u32(clamp(i32(id.z) - i32(pad), 0, i32(size) - 1)));
+    // Cell z is atlas depth P + z of each face's block; the edge cells are also written to the
+    // P depths beyond them.
+    let cell = id;
     let p = (vec3<f32>(cell) + 0.5) / f32(size);
     let q = (p - vec3<f32>(0.5)) * params.aspect.xyz;
     // Slices along x read (y, z, x); along y (z, x, y); along z (x, y, z).
@@ -118,6 +199,10 @@ fn cs_cube(@builtin(global_invocation_id) id: vec3<u32>) {
         source(volume_pz, moments_pz, p.xyz),
         source(volume_nz, moments_nz, p.xyz),
     );
+    var visible: array<f32, 6>;
+    for (var f = 0u; f < 6u; f++) {
+        visible[f] = lateral_transmittance(sources[f], q, f / 2u);
+    }
     for (var b = 0u; b < 6u; b++) {
         var n = vec3<f32>(0.0);
         n[b / 2u] = select(1.0, -1.0, b % 2u == 1u);
@@ -125,9 +210,19 @@ fn cs_cube(@builtin(global_invocation_id) id: vec3<u32>) {
         for (var f = 0u; f < 6u; f++) {
             var dir = vec3<f32>(0.0);
             dir[f / 2u] = select(1.0, -1.0, f % 2u == 1u);
-            e += params.family_scale[f / 2u] * irradiance(sources[f], q, n, dir);
+            e += visible[f] * params.family_scale[f / 2u] * irradiance(sources[f], q, n, dir);
         }
-        let depth = b * (size + 2u * pad) + id.z;
-        textureStore(cube, vec3<i32>(vec3<u32>(id.xy, depth)), vec4<f32>(e, 0.0));
+        let block = b * (size + 2u * pad);
+        var lo = block + pad + id.z;
+        var hi = lo;
+        if id.z == 0u {
+            lo = block;
+        }
+        if id.z == size - 1u {
+            hi = block + size + 2u * pad - 1u;
+        }
+        for (var depth = lo; depth <= hi; depth++) {
+            textureStore(cube, vec3<i32>(vec3<u32>(id.xy, depth)), vec4<f32>(e, 0.0));
+        }
     }
 }

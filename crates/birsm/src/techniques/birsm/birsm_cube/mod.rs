@@ -73,17 +73,18 @@ pub struct CubeParams {
     pub hemisphere: u32,
     /// Atlas padding P ([`CUBE_PAD`]).
     pub cube_pad: u32,
-    /// Unused.
-    pub unused: u32,
+    /// 1 with occlusion: the lateral attenuation ([`Opacity::lateral_depth`](super::opacity::Opacity::lateral_depth)).
+    pub occlusion: u32,
 }
 
 /// The ambient-cube pipeline.
 #[derive(Debug)]
 pub struct AmbientCubePass {
     pipeline: wgpu::ComputePipeline,
-    /// Layout: families, sampler, moments, params, output.
+    /// Layout: families, sampler, moments, params, output, opacity and its sampler.
     pub layout: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
+    opacity_sampler: wgpu::Sampler,
 }
 
 impl AmbientCubePass {
@@ -101,6 +102,10 @@ impl AmbientCubePass {
         entries.extend((7..13).map(volume));
         entries.push(params_entry(13, compute));
         entries.push(crate::passes::storage_texture_entry(14, wgpu::TextureViewDimension::D3));
+        entries.extend(
+            (15..18).map(|i| texture_entry_dim(i, compute, wgpu::TextureViewDimension::D2Array, true)),
+        );
+        entries.push(crate::passes::sampler_entry(18, compute));
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("birsm_cube_layout"),
             entries: &entries,
@@ -109,16 +114,26 @@ impl AmbientCubePass {
         let pipeline =
             crate::passes::compute_pipeline(device, "birsm_cube_pipeline", &module, "cs_cube", &layout);
         let sampler = crate::passes::linear_sampler(device, "birsm_cube_sampler");
-        Self { pipeline, layout, sampler }
+        // The opacity's levels blended by the fraction of the level, as the model reads them.
+        let opacity_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("birsm_cube_opacity_sampler"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            mipmap_filter: wgpu::MipmapFilterMode::Linear,
+            ..Default::default()
+        });
+        Self { pipeline, layout, sampler, opacity_sampler }
     }
 
-    /// Bind group writing normal `b` of `out` from `light`.
+    /// Bind group writing `out` from `light`, with the scene's `opacity` (placeholders without
+    /// occlusion).
     pub fn bind(
         &self,
         device: &wgpu::Device,
         light: &LightVolume,
         params: &wgpu::Buffer,
         out: &AmbientCube,
+        opacity: &super::propagate::OpacityTextures,
     ) -> wgpu::BindGroup {
         let mut entries: Vec<_> = (0..6).map(|f| view_entry(f as u32, &light.views[f])).collect();
         entries.push(wgpu::BindGroupEntry {
@@ -128,6 +143,11 @@ impl AmbientCubePass {
         entries.extend((0..6).map(|f| view_entry(7 + f as u32, &light.moment_views[f])));
         entries.push(buffer_entry(13, params));
         entries.push(view_entry(14, &out.view));
+        entries.extend((0..3).map(|a| view_entry(15 + a as u32, &opacity.views[a])));
+        entries.push(wgpu::BindGroupEntry {
+            binding: 18,
+            resource: wgpu::BindingResource::Sampler(&self.opacity_sampler),
+        });
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("birsm_cube_bind_group"),
             layout: &self.layout,
@@ -137,8 +157,8 @@ impl AmbientCubePass {
 
     /// Records the six normals, one dispatch for all.
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, out: &AmbientCube, group: &wgpu::BindGroup) {
+        // One invocation per cell; the edge cells also fill the atlas's padding.
         let g = out.size.div_ceil(8);
-        let depth = AmbientCube::block(out.size);
-        dispatch(encoder, "birsm_cube_pass", &self.pipeline, &[(group, [g, g, depth])]);
+        dispatch(encoder, "birsm_cube_pass", &self.pipeline, &[(group, [g, g, out.size])]);
     }
 }
