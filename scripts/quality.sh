@@ -11,12 +11,13 @@ out=docs/images/quality
 mkdir -p "$out"
 json=$(mktemp -d)
 rows=("direct:--technique direct" "rsm:--technique rsm" "birsm:--technique birsm"
-  "birsm-previous:--technique birsm --transfers 24 --birsm-directional off --birsm-occlusion off"
-  "birsm-plain:--technique birsm --birsm-directional off --birsm-occlusion off"
+  "birsm-previous:--technique birsm --transfers 24 --birsm-directional off --birsm-occlusion off --birsm-lookup-offset 0"
+  "birsm-plain:--technique birsm --birsm-directional off --birsm-occlusion off --birsm-lookup-offset 0"
   "birsm-directional:--technique birsm --birsm-occlusion off"
   "birsm-occlusion:--technique birsm --birsm-directional off"
   "birsm-trilinear:--technique birsm --birsm-filter trilinear" "birsm-texels:--technique birsm --birsm-rsm-block 1"
   "birsm-full:--technique birsm --birsm-gather full"
+  "birsm-surface:--technique birsm --birsm-lookup-offset 0"
   "birsm-thesis:--technique birsm --preset thesis"
   "lpv:--technique lpv" "lpv-occlusion:--technique lpv --lpv-occlusion")
 # partition, lamps: validation scenes of ours (tools/testdata/scenes), not built-in ones.
@@ -73,13 +74,15 @@ print("reference jumps by > 10 % of its mean to a neighbour; 4 × 4 samples and 
 print("integral differ there). The `direct` row has no indirect light: its indirect columns show")
 print("the error of having none.\n")
 print("BIRSM rows: `birsm` is the default (32 transfers, directional transfer, occlusion, cubic")
-print("gather); `birsm-previous` the default before directional transfer and occlusion (24")
-print("transfers, neither); `birsm-plain` 32 transfers and neither; `birsm-directional` and")
+print("gather, read one cell in front of the surface); `birsm-previous` the default before")
+print("directional transfer and occlusion (24 transfers, neither, read at the surface); `birsm-plain`")
+print("32 transfers and neither, read at the surface; `birsm-directional` and")
 print("`birsm-occlusion` one of the two; `birsm-trilinear` the default with the trilinear gather;")
 print("`birsm-texels` the default injecting the RSM texel by texel (no 2 × 2 reduction);")
 print("`birsm-full` the default gathering at every pixel instead of at half resolution (at these")
 print("4 × 4 samples a pixel the half-resolution gather runs at 2 × 2 per pixel, so this row shows")
-print("little; docs/birsm.md compares them at one sample per pixel).")
+print("little; docs/birsm.md compares them at one sample per pixel); `birsm-surface` the default")
+print("reading the light at the surface (`--birsm-lookup-offset 0`).")
 print("`partition` is a validation scene (tools/testdata/scenes/partition.toml), not a built-in one:")
 print("no constant was chosen on it. Its direct column is large for every row but `direct`: those")
 print("techniques take their shadows from the 512² RSM, which lets light through at about 80 contact")

@@ -23,6 +23,11 @@
 //!    level let a wall leak half the light of an emitter right behind it: test
 //!    `a_wall_slab_blocks_the_light_behind_it`.)
 //!
+//! 4. **Lateral attenuation** (with directional transfer, in the ambient cube): surfaces parallel
+//!    to a family's axis (|n_a| = 0) block nothing in step 3, yet they stop the light that
+//!    spreads sideways; [`Opacity::lateral_depth`] takes them between each cell and its
+//!    family's mean source.
+//!
 //! The sum leaves out the slice next to the source
 //! and the two slices next to the receiver ([`SOURCE_MARGIN`], [`RECEIVER_MARGIN`]): injection
 //! splats a surface's light over two slices and the tricubic gather reads up to two slices

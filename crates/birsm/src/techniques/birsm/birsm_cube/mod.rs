@@ -2,9 +2,11 @@
 //! directional weights turned, once per light change, into the irradiance of the six axis
 //! normals ±X, ±Y, ±Z on an N³ world-aligned grid (`birsm_cube.wgsl`), so that the gather reads
 //! at most three volumes a pixel instead of flux and moments of six. It runs with the
-//! light-dependent stages and is kept by the static-light cache.
+//! light-dependent stages and is kept by the static-light cache. With occlusion each family is
+//! also attenuated by the surfaces parallel to its axis between the cell and its mean source
+//! ([`Opacity::lateral_depth`](super::opacity::Opacity::lateral_depth)).
 //!
-//! Input: [`LightVolume`] (flux and moments). Output: [`AmbientCube`].
+//! Input: [`LightVolume`] (flux and moments), the scene's opacity. Output: [`AmbientCube`].
 
 use super::propagate::LightVolume;
 use crate::passes::{buffer_entry, dispatch, params_entry, texture_entry_dim, view_entry};
