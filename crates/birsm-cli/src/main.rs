@@ -187,6 +187,10 @@ struct SettingsArgs {
     /// in cells along its normal (0..=2) [default: 1; thesis: 0].
     #[arg(long, value_name = "CELLS")]
     birsm_lookup_offset: Option<f32>,
+    /// BIRSM own-slice light: each slice also takes half of its own slice's light (transfer
+    /// k = 0): on or off [default: on; thesis: off].
+    #[arg(long, value_name = "on|off", value_parser = parse_on_off)]
+    birsm_own_slice: Option<bool>,
     /// BIRSM bounces of indirect light, 1..=4: each bounce's light is reflected by the scene's
     /// surfaces and propagated again as the next one's source (needs directional transfer)
     /// [default: 1].
@@ -414,6 +418,7 @@ impl SettingsArgs {
         set(&mut b.occlusion, args.birsm_occlusion);
         set(&mut b.rsm_block, args.birsm_rsm_block);
         set(&mut b.lookup_offset, args.birsm_lookup_offset);
+        set(&mut b.own_slice, args.birsm_own_slice);
         set(&mut b.bounces, args.bounces);
         set(&mut b.intensity, args.birsm_intensity);
         let l = &mut s.lpv;

@@ -361,6 +361,7 @@ impl PanelState {
         });
         ui.checkbox(&mut b.directional, "directional (where the light came from)");
         ui.checkbox(&mut b.occlusion, "occlusion of propagated light");
+        ui.checkbox(&mut b.own_slice, "own slice (half a slice's own light)");
         ui.add(
             Slider::new(&mut b.lookup_offset, ranges::BIRSM_LOOKUP_OFFSET)
                 .text("lookup offset (cells in front of the surface)"),

@@ -183,6 +183,7 @@ impl RenderSettings {
                     rsm_block: 1,
                     gather: GatherResolution::Full,
                     lookup_offset: 0.0,
+                    own_slice: false,
                     bounces: 1,
                 };
                 self.indirect_on = IndirectOn::Shadowed;

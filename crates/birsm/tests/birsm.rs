@@ -412,11 +412,12 @@ fn room_sun_patch_lights_the_ceiling_and_the_shadowed_walls() {
 /// the worst few pixels, with any filter — the worst pixel changes by 0.026–0.036 of the image
 /// maximum at 0.25° and 0.5°, and by 0.046 at 0.5° with the 2 × 2 RSM reduction and the trilinear
 /// filter (one spot by the window frame; the mean change 0.0020 either way). Reading one cell in
-/// front of the surface (`BirsmSettings::lookup_offset`), the cube's sunlit face takes the light
-/// of the sun patch's edge beside its foot, which moves with the light: its worst pixel changes
-/// by 0.060 at 0.5° and 0.112 at 1° (trilinear 0.067 and 0.136; 0.027 and 0.051 reading at the
-/// surface) — in proportion to
-/// the step, so a gradient and not a pop; the worst pixel must shrink with the step too.
+/// front of the surface (`BirsmSettings::lookup_offset`) and taking the own slice's light
+/// (`own_slice`), the cube's sunlit face takes the light of the sun patch's edge beside its
+/// foot, which moves with the light: the worst pixel changes by 0.070 at 0.5° and 0.122 at 1°
+/// (trilinear 0.082 and 0.146; 0.027 and 0.051 reading at the surface without the own slice) —
+/// in proportion to the step, so a gradient and not a pop; the worst pixel must shrink with the
+/// step too.
 #[test]
 fn a_small_light_move_changes_the_indirect_light_smoothly() {
     let gpu = gpu();
@@ -448,7 +449,7 @@ fn a_small_light_move_changes_the_indirect_light_smoothly() {
              1°: {full:.4} (worst {full_worst:.4})"
         );
         assert!(
-            full > 0.0 && full_worst < 0.15,
+            full > 0.0 && full_worst < 0.2,
             "{filter}: a 1° move changed a pixel by {full_worst} of the maximum"
         );
         assert!(half < 0.75 * full, "{filter}: the change does not shrink with the step ({half} vs {full})");

@@ -167,7 +167,7 @@ impl LightStages {
                 sizes: [settings.slice_resolution, settings.volume_resolution(), settings.mip_levels(), 0],
                 opacity: opacity_grid,
                 groups: planes.families[f],
-                images: [first_level, slices.resolution, planes.samples[f], 0],
+                images: [first_level, slices.resolution, planes.samples[f], settings.own_slice as u32],
             };
             uniform(device, "birsm_propagate_params", bytemuck::bytes_of(&p))
         });

@@ -208,6 +208,17 @@ pub struct BirsmSettings {
     /// at the surface, 0; range 0..=2. Measured in docs/birsm.md ("Reading in front of the
     /// surface").
     pub lookup_offset: f32,
+    /// Own-slice light: a receiving slice also takes half of its own slice's light (transfer
+    /// k = 0). Injection splats each source linearly over the two slice centres nearest to it,
+    /// so half of what a slice holds lies upstream of its centre, from 0 to 1 slice away: it is
+    /// spread by the kernel of half a slice (lod(1) − 1, one level finer than transfer 1's),
+    /// weighted [`reference::OWN_SLICE_WEIGHT`] = ½. Without it no receiver takes the light of
+    /// its own slice: the light of a lit floor reaches a block's foot beside it only from the
+    /// slice below. (Read unspread, as first built, single RSM texels crossing the window's
+    /// edge in `room` made a pixel nearby jump by 0.30 of the image maximum at a 0.5° light move.)
+    /// Default on; the thesis (transfers k = 1 … T) off. Measured in docs/birsm.md ("The own
+    /// slice").
+    pub own_slice: bool,
     /// Bounces B of indirect light: with B > 1 the light that bounce b brings to the scene's
     /// surfaces is reflected (albedo/π) from a fixed set of surface samples ([`bounce`]) and
     /// propagated again as the source of bounce b + 1; the gather reads the sum. Needs
@@ -233,6 +244,7 @@ impl Default for BirsmSettings {
             rsm_block: 2,
             gather: GatherResolution::Half,
             lookup_offset: 1.0,
+            own_slice: true,
             bounces: 1,
         }
     }

@@ -510,7 +510,6 @@ pub fn transfer<const C: usize>(
     transmittance: &dyn Fn(usize) -> f32,
 ) -> [f32; C] {
     let n = stack.layers as i64;
-    let max_level = stack.last_level();
     let mut sum = [0.0f32; C];
     for k in ks {
         let lod = lods[k as usize - 1];
@@ -519,20 +518,39 @@ pub fn transfer<const C: usize>(
         if !(0..n).contains(&source) {
             break;
         }
-        let base = lod.floor();
-        let frac = lod - base;
-        let reads: [[f32; C]; 4] = std::array::from_fn(|i| {
-            // Levels below the first are read as it: exact at the volume's texel centres, where
-            // the groups that read them sit (`super::injection_level`).
-            stack.bilinear((base as usize + i).clamp(stack.first_level, max_level), source as usize, u, v)
-        });
         let t = transmittance(k as usize);
-        for (i, a) in KERNEL_WEIGHTS.iter().enumerate() {
-            let beyond = (lod + i as f32 - max_level as f32).max(0.0);
-            let weight = t * a * (-2.0 * beyond).exp2();
-            for c in 0..C {
-                sum[c] += weight * (reads[i][c] + (reads[i + 1][c] - reads[i][c]) * frac);
-            }
+        // Levels below the first are read as it: exact at the volume's texel centres, where
+        // the groups that read them sit (`super::injection_level`).
+        let spread = kernel_spread(stack, lod, source as usize, u, v, stack.first_level);
+        for c in 0..C {
+            sum[c] += t * spread[c];
+        }
+    }
+    sum
+}
+
+/// Slice `source` spread by the kernel at transfer lod `lod`, read at (u, v): levels ⌊lod⌋ …
+/// ⌊lod⌋ + 3 (none finer than `finest`) bilinearly, component i blending levels ⌊lod⌋ + i and
+/// ⌊lod⌋ + i + 1 by the fraction of `lod`, times its weight and the share that stays in the plane.
+pub fn kernel_spread<const C: usize>(
+    stack: &SliceStack<C>,
+    lod: f32,
+    source: usize,
+    u: f32,
+    v: f32,
+    finest: usize,
+) -> [f32; C] {
+    let max_level = stack.last_level();
+    let base = lod.floor().max(0.0);
+    let frac = lod - lod.floor();
+    let reads: [[f32; C]; 4] =
+        std::array::from_fn(|i| stack.bilinear((base as usize + i).clamp(finest, max_level), source, u, v));
+    let mut sum = [0.0f32; C];
+    for (i, a) in KERNEL_WEIGHTS.iter().enumerate() {
+        let beyond = (lod + i as f32 - max_level as f32).max(0.0);
+        let weight = a * (-2.0 * beyond).exp2();
+        for c in 0..C {
+            sum[c] += weight * (reads[i][c] + (reads[i + 1][c] - reads[i][c]) * frac);
         }
     }
     sum
@@ -543,7 +561,9 @@ pub fn transfer<const C: usize>(
 /// [`super::opacity::OpacityAxis::depth_term`]), transfer k is attenuated by the running sum
 /// over the group's own transfers up to k at the texel's centre, and the second value is that
 /// sum over the whole group, Δ_g; the transfers before the group attenuate it in [`collect`],
-/// at the volume's texels.
+/// at the volume's texels. With `own` = (w, lod, finest) ([`BirsmSettings::own_slice`]) the group
+/// of k = 1 also takes w times slice j's own light spread by the kernel at `lod` (half a slice's:
+/// lod(1) − 1), reading no level finer than `finest` (the injection level).
 pub fn group_plane<const C: usize>(
     stack: &SliceStack<C>,
     lods: &[f32],
@@ -551,6 +571,7 @@ pub fn group_plane<const C: usize>(
     j: usize,
     negative: bool,
     depth_term: Option<&dyn Fn(usize, f32, f32) -> f32>,
+    own: Option<(f32, f32, usize)>,
 ) -> Vec<([f32; C], f32)> {
     let s = g.side() as usize;
     (0..s * s)
@@ -564,7 +585,14 @@ pub fn group_plane<const C: usize>(
                     t[k as usize] = (-depth).exp();
                 }
             }
-            (transfer(stack, lods, g.first..=g.last, j, negative, u, v, &|k| t[k]), depth)
+            let mut sum = transfer(stack, lods, g.first..=g.last, j, negative, u, v, &|k| t[k]);
+            if let (1, Some((w, lod, finest))) = (g.first, own) {
+                let here = kernel_spread(stack, lod, j, u, v, finest);
+                for (s, h) in sum.iter_mut().zip(here) {
+                    *s += w * h;
+                }
+            }
+            (sum, depth)
         })
         .collect()
 }
@@ -597,6 +625,10 @@ pub fn collect<const C: usize>(
     sum
 }
 
+/// The share of a slice's own light that it receives ([`BirsmSettings::own_slice`]): half of
+/// what injection splats into a slice lies upstream of its centre.
+pub const OWN_SLICE_WEIGHT: f32 = 0.5;
+
 /// Step 4: the propagation transfer into each family's V × V × N volume (f16), attenuated by
 /// `opacity` when given (with [`BirsmSettings::occlusion`]), with the moments when injected:
 /// each [`TransferGroup`] summed at its own resolution ([`group_plane`]), then upsampled and
@@ -621,12 +653,16 @@ pub fn propagate(
                 opacity.map_or(0.0, |o| o.axes[axis].depth_term(&lods, j, negative, k, u, v))
             };
             let term: Option<&dyn Fn(usize, f32, f32) -> f32> = opacity.map(|_| &term as _);
-            let flux_planes: Vec<_> =
-                groups.iter().map(|g| group_plane(&slices.flux[f], &lods, g, j, negative, term)).collect();
-            let moment_planes: Option<Vec<_>> = slices
-                .moments
-                .as_ref()
-                .map(|m| groups.iter().map(|g| group_plane(&m[f], &lods, g, j, negative, term)).collect());
+            let own = settings.own_slice.then(|| {
+                (OWN_SLICE_WEIGHT, lods[0] - 1.0, super::injection_level(volume, settings) as usize)
+            });
+            let flux_planes: Vec<_> = groups
+                .iter()
+                .map(|g| group_plane(&slices.flux[f], &lods, g, j, negative, term, own))
+                .collect();
+            let moment_planes: Option<Vec<_>> = slices.moments.as_ref().map(|m| {
+                groups.iter().map(|g| group_plane(&m[f], &lods, g, j, negative, term, own)).collect()
+            });
             for y in 0..res {
                 for x in 0..res {
                     let (u, v) = ((x as f32 + 0.5) / res as f32, (y as f32 + 0.5) / res as f32);
@@ -1027,15 +1063,15 @@ mod tests {
                 })
                 .sum::<f32>()
         };
-        let run = |lookup_offset: f32| {
-            let s = BirsmSettings { lookup_offset, ..base.clone() };
+        let run = |lookup_offset: f32, own_slice: bool| {
+            let s = BirsmSettings { lookup_offset, own_slice, ..base.clone() };
             let mut slices = inject(&vpls, &volume, &s, 16);
             build_mips(&mut slices);
             let volumes = propagate(&slices, None, &volume, &s);
             let cube = ambient_cube(&volumes, &volume, &s, 1.0, None);
             move |x: Vec3, n: Vec3| gather(&volumes, Some(&cube), &volume, &s, 1.0, x, n).x
         };
-        let (at, in_front) = (run(0.0), run(1.0));
+        let (at, in_front) = (run(0.0, false), run(1.0, false));
         for y in [1.5f32, 2.5, 4.0] {
             let x = Vec3::new(0.5, y / 32.0, 0.5);
             let (e, a, f) = (exact(x, -Vec3::X), at(x, -Vec3::X), in_front(x, -Vec3::X));
@@ -1048,6 +1084,10 @@ mod tests {
         }
         let foot = Vec3::new(0.5, 1.5 / 32.0, 0.5);
         assert!(at(foot, -Vec3::X) < 0.62 * exact(foot, -Vec3::X));
+        // With the own slice's light (the default) the foot gets the floor's light of its own
+        // slice too: 0.82 of the exact irradiance (measured), 0.70 without.
+        let own = run(1.0, true)(foot, -Vec3::X) / exact(foot, -Vec3::X);
+        assert!((0.76..1.2).contains(&own), "own slice: {own} of the exact");
     }
 
     /// Behind a wall slab an emitter's receiver gets almost nothing with occlusion, all of it
@@ -1195,7 +1235,7 @@ mod tests {
                 let d = k as f32 * delta;
                 // As the propagation computes it: each group at its resolution, upsampled.
                 let planes: Vec<_> =
-                    groups.iter().map(|g| group_plane(stack, &lods, g, k, false, None)).collect();
+                    groups.iter().map(|g| group_plane(stack, &lods, g, k, false, None, None)).collect();
                 let birsm = |u: f32, v: f32| collect(&groups, &planes, u, v)[0] * scale;
                 let exact = |u: f32, v: f32| {
                     vpls.iter()

@@ -277,7 +277,8 @@ pub struct PropagateParams {
     /// ([`TransferPlanes::families`]).
     pub groups: [u32; 4],
     /// The slice images: their first level L, its resolution R >> L ([`SliceImages`]); the
-    /// family's group samples P ([`TransferPlanes::samples`]); 0.
+    /// family's group samples P ([`TransferPlanes::samples`]); 1 with
+    /// [`BirsmSettings::own_slice`].
     pub images: [u32; 4],
 }
 

@@ -46,7 +46,8 @@ struct PropagateParams {
     // them).
     groups: vec4<u32>,
     // x: the slice images' first level L (their mip 0; techniques/birsm/mod.rs
-    // `injection_level`); y: its resolution R >> L; z: the family's group samples P.
+    // `injection_level`); y: its resolution R >> L; z: the family's group samples P; w: 1 = the
+    // receiving slice takes half its own light (`BirsmSettings::own_slice`).
     images: vec4<u32>,
 };
 
@@ -190,6 +191,31 @@ fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
     // The optical depth of this group's transfers so far (those before the group attenuate it
     // in `cs_collect`, at the volume's texels).
     var optical_depth = 0.0;
+    // The own slice (images.w, techniques/birsm/mod.rs `BirsmSettings::own_slice`): half of its
+    // light (reference.rs `OWN_SLICE_WEIGHT`) lies upstream of its centre, 0 to 1 slice away:
+    // spread by the kernel of half a slice, lod(1) - 1 (reference.rs `kernel_spread`).
+    if g.v.y == 1u && params.images.w == 1u {
+        let lod = lod_of(1u) - 1.0;
+        let base = floor(lod);
+        let frac = lod - base;
+        var reads: array<Texels, 4>;
+        for (var i = 0u; i < 4u; i++) {
+            reads[i] = bilinear(clamp(u32(max(base, 0.0)) + i, params.images.x, max_level), j, uv);
+        }
+        var kernel = array<f32, 3>(0.2329, 0.4950, 0.2721);
+        for (var i = 0u; i < 3u; i++) {
+            var weight = 0.5 * kernel[i];
+            let beyond = max(lod + f32(i) - f32(max_level), 0.0);
+            if beyond > 0.0 {
+                weight *= exp2(-2.0 * beyond);
+            }
+            let c = lerp_texels(reads[i], reads[i + 1u], frac);
+            sum += weight * c.flux;
+            if DIRECTIONAL {
+                moments += weight * c.moments;
+            }
+        }
+    }
     for (var k = i32(g.v.y); k <= i32(g.v.z); k++) {
         let source = source_slice(j, k);
         if source < 0 {
