@@ -156,9 +156,14 @@ fn table_rows() -> Vec<(&'static str, RenderSettings, bool)> {
     let with = |technique| RenderSettings { technique, ..Default::default() };
     let birsm = |b: BirsmSettings| RenderSettings { birsm: b, ..with(Technique::Birsm) };
     // The thesis' method on our injection and kernel: no directional transfer, no occlusion,
-    // read at the surface.
-    let plain =
-        BirsmSettings { directional: false, occlusion: false, lookup_offset: 0.0, ..Default::default() };
+    // read at the surface, transfers k = 1 … T only.
+    let plain = BirsmSettings {
+        directional: false,
+        occlusion: false,
+        lookup_offset: 0.0,
+        own_slice: false,
+        ..Default::default()
+    };
     let thesis_t = BirsmSettings { transfers: 12, ..plain.clone() };
     vec![
         ("direct", with(Technique::Direct), true),
