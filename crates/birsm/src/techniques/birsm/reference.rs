@@ -816,6 +816,36 @@ mod tests {
         SceneVolume { min: Vec3::ZERO, size: Vec3::ONE }
     }
 
+    /// The exact irradiance (red channel) of point emitters `vpls` at `x` with normal `n`, no
+    /// occlusion: Σ Φ cos θ_e cos θ_r / (π r²).
+    fn exact_irradiance(vpls: &[Vpl], x: Vec3, n: Vec3) -> f32 {
+        vpls.iter()
+            .map(|e| {
+                let d = x - e.position;
+                let r2 = d.length_squared();
+                let r = d / r2.sqrt();
+                e.flux.x * e.normal.dot(r).max(0.0) * (-n.dot(r)).max(0.0) / (PI * r2)
+            })
+            .sum::<f32>()
+    }
+
+    /// 8 × 8 VPLs of total flux 1 facing up on the floor (half a slice of 32 up), from (x0, z0),
+    /// `step` apart.
+    fn floor_patch(x0: f32, z0: f32, step: f32) -> Vec<Vpl> {
+        (0..64)
+            .map(|i| Vpl {
+                position: Vec3::new(x0 + (i % 8) as f32 * step, 0.5 / 32.0, z0 + (i / 8) as f32 * step),
+                normal: Vec3::Y,
+                flux: Vec3::splat(1.0 / 64.0),
+            })
+            .collect()
+    }
+
+    /// The opacity of one quadrilateral (two triangles) `[a, b, c, d]`.
+    fn quad_opacity([a, b, c, d]: [Vec3; 4], volume: &SceneVolume, s: &BirsmSettings) -> Opacity {
+        Opacity::build(&[[a, b, c], [a, c, d]], volume, s)
+    }
+
     /// `n` VPLs spread over the unit box, with normals and fluxes of every kind.
     fn scattered_vpls(n: usize) -> Vec<Vpl> {
         (0..n)
@@ -988,16 +1018,7 @@ mod tests {
                 flux: Vec3::splat(1.0 / 16.0),
             })
             .collect();
-        let exact = |x: Vec3, n: Vec3| {
-            vpls.iter()
-                .map(|e| {
-                    let d = x - e.position;
-                    let r2 = d.length_squared();
-                    let r = d / r2.sqrt();
-                    e.flux.x * e.normal.dot(r).max(0.0) * (-n.dot(r)).max(0.0) / (PI * r2)
-                })
-                .sum::<f32>()
-        };
+        let exact = |x: Vec3, n: Vec3| exact_irradiance(&vpls, x, n);
         let run = |directional: bool| {
             let s = BirsmSettings { directional, ..base.clone() };
             let mut slices = inject(&vpls, &volume, &s, 16);
@@ -1053,16 +1074,7 @@ mod tests {
                 flux: Vec3::splat(1.0 / 256.0),
             })
             .collect();
-        let exact = |x: Vec3, n: Vec3| {
-            vpls.iter()
-                .map(|e| {
-                    let d = x - e.position;
-                    let r2 = d.length_squared();
-                    let r = d / r2.sqrt();
-                    e.flux.x * e.normal.dot(r).max(0.0) * (-n.dot(r)).max(0.0) / (PI * r2)
-                })
-                .sum::<f32>()
-        };
+        let exact = |x: Vec3, n: Vec3| exact_irradiance(&vpls, x, n);
         let run = |lookup_offset: f32, own_slice: bool| {
             let s = BirsmSettings { lookup_offset, own_slice, ..base.clone() };
             let mut slices = inject(&vpls, &volume, &s, 16);
@@ -1103,21 +1115,18 @@ mod tests {
             filter: VolumeFilter::Trilinear,
             ..Default::default()
         };
-        let vpls: Vec<Vpl> = (0..64)
-            .map(|i| Vpl {
-                position: Vec3::new(0.3 + (i % 8) as f32 / 64.0, 0.5 / 32.0, 0.45 + (i / 8) as f32 / 64.0),
-                normal: Vec3::Y,
-                flux: Vec3::splat(1.0 / 64.0),
-            })
-            .collect();
-        // A horizontal slab at y = 0.4 over x, z ∈ [0.1, 0.6] × [0.2, 0.8] (two triangles).
-        let (a, b, c, d) = (
-            Vec3::new(0.1, 0.4, 0.2),
-            Vec3::new(0.6, 0.4, 0.2),
-            Vec3::new(0.6, 0.4, 0.8),
-            Vec3::new(0.1, 0.4, 0.8),
+        let vpls = floor_patch(0.3, 0.45, 1.0 / 64.0);
+        // A horizontal slab at y = 0.4 over x, z ∈ [0.1, 0.6] × [0.2, 0.8].
+        let slab = quad_opacity(
+            [
+                Vec3::new(0.1, 0.4, 0.2),
+                Vec3::new(0.6, 0.4, 0.2),
+                Vec3::new(0.6, 0.4, 0.8),
+                Vec3::new(0.1, 0.4, 0.8),
+            ],
+            &volume,
+            &s,
         );
-        let slab = Opacity::build(&[[a, b, c], [a, c, d]], &volume, &s);
         let empty = Opacity::build(&[], &volume, &s);
         let mut slices = inject(&vpls, &volume, &s, 64);
         build_mips(&mut slices);
@@ -1146,21 +1155,18 @@ mod tests {
         let volume = unit_volume();
         let s = BirsmSettings { slices: 32, transfers: 32, slice_resolution: 64, ..Default::default() };
         // 8 × 8 VPLs facing up on the floor at x 0.2..0.34, z 0.43..0.57.
-        let vpls: Vec<Vpl> = (0..64)
-            .map(|i| Vpl {
-                position: Vec3::new(0.2 + (i % 8) as f32 / 50.0, 0.5 / 32.0, 0.43 + (i / 8) as f32 / 50.0),
-                normal: Vec3::Y,
-                flux: Vec3::splat(1.0 / 64.0),
-            })
-            .collect();
-        // The partition: the plane x = 0.5, y 0..0.6, across the box in z (two triangles).
-        let (a, b, c, d) = (
-            Vec3::new(0.5, 0.0, 0.0),
-            Vec3::new(0.5, 0.6, 0.0),
-            Vec3::new(0.5, 0.6, 1.0),
-            Vec3::new(0.5, 0.0, 1.0),
+        let vpls = floor_patch(0.2, 0.43, 1.0 / 50.0);
+        // The partition: the plane x = 0.5, y 0..0.6, across the box in z.
+        let wall = quad_opacity(
+            [
+                Vec3::new(0.5, 0.0, 0.0),
+                Vec3::new(0.5, 0.6, 0.0),
+                Vec3::new(0.5, 0.6, 1.0),
+                Vec3::new(0.5, 0.0, 1.0),
+            ],
+            &volume,
+            &s,
         );
-        let wall = Opacity::build(&[[a, b, c], [a, c, d]], &volume, &s);
         let empty = Opacity::build(&[], &volume, &s);
         let mut slices = inject(&vpls, &volume, &s, 64);
         build_mips(&mut slices);

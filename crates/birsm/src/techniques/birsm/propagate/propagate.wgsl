@@ -157,6 +157,39 @@ fn depth_term(j: i32, k: i32, uv: vec2<f32>) -> f32 {
     return depth(level, layer, uv);
 }
 
+// Slice `source` spread by the kernel at transfer lod `lod`, read at uv: levels ⌊lod⌋ … ⌊lod⌋ + 3
+// bilinearly, component i blending levels ⌊lod⌋ + i and + i + 1 by the fraction of lod, times its
+// weight (techniques/birsm/mod.rs `KERNEL_WEIGHTS`) and the share that stays in the plane.
+// Levels below L are read as L: at the volume's texel centres, where the groups that read them
+// sit, that is exact (techniques/birsm/mod.rs `injection_level`). Model: reference.rs
+// `kernel_spread`.
+fn kernel_spread(lod: f32, source: i32, uv: vec2<f32>) -> Texels {
+    let max_level = params.sizes.z - 1u;
+    let base = floor(lod);
+    let frac = lod - base;
+    var reads: array<Texels, 4>;
+    for (var i = 0u; i < 4u; i++) {
+        reads[i] = bilinear(clamp(u32(max(base, 0.0)) + i, params.images.x, max_level), source, uv);
+    }
+    var kernel = array<f32, 3>(0.2329, 0.4950, 0.2721);
+    var out: Texels;
+    for (var i = 0u; i < 3u; i++) {
+        // Light spread beyond the coarsest level: 4^-beyond of it stays in the plane (an exp2
+        // only where that is so, most reads are within the levels).
+        var weight = kernel[i];
+        let beyond = max(lod + f32(i) - f32(max_level), 0.0);
+        if beyond > 0.0 {
+            weight *= exp2(-2.0 * beyond);
+        }
+        let c = lerp_texels(reads[i], reads[i + 1u], frac);
+        out.flux += weight * c.flux;
+        if DIRECTIONAL {
+            out.moments += weight * c.moments;
+        }
+    }
+    return out;
+}
+
 // Stage 1: one texel of one transfer group, flattened over the family's P samples (a run of
 // invocations shares a group and a slice).
 @compute @workgroup_size(64)
@@ -185,7 +218,6 @@ fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
     }
     let layer = local / (s * s);
     let j = i32(layer);
-    let max_level = params.sizes.z - 1u;
     var sum = vec3<f32>(0.0);
     var moments = vec4<f32>(0.0);
     // The optical depth of this group's transfers so far (those before the group attenuate it
@@ -193,27 +225,12 @@ fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
     var optical_depth = 0.0;
     // The own slice (images.w, techniques/birsm/mod.rs `BirsmSettings::own_slice`): half of its
     // light (reference.rs `OWN_SLICE_WEIGHT`) lies upstream of its centre, 0 to 1 slice away:
-    // spread by the kernel of half a slice, lod(1) - 1 (reference.rs `kernel_spread`).
+    // spread by the kernel of half a slice, lod(1) - 1.
     if g.v.y == 1u && params.images.w == 1u {
-        let lod = lod_of(1u) - 1.0;
-        let base = floor(lod);
-        let frac = lod - base;
-        var reads: array<Texels, 4>;
-        for (var i = 0u; i < 4u; i++) {
-            reads[i] = bilinear(clamp(u32(max(base, 0.0)) + i, params.images.x, max_level), j, uv);
-        }
-        var kernel = array<f32, 3>(0.2329, 0.4950, 0.2721);
-        for (var i = 0u; i < 3u; i++) {
-            var weight = 0.5 * kernel[i];
-            let beyond = max(lod + f32(i) - f32(max_level), 0.0);
-            if beyond > 0.0 {
-                weight *= exp2(-2.0 * beyond);
-            }
-            let c = lerp_texels(reads[i], reads[i + 1u], frac);
-            sum += weight * c.flux;
-            if DIRECTIONAL {
-                moments += weight * c.moments;
-            }
+        let own = kernel_spread(lod_of(1u) - 1.0, j, uv);
+        sum += 0.5 * own.flux;
+        if DIRECTIONAL {
+            moments += 0.5 * own.moments;
         }
     }
     for (var k = i32(g.v.y); k <= i32(g.v.z); k++) {
@@ -221,35 +238,15 @@ fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
         if source < 0 {
             break;
         }
-        let lod = lod_of(u32(k));
-        let base = floor(lod);
-        let frac = lod - base;
-        // Levels below L are read as L: at the volume's texel centres, where the groups that
-        // read them sit, that is exact (techniques/birsm/mod.rs `injection_level`).
-        var reads: array<Texels, 4>;
-        for (var i = 0u; i < 4u; i++) {
-            reads[i] = bilinear(clamp(u32(base) + i, params.images.x, max_level), source, uv);
-        }
         var t = 1.0;
         if OCCLUSION {
             optical_depth += depth_term(j, k, uv);
             t = exp(-optical_depth);
         }
-        // Weights of the kernel's three components (techniques/birsm/mod.rs `KERNEL_WEIGHTS`).
-        var kernel = array<f32, 3>(0.2329, 0.4950, 0.2721);
-        for (var i = 0u; i < 3u; i++) {
-            let beyond = max(lod + f32(i) - f32(max_level), 0.0);
-            // Light spread beyond the coarsest level: 4^-beyond of it stays in the plane (an
-            // exp2 only where that is so, most reads are within the levels).
-            var weight = t * kernel[i];
-            if beyond > 0.0 {
-                weight *= exp2(-2.0 * beyond);
-            }
-            let c = lerp_texels(reads[i], reads[i + 1u], frac);
-            sum += weight * c.flux;
-            if DIRECTIONAL {
-                moments += weight * c.moments;
-            }
+        let spread = kernel_spread(lod_of(u32(k)), source, uv);
+        sum += t * spread.flux;
+        if DIRECTIONAL {
+            moments += t * spread.moments;
         }
     }
     // w: the group's whole optical depth Δ_g, for the groups after it.
