@@ -1120,7 +1120,7 @@ mod tests {
             mirror!(
                 "BounceParams",
                 BounceParams,
-                [volume_min, volume_inv_size, scale, width, cube_pad, unused0, unused1]
+                [volume_min, volume_inv_size, scale, width, cube_pad, lookup_offset, unused]
             ),
             mirror!("LpvParams", LpvParams, [grid, cells, rsm_resolution, stride, occlusion, scales, camera]),
             mirror!("LpvGatherParams", LpvGatherParams, [grid, cells, shadowed, damping, unused, scale]),

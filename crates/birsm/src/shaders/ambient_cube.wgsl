@@ -21,6 +21,13 @@ fn cube_coord(p: vec3<f32>, face: u32, dims: vec3<f32>, cube_pad: u32) -> vec3<f
     return vec3<f32>(p.xy, z / dims.z);
 }
 
+// Where a receiver at normalized position p with unit normal n reads a volume of `cells` cells
+// per axis: `offset` cells in front of its surface along n (techniques/birsm/mod.rs
+// `BirsmSettings::lookup_offset`; reference.rs `gather`).
+fn in_front(p: vec3<f32>, n: vec3<f32>, offset: f32, cells: u32) -> vec3<f32> {
+    return p + n * (offset / f32(cells));
+}
+
 // The ambient cube's irradiance along axis a: normal component na, squared weight; tricubic
 // (`cubic`) or trilinear, through the trilinear sampler `s`.
 fn cube_axis(atlas: texture_3d<f32>, s: sampler, p: vec3<f32>, a: u32, na: f32, cube_pad: u32, cubic: bool) -> vec3<f32> {

@@ -498,11 +498,11 @@ impl BirsmResources {
             let p = BounceParams {
                 volume_min: self.volume.min.extend(0.0).to_array(),
                 volume_inv_size: self.volume.size.recip().extend(0.0).to_array(),
-                scale: [scale, self.settings.lookup_offset, 0.0, 0.0],
+                scale: [scale, 0.0, 0.0, 0.0],
                 width: b.surfels.width,
                 cube_pad: CUBE_PAD,
-                unused0: 0,
-                unused1: 0,
+                lookup_offset: self.settings.lookup_offset,
+                unused: 0,
             };
             queue.write_buffer(&b.params, 0, bytemuck::bytes_of(&p));
         }

@@ -46,12 +46,11 @@ struct CubeParams {
 @group(0) @binding(13) var<storage, read> params: CubeParams;
 // The atlas (techniques/birsm/birsm_cube `AmbientCube`): face b's block of N + 2P cells along z.
 @group(0) @binding(14) var cube: texture_storage_3d<rgba16float, write>;
-// The scene's opacity per axis (techniques/birsm/propagate `OpacityTextures`), read with the
-// sampler's trilinear mip filter (`opacity_sampler`).
+// The scene's opacity per axis (techniques/birsm/propagate `OpacityTextures`), read with
+// `volume_sampler`, whose mip filter is linear.
 @group(0) @binding(15) var opacity_x: texture_2d_array<f32>;
 @group(0) @binding(16) var opacity_y: texture_2d_array<f32>;
 @group(0) @binding(17) var opacity_z: texture_2d_array<f32>;
-@group(0) @binding(18) var opacity_sampler: sampler;
 
 // techniques/birsm/mod.rs `MIN_AXIS_COSINE`, `SPREAD_SQRT`, `SPREAD_LINEAR`.
 const MIN_AXIS_COSINE: f32 = 0.17;
@@ -115,12 +114,12 @@ fn irradiance(s: Source, q: vec3<f32>, n: vec3<f32>, dir: vec3<f32>) -> vec3<f32
 // x reads (y, z), y (z, x), z (x, y)), at fractional opacity level `level`.
 fn opacity_read(c: u32, p: vec3<f32>, layer: i32, level: f32) -> f32 {
     if c == 0u {
-        return textureSampleLevel(opacity_x, opacity_sampler, p.yz, layer, level).r;
+        return textureSampleLevel(opacity_x, volume_sampler, p.yz, layer, level).r;
     }
     if c == 1u {
-        return textureSampleLevel(opacity_y, opacity_sampler, p.zx, layer, level).r;
+        return textureSampleLevel(opacity_y, volume_sampler, p.zx, layer, level).r;
     }
-    return textureSampleLevel(opacity_z, opacity_sampler, p.xy, layer, level).r;
+    return textureSampleLevel(opacity_z, volume_sampler, p.xy, layer, level).r;
 }
 
 // The optical depth of the surfaces parallel to `axis` on the segment from the cell at `a` to

@@ -83,10 +83,9 @@ pub struct CubeParams {
 #[derive(Debug)]
 pub struct AmbientCubePass {
     pipeline: wgpu::ComputePipeline,
-    /// Layout: families, sampler, moments, params, output, opacity and its sampler.
+    /// Layout: families, sampler, moments, params, output, opacity.
     pub layout: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
-    opacity_sampler: wgpu::Sampler,
 }
 
 impl AmbientCubePass {
@@ -107,7 +106,6 @@ impl AmbientCubePass {
         entries.extend(
             (15..18).map(|i| texture_entry_dim(i, compute, wgpu::TextureViewDimension::D2Array, true)),
         );
-        entries.push(crate::passes::sampler_entry(18, compute));
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("birsm_cube_layout"),
             entries: &entries,
@@ -115,16 +113,16 @@ impl AmbientCubePass {
         let module = shaders::module(device, "birsm_cube_shader", Self::source());
         let pipeline =
             crate::passes::compute_pipeline(device, "birsm_cube_pipeline", &module, "cs_cube", &layout);
-        let sampler = crate::passes::linear_sampler(device, "birsm_cube_sampler");
-        // The opacity's levels blended by the fraction of the level, as the model reads them.
-        let opacity_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("birsm_cube_opacity_sampler"),
+        // Trilinear within a level, and the opacity's levels blended by the fraction of the
+        // level, as the model reads them (the volumes have one level).
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("birsm_cube_sampler"),
             mag_filter: wgpu::FilterMode::Linear,
             min_filter: wgpu::FilterMode::Linear,
             mipmap_filter: wgpu::MipmapFilterMode::Linear,
             ..Default::default()
         });
-        Self { pipeline, layout, sampler, opacity_sampler }
+        Self { pipeline, layout, sampler }
     }
 
     /// Bind group writing `out` from `light`, with the scene's `opacity` (placeholders without
@@ -146,10 +144,6 @@ impl AmbientCubePass {
         entries.push(buffer_entry(13, params));
         entries.push(view_entry(14, &out.view));
         entries.extend((0..3).map(|a| view_entry(15 + a as u32, &opacity.views[a])));
-        entries.push(wgpu::BindGroupEntry {
-            binding: 18,
-            resource: wgpu::BindingResource::Sampler(&self.opacity_sampler),
-        });
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("birsm_cube_bind_group"),
             layout: &self.layout,

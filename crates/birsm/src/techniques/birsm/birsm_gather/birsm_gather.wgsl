@@ -220,7 +220,7 @@ fn shade_cube(r: Receiver, cubic: bool) -> vec4<f32> {
     if !r.lit {
         return vec4<f32>(0.0);
     }
-    let p = r.p + r.n * (params.lookup_offset / f32(textureDimensions(cube_atlas).x));
+    let p = in_front(r.p, r.n, params.lookup_offset, textureDimensions(cube_atlas).x);
     let e = cube_irradiance(cube_atlas, volume_sampler, p, r.n, params.cube_pad, cubic);
     return vec4<f32>(r.reflectance * e, 1.0);
 }
@@ -230,8 +230,8 @@ fn shade_families(r: Receiver, cubic: bool) -> vec4<f32> {
         return vec4<f32>(0.0);
     }
     let n = r.n;
-    // In front of the surface by `lookup_offset` slices (the volumes have N along their z).
-    let p = r.p + n * (params.lookup_offset / f32(textureDimensions(volume_px).z));
+    // The volumes have N slices along their z.
+    let p = in_front(r.p, n, params.lookup_offset, textureDimensions(volume_px).z);
     // Slices along x read (y, z, x); along y (z, x, y); along z (x, y, z).
     let cx = p.yzx;
     let cy = p.zxy;

@@ -10,16 +10,16 @@ struct BounceParams {
     volume_min: vec4<f32>,
     volume_inv_size: vec4<f32>,
     // x: stored flux per unit of albedo · area · cube irradiance (the RSM's flux scale over the
-    // indirect light's intensity, which the cube carries); y: how far in front of its surface a
-    // sample reads the cube, in cells along its normal (techniques/birsm/mod.rs
-    // `BirsmSettings::lookup_offset`).
+    // indirect light's intensity, which the cube carries).
     scale: vec4<f32>,
     // width: samples per side of the sample textures; cube_pad: P, the atlas's edge cells
     // (techniques/birsm/birsm_cube `CUBE_PAD`).
     width: u32,
     cube_pad: u32,
-    unused0: u32,
-    unused1: u32,
+    // How far in front of its surface a sample reads the cube, in cells along its normal
+    // (techniques/birsm/mod.rs `BirsmSettings::lookup_offset`).
+    lookup_offset: f32,
+    unused: u32,
 };
 
 // The samples (techniques/birsm/bounce `Surfels`): position (w = 1 on a sample), unit normal,
@@ -44,7 +44,7 @@ fn cs_reflect(@builtin(global_invocation_id) id: vec3<u32>) {
     if position.w != 0.0 {
         let p = (position.xyz - params.volume_min.xyz) * params.volume_inv_size.xyz;
         let n = textureLoad(surfel_normal, texel, 0, 0).xyz;
-        let at = p + n * (params.scale.y / f32(textureDimensions(cube_atlas).x));
+        let at = in_front(p, n, params.lookup_offset, textureDimensions(cube_atlas).x);
         let e = cube_irradiance(cube_atlas, cube_sampler, at, n, params.cube_pad, false);
         flux = textureLoad(surfel_reflectance, texel, 0, 0).rgb * e * params.scale.x;
     }

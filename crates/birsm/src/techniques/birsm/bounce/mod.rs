@@ -343,10 +343,10 @@ pub struct BounceParams {
     pub width: u32,
     /// The atlas's edge cells P.
     pub cube_pad: u32,
+    /// [`BirsmSettings::lookup_offset`](crate::techniques::birsm::BirsmSettings::lookup_offset), cells.
+    pub lookup_offset: f32,
     /// Padding.
-    pub unused0: u32,
-    /// Padding.
-    pub unused1: u32,
+    pub unused: u32,
 }
 
 /// The reflect and sum pipelines.
