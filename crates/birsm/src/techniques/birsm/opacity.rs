@@ -159,6 +159,14 @@ impl OpacityAxis {
 /// neither surface may block its own light.
 pub const LATERAL_MARGIN: f32 = 1.5;
 
+/// Cells per axis of the blocks that share one lateral attenuation in the ambient cube
+/// (birsm_cube.wgsl, reference.rs `ambient_cube`): each family's [`Opacity::lateral_depth`] is
+/// taken once per block of 2³ cells, from the families' light read at the block's centre (their
+/// mean over its cells) — an eighth of the segments. The cone is wider than a cell beyond its
+/// first few cells, so the attenuation varies slowly; measured on five scenes in docs/birsm.md
+/// ("The ambient cube's cost"), with 4 and with trilinear interpolation between blocks worse.
+pub const LATERAL_BLOCK: u32 = 2;
+
 /// The diameter of [`Opacity::lateral_depth`]'s cone at the source, in standard deviations σ of
 /// the sources' in-plane spread: 2√2, the diameter of the uniform disk with that variance
 /// (σ² = a²/2 for radius a, both in-plane axes together) — the disks the spread blend κ is

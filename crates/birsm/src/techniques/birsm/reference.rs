@@ -7,7 +7,7 @@
 //! the method's physics.
 //! Meant for small sizes: it is single-threaded.
 
-use super::opacity::Opacity;
+use super::opacity::{Opacity, LATERAL_BLOCK};
 use super::{
     directional_weight, family, merge_cells, moment_aspect, moment_position, moment_unit, plane_axes,
     transfer_groups, transfer_lod, BirsmSettings, Injection, Receiver, SceneVolume, TransferGroup,
@@ -716,7 +716,8 @@ fn family_direction(f: usize) -> Vec3 {
 /// normals +X, −X, +Y, −Y, +Z, −Z (index 2b + s) at the centres of an N³ world-aligned grid
 /// (index `(z · N + y) · N + x`), each family read trilinearly at the centre and weighted by
 /// [`directional_weight`] (techniques/birsm/birsm_cube); with `opacity` (occlusion) each family
-/// attenuated by [`Opacity::lateral_depth`] towards its mean source.
+/// attenuated by [`Opacity::lateral_depth`] towards its mean source, once per block of
+/// [`LATERAL_BLOCK`]³ cells from the families read at the block's centre.
 pub fn ambient_cube(
     volumes: &[FamilyVolume; 6],
     volume: &SceneVolume,
@@ -726,6 +727,37 @@ pub fn ambient_cube(
 ) -> [FamilyVolume; 6] {
     let n = settings.slices as usize;
     let aspect = moment_aspect(volume);
+    // The lateral transmittance of the six families per block of LATERAL_BLOCK³ cells (index
+    // `(z · B + y) · B + x`), from their light read at the block's centre.
+    let (block, blocks) = (LATERAL_BLOCK as usize, n.div_ceil(LATERAL_BLOCK as usize));
+    let lateral: Vec<[f32; 6]> = (0..blocks * blocks * blocks)
+        .map(|i| {
+            let centre =
+                Vec3::from_array([i % blocks, (i / blocks) % blocks, i / (blocks * blocks)].map(|b| {
+                    let first = b * block;
+                    0.5 * (first + (first + block - 1).min(n - 1)) as f32 + 0.5
+                })) / n as f32;
+            let here = moment_position(volume, centre) / aspect + Vec3::splat(0.5);
+            std::array::from_fn(|f| {
+                let (axis, (u, v)) = (f / 2, plane_axes(f / 2));
+                let l = volumes[f].trilinear(centre[u], centre[v], centre[axis]);
+                let m = volumes[f].moments_trilinear(centre[u], centre[v], centre[axis]);
+                let lum = l[0] + l[1] + l[2];
+                match opacity {
+                    Some(o) if m[3] > 0.0 && lum > 0.0 => {
+                        let sigma = (l[3] / lum).max(0.0).sqrt();
+                        let to = Vec3::new(m[0], m[1], m[2]) / m[3] / aspect + Vec3::splat(0.5);
+                        (-o.lateral_depth(here, to, sigma, axis, n)).exp()
+                    }
+                    _ => 1.0,
+                }
+            })
+        })
+        .collect();
+    let block_of = |i: usize| {
+        let [x, y, z] = [i % n, (i / n) % n, i / (n * n)].map(|c| c / block);
+        (z * blocks + y) * blocks + x
+    };
     std::array::from_fn(|b| {
         let mut normal = Vec3::ZERO;
         normal[b / 2] = if b % 2 == 1 { -1.0 } else { 1.0 };
@@ -734,6 +766,7 @@ pub fn ambient_cube(
                 let cell = Vec3::new((i % n) as f32, ((i / n) % n) as f32, (i / (n * n)) as f32);
                 let p = (cell + Vec3::splat(0.5)) / n as f32;
                 let q = moment_position(volume, p);
+                let visible = lateral[block_of(i)];
                 let mut e = Vec3::ZERO;
                 for (f, fv) in volumes.iter().enumerate() {
                     let (axis, dir) = (f / 2, family_direction(f));
@@ -742,19 +775,13 @@ pub fn ambient_cube(
                     let m = fv.moments_trilinear(p[u], p[v], p[axis]);
                     let fallback = receiver_weight(settings, normal, dir);
                     let lum = l[0] + l[1] + l[2];
-                    let (mut w, mut visible) = (fallback, 1.0);
+                    let mut w = fallback;
                     if m[3] > 0.0 && lum > 0.0 {
                         let mean = Vec3::new(m[0], m[1], m[2]) / m[3];
                         w = directional_weight(normal, dir, q - mean, l[3] / lum, fallback);
-                        if let Some(o) = opacity {
-                            let sigma = (l[3] / lum).max(0.0).sqrt();
-                            let to = mean / aspect + Vec3::splat(0.5);
-                            visible =
-                                (-o.lateral_depth(q / aspect + Vec3::splat(0.5), to, sigma, axis, n)).exp();
-                        }
                     }
                     e += Vec3::new(l[0], l[1], l[2])
-                        * (visible * w * family_irradiance_scale(volume, settings, axis, flux_scale));
+                        * (visible[f] * w * family_irradiance_scale(volume, settings, axis, flux_scale));
                 }
                 [e.x, e.y, e.z, 0.0].map(to_f16)
             })

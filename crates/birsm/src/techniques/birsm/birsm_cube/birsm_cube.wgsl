@@ -8,7 +8,10 @@
 // r = x - p̄ in moment space, κ = 1 / (1 + 0.53·√s + 0.76·s), s = σ² / |r|².
 // With occlusion each family's light is also attenuated by the surfaces parallel to its axis
 // between the cell and its mean source, which the propagation's occlusion cannot see
-// (`lateral_depth`; techniques/birsm/opacity.rs `Opacity::lateral_depth`).
+// (`lateral_depth`; techniques/birsm/opacity.rs `Opacity::lateral_depth`). That attenuation is
+// taken once per block of LATERAL_BLOCK³ cells, from the families read at the block's centre
+// (their mean over its cells), and holds for all its cells: an eighth of the segments
+// (techniques/birsm/opacity.rs `LATERAL_BLOCK`).
 // The gather then needs, per pixel, at most three of the six volumes (one per axis, by the sign
 // of the normal's component), weighted n_a² (the "ambient cube" basis), instead of flux and
 // moments of all six families.
@@ -163,12 +166,12 @@ fn lateral_depth(a: vec3<f32>, b: vec3<f32>, sigma: f32, axis: u32) -> f32 {
     return tau;
 }
 
-// The transmittance of family light (travelling along `axis`) between the cell at moment-space
-// q and its mean source, through the surfaces parallel to the axis; 1 without occlusion.
+// The transmittance of family light (travelling along `axis`) between moment-space q and the
+// mean source of light `s`, through the surfaces parallel to the axis.
 fn lateral_transmittance(s: Source, q: vec3<f32>, axis: u32) -> f32 {
     let m = s.moments;
     let lum = s.light.r + s.light.g + s.light.b;
-    if params.occlusion == 0u || m.w <= 0.0 || lum <= 0.0 {
+    if m.w <= 0.0 || lum <= 0.0 {
         return 1.0;
     }
     let sigma = sqrt(max(s.light.a / lum, 0.0));
@@ -177,20 +180,20 @@ fn lateral_transmittance(s: Source, q: vec3<f32>, axis: u32) -> f32 {
     return exp(-lateral_depth(here, mean, sigma, axis));
 }
 
-@compute @workgroup_size(8, 8, 1)
-fn cs_cube(@builtin(global_invocation_id) id: vec3<u32>) {
-    let size = params.cells;
-    let pad = params.cube_pad;
-    if any(id >= vec3<u32>(size, size, size)) {
-        return;
-    }
-    // Cell z is atlas depth P + z of each face's block; the edge cells are also written to the
-    // P depths beyond them.
-    let cell = id;
-    let p = (vec3<f32>(cell) + 0.5) / f32(size);
-    let q = (p - vec3<f32>(0.5)) * params.aspect.xyz;
-    // Slices along x read (y, z, x); along y (z, x, y); along z (x, y, z).
-    var sources = array<Source, 6>(
+// techniques/birsm/opacity.rs `LATERAL_BLOCK`: cells per axis of a block.
+const LATERAL_BLOCK: u32 = 2u;
+
+// The centre of block `block`'s cells (normalized): LATERAL_BLOCK cells per axis, fewer where
+// the grid ends.
+fn block_centre(block: vec3<u32>, size: u32) -> vec3<f32> {
+    let first = vec3<f32>(LATERAL_BLOCK * block);
+    let last = vec3<f32>(min(LATERAL_BLOCK * block + LATERAL_BLOCK - 1u, vec3<u32>(size - 1u)));
+    return (0.5 * (first + last) + 0.5) / f32(size);
+}
+
+// Slices along x read (y, z, x); along y (z, x, y); along z (x, y, z).
+fn sources_at(p: vec3<f32>) -> array<Source, 6> {
+    return array<Source, 6>(
         source(volume_px, moments_px, p.yzx),
         source(volume_nx, moments_nx, p.yzx),
         source(volume_py, moments_py, p.zxy),
@@ -198,30 +201,59 @@ fn cs_cube(@builtin(global_invocation_id) id: vec3<u32>) {
         source(volume_pz, moments_pz, p.xyz),
         source(volume_nz, moments_nz, p.xyz),
     );
-    var visible: array<f32, 6>;
-    for (var f = 0u; f < 6u; f++) {
-        visible[f] = lateral_transmittance(sources[f], q, f / 2u);
+}
+
+// One invocation per block of LATERAL_BLOCK³ cells: the lateral attenuation of its six
+// families, then its cells' six normals.
+@compute @workgroup_size(4, 4, 4)
+fn cs_cube(@builtin(global_invocation_id) id: vec3<u32>) {
+    let size = params.cells;
+    let pad = params.cube_pad;
+    let blocks = (size + LATERAL_BLOCK - 1u) / LATERAL_BLOCK;
+    if any(id >= vec3<u32>(blocks, blocks, blocks)) {
+        return;
     }
-    for (var b = 0u; b < 6u; b++) {
-        var n = vec3<f32>(0.0);
-        n[b / 2u] = select(1.0, -1.0, b % 2u == 1u);
-        var e = vec3<f32>(0.0);
+    var visible = array<f32, 6>(1.0, 1.0, 1.0, 1.0, 1.0, 1.0);
+    if params.occlusion == 1u {
+        let pb = block_centre(id, size);
+        let qb = (pb - vec3<f32>(0.5)) * params.aspect.xyz;
+        var mean = sources_at(pb);
         for (var f = 0u; f < 6u; f++) {
-            var dir = vec3<f32>(0.0);
-            dir[f / 2u] = select(1.0, -1.0, f % 2u == 1u);
-            e += visible[f] * params.family_scale[f / 2u] * irradiance(sources[f], q, n, dir);
+            visible[f] = lateral_transmittance(mean[f], qb, f / 2u);
         }
-        let block = b * (size + 2u * pad);
-        var lo = block + pad + id.z;
-        var hi = lo;
-        if id.z == 0u {
-            lo = block;
+    }
+    for (var k = 0u; k < LATERAL_BLOCK * LATERAL_BLOCK * LATERAL_BLOCK; k++) {
+        let local = vec3<u32>(k % LATERAL_BLOCK, (k / LATERAL_BLOCK) % LATERAL_BLOCK, k / (LATERAL_BLOCK * LATERAL_BLOCK));
+        let cell = LATERAL_BLOCK * id + local;
+        if any(cell >= vec3<u32>(size, size, size)) {
+            continue;
         }
-        if id.z == size - 1u {
-            hi = block + size + 2u * pad - 1u;
-        }
-        for (var depth = lo; depth <= hi; depth++) {
-            textureStore(cube, vec3<i32>(vec3<u32>(id.xy, depth)), vec4<f32>(e, 0.0));
+        let p = (vec3<f32>(cell) + 0.5) / f32(size);
+        let q = (p - vec3<f32>(0.5)) * params.aspect.xyz;
+        var sources = sources_at(p);
+        // Cell z is atlas depth P + z of each face's block; the edge cells are also written to
+        // the P depths beyond them.
+        for (var b = 0u; b < 6u; b++) {
+            var n = vec3<f32>(0.0);
+            n[b / 2u] = select(1.0, -1.0, b % 2u == 1u);
+            var e = vec3<f32>(0.0);
+            for (var f = 0u; f < 6u; f++) {
+                var dir = vec3<f32>(0.0);
+                dir[f / 2u] = select(1.0, -1.0, f % 2u == 1u);
+                e += visible[f] * params.family_scale[f / 2u] * irradiance(sources[f], q, n, dir);
+            }
+            let block = b * (size + 2u * pad);
+            var lo = block + pad + cell.z;
+            var hi = lo;
+            if cell.z == 0u {
+                lo = block;
+            }
+            if cell.z == size - 1u {
+                hi = block + size + 2u * pad - 1u;
+            }
+            for (var depth = lo; depth <= hi; depth++) {
+                textureStore(cube, vec3<i32>(vec3<u32>(cell.xy, depth)), vec4<f32>(e, 0.0));
+            }
         }
     }
 }

@@ -4,7 +4,8 @@
 //! at most three volumes a pixel instead of flux and moments of six. It runs with the
 //! light-dependent stages and is kept by the static-light cache. With occlusion each family is
 //! also attenuated by the surfaces parallel to its axis between the cell and its mean source
-//! ([`Opacity::lateral_depth`](super::opacity::Opacity::lateral_depth)).
+//! ([`Opacity::lateral_depth`](super::opacity::Opacity::lateral_depth)), once per block of
+//! [`LATERAL_BLOCK`](super::opacity::LATERAL_BLOCK)³ cells.
 //!
 //! Input: [`LightVolume`] (flux and moments), the scene's opacity. Output: [`AmbientCube`].
 
@@ -153,8 +154,9 @@ impl AmbientCubePass {
 
     /// Records the six normals, one dispatch for all.
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, out: &AmbientCube, group: &wgpu::BindGroup) {
-        // One invocation per cell; the edge cells also fill the atlas's padding.
-        let g = out.size.div_ceil(8);
-        dispatch(encoder, "birsm_cube_pass", &self.pipeline, &[(group, [g, g, out.size])]);
+        // One invocation per block of LATERAL_BLOCK³ cells, 4³ a workgroup; the edge cells also
+        // fill the atlas's padding.
+        let g = out.size.div_ceil(super::opacity::LATERAL_BLOCK).div_ceil(4);
+        dispatch(encoder, "birsm_cube_pass", &self.pipeline, &[(group, [g, g, g])]);
     }
 }
