@@ -164,7 +164,12 @@ impl LightStages {
                 negative: (f % 2) as u32,
                 slices: settings.slices,
                 transfers: settings.transfers,
-                sizes: [settings.slice_resolution, settings.volume_resolution(), settings.mip_levels(), 0],
+                sizes: [
+                    settings.slice_resolution,
+                    settings.volume_resolution(),
+                    settings.mip_levels(),
+                    planes.columns[f],
+                ],
                 opacity: opacity_grid,
                 groups: planes.families[f],
                 images: [first_level, slices.resolution, planes.samples[f], settings.own_slice as u32],

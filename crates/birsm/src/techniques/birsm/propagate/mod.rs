@@ -3,7 +3,9 @@
 //! emitter at that distance (`propagate.wgsl`), into the family's 3D light volume. Transfers
 //! that read the same finest level are summed once per node of a grid of twice that level's
 //! resolution ([`TransferGroup`]) and interpolated at the volume's texels, which reproduces the
-//! direct sum exactly; the cost grows with log T, not T.
+//! direct sum exactly; the cost grows with log T, not T. The first group, at the volume's own
+//! texels, is summed by texel columns ([`column_group`], `cs_columns`): each slice's levels are
+//! read once and added to the receivers downstream, instead of once per receiver and transfer.
 //!
 //! With moments (`DIRECTIONAL`) the same kernel spreads them; with occlusion (`OCCLUSION`) each
 //! transfer is attenuated by the scene's opacity between its slices ([`OpacityTextures`]).
@@ -177,6 +179,24 @@ pub struct TransferPlanes {
     pub families: [[u32; 4]; 6],
     /// Per family: its group samples P = Σ side² · N, an invocation each in the first stage.
     pub samples: [u32; 6],
+    /// Per family: the samples of its first group when `cs_columns` sums it
+    /// ([`column_group`]), which `cs_groups` then skips; else 0.
+    pub columns: [u32; 6],
+}
+
+/// The most transfers of a first group that `cs_columns` sums: none of them attenuated, as
+/// transfer k's occlusion starts at k = 2 + the source and receiver margins.
+pub const COLUMN_TRANSFERS: u32 = 1 + super::opacity::SOURCE_MARGIN + super::opacity::RECEIVER_MARGIN;
+
+/// The most slice levels `cs_columns` reads per slice (propagate.wgsl `COLUMN_LEVELS`).
+pub const COLUMN_LEVELS: u32 = 16;
+
+/// Whether `cs_columns` sums the first of an axis' `groups`: at the volume's texels (not
+/// nodes), from transfer 1 to at most [`COLUMN_TRANSFERS`], within [`COLUMN_LEVELS`].
+pub fn column_group(groups: &[TransferGroup], settings: &BirsmSettings) -> bool {
+    groups.first().is_some_and(|g| {
+        !g.nodes && g.first == 1 && g.last <= COLUMN_TRANSFERS && settings.mip_levels() <= COLUMN_LEVELS
+    })
 }
 
 /// A `width × height × layers` atlas of group sums ([`PLANES_FORMAT`]) and its 2D-array view.
@@ -209,7 +229,13 @@ impl TransferPlanes {
         let mut table: Vec<[[u32; 4]; 2]> = Vec::new();
         let mut families = [[0u32; 4]; 6];
         let mut samples = [0u32; 6];
+        let mut columns = [0u32; 6];
         for (a, axis) in groups.iter().enumerate() {
+            if column_group(axis, settings) {
+                let side = axis[0].side();
+                columns[2 * a] = side * side * settings.slices;
+                columns[2 * a + 1] = columns[2 * a];
+            }
             let first_entry = table.len() as u32;
             let (mut width, mut height, mut sample) = (0u32, 0u32, 0u32);
             for g in axis {
@@ -253,7 +279,7 @@ impl TransferPlanes {
             })
             .unzip::<_, _, Vec<_>, Vec<_>>();
         let (atlases, views) = (atlases.try_into().unwrap(), views.try_into().unwrap());
-        Self { table, lods, atlases, views, families, samples }
+        Self { table, lods, atlases, views, families, samples, columns }
     }
 }
 
@@ -269,7 +295,7 @@ pub struct PropagateParams {
     pub slices: u32,
     /// Transfers T.
     pub transfers: u32,
-    /// R, V, mip levels, 0 (unused: [`TransferPlanes::lods`] has a row per axis).
+    /// R, V, mip levels, and the samples the first stage skips ([`TransferPlanes::columns`]).
     pub sizes: [u32; 4],
     /// Opacity: resolution R_o, level offset log2(R / R_o), its levels.
     pub opacity: [u32; 4],
@@ -287,6 +313,8 @@ pub struct PropagateParams {
 pub struct PropagatePass {
     /// Stage 1 (group sums), index 2 · directional + occlusion: each combination its own.
     groups: [wgpu::ComputePipeline; 4],
+    /// Stage 1's first group by texel columns, where [`column_group`] holds; the same variants.
+    columns: [wgpu::ComputePipeline; 4],
     /// Stage 2 (upsample and add), the same.
     collect: [wgpu::ComputePipeline; 4],
     /// Layout: slices, lods, params, volume.
@@ -358,6 +386,7 @@ impl PropagatePass {
         };
         Self {
             groups: pipelines("cs_groups"),
+            columns: pipelines("cs_columns"),
             collect: pipelines("cs_collect"),
             layout,
             unused_write,
@@ -424,16 +453,30 @@ impl PropagatePass {
         let variant = 2 * directional as usize + occlusion as usize;
         let work: Vec<_> = groups
             .iter()
-            .zip(&planes.samples)
-            .map(|(g, samples)| {
-                // One invocation per group sample, in rows of at most 65535 workgroups.
-                let workgroups = samples.div_ceil(64).max(1);
+            .zip(planes.samples.iter().zip(&planes.columns))
+            .filter(|(_, (samples, columns))| samples > columns)
+            .map(|(g, (samples, columns))| {
+                // One invocation per group sample after those of `cs_columns`, in rows of at
+                // most 65535 workgroups.
+                let workgroups = (samples - columns).div_ceil(64);
                 let x = workgroups.min(65535);
                 (&g[0], [x, workgroups.div_ceil(x), 1])
             })
             .collect();
-        dispatch(encoder, "birsm_propagate_groups_pass", &self.groups[variant], &work);
-        let (v, n) = (out.resolution.div_ceil(8), out.slices);
+        if !work.is_empty() {
+            dispatch(encoder, "birsm_propagate_groups_pass", &self.groups[variant], &work);
+        }
+        let v = out.resolution.div_ceil(8);
+        let work: Vec<_> = groups
+            .iter()
+            .zip(&planes.columns)
+            .filter(|(_, columns)| **columns > 0)
+            .map(|(g, _)| (&g[0], [v, v, 1]))
+            .collect();
+        if !work.is_empty() {
+            dispatch(encoder, "birsm_propagate_columns_pass", &self.columns[variant], &work);
+        }
+        let n = out.slices;
         let work: Vec<_> = groups.iter().map(|g| (&g[1], [v, v, n])).collect();
         dispatch(encoder, "birsm_propagate_collect_pass", &self.collect[variant], &work);
     }

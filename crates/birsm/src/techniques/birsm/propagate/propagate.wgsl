@@ -15,6 +15,12 @@
 // exact) into a buffer;
 // `cs_collect` interpolates every group bilinearly at the volume's texels, adds them and
 // writes the family's light volume.
+// The first group, where it lies at the volume's texels and none of its transfers is
+// attenuated (k ≤ 4, techniques/birsm/propagate `COLUMN_TRANSFERS`), is summed by `cs_columns`
+// instead: one invocation per texel column walks the slices in the family's direction, reads
+// each slice's levels once and adds them to the K receivers downstream of it, where
+// `cs_groups` read every source K times over (once per receiver and transfer). The same sums
+// in another order.
 // With DIRECTIONAL the moment slices are spread by the same kernel, and the volume's alpha gets
 // the sources' in-plane variance times luminance, L·σ² = M2 − (M1_u² + M1_v²)/L, a second
 // volume the first moments and L. With OCCLUSION transfer k is attenuated by exp(-Σ τ) over the
@@ -35,8 +41,8 @@ struct PropagateParams {
     negative: u32,
     slices: u32,
     transfers: u32,
-    // x: slice resolution R; y: volume resolution V; z: mip levels; w: offset of this axis'
-    // lods in `lods`.
+    // x: slice resolution R; y: volume resolution V; z: mip levels; w: the samples of the
+    // first group when `cs_columns` sums it (`cs_groups` starts after them), else 0.
     sizes: vec4<u32>,
     // x: opacity resolution R_o; y: level offset (slice level l reads opacity level l - y); z: its
     // levels.
@@ -194,7 +200,7 @@ fn kernel_spread(lod: f32, source: i32, uv: vec2<f32>) -> Texels {
 // invocations shares a group and a slice).
 @compute @workgroup_size(64)
 fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) count: vec3<u32>) {
-    let index = id.x + id.y * count.x * 64u;
+    let index = id.x + id.y * count.x * 64u + params.sizes.w;
     if index >= params.images.z {
         return;
     }
@@ -254,6 +260,88 @@ fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
     textureStore(planes_out, at, layer, vec4<f32>(sum, optical_depth));
     if DIRECTIONAL {
         textureStore(planes_out, at, layer + params.slices, moments);
+    }
+}
+
+// The most slice levels `cs_columns` caches (techniques/birsm/propagate `COLUMN_LEVELS`).
+const COLUMN_LEVELS: u32 = 16u;
+
+// `kernel_spread` of a slice whose bilinear reads of levels L + i are `cache[i]`.
+fn cached_spread(lod: f32, cache: ptr<function, array<Texels, COLUMN_LEVELS>>) -> Texels {
+    let max_level = params.sizes.z - 1u;
+    let base = floor(lod);
+    let frac = lod - base;
+    var kernel = array<f32, 3>(0.2329, 0.4950, 0.2721);
+    var out: Texels;
+    for (var i = 0u; i < 3u; i++) {
+        var weight = kernel[i];
+        let beyond = max(lod + f32(i) - f32(max_level), 0.0);
+        if beyond > 0.0 {
+            weight *= exp2(-2.0 * beyond);
+        }
+        let lo = clamp(u32(max(base, 0.0)) + i, params.images.x, max_level) - params.images.x;
+        let hi = clamp(u32(max(base, 0.0)) + i + 1u, params.images.x, max_level) - params.images.x;
+        let c = lerp_texels((*cache)[lo], (*cache)[hi], frac);
+        out.flux += weight * c.flux;
+        if DIRECTIONAL {
+            out.moments += weight * c.moments;
+        }
+    }
+    return out;
+}
+
+fn add_texels(a: Texels, b: Texels, w: f32) -> Texels {
+    var t: Texels;
+    t.flux = a.flux + w * b.flux;
+    if DIRECTIONAL {
+        t.moments = a.moments + w * b.moments;
+    }
+    return t;
+}
+
+// Stage 1 for the first group (transfers 1 ... K ≤ 4 at the volume's texels, unattenuated): one invocation per texel column. Slice s, in the family's direction of travel,
+// is read once at levels L ... ⌊lod(K)⌋ + 3; it completes receiver s (its own slice's share)
+// and adds transfer k to receiver s ± k, of a ring of K + 1 receivers in flight.
+@compute @workgroup_size(8, 8, 1)
+fn cs_columns(@builtin(global_invocation_id) id: vec3<u32>) {
+    let g = group(params.groups.y);
+    let n = g.v.x & 0xffffu;
+    if id.x >= n || id.y >= n {
+        return;
+    }
+    let uv = (vec2<f32>(id.xy) + 0.5) / f32(n);
+    let transfers = g.v.z;
+    let ring = transfers + 1u;
+    let slices = i32(params.slices);
+    let step = select(1, -1, params.negative == 1u);
+    let max_level = params.sizes.z - 1u;
+    let top = min(u32(max(floor(lod_of(transfers)), 0.0)) + 3u, max_level);
+    var cache: array<Texels, COLUMN_LEVELS>;
+    // COLUMN_TRANSFERS + 1 receivers.
+    var receivers: array<Texels, 5>;
+    for (var i = 0; i < slices; i++) {
+        let s = select(i, slices - 1 - i, params.negative == 1u);
+        for (var level = params.images.x; level <= top; level++) {
+            cache[level - params.images.x] = bilinear(level, s, uv);
+        }
+        let slot = u32(s) % ring;
+        if params.images.w == 1u {
+            receivers[slot] = add_texels(receivers[slot], cached_spread(lod_of(1u) - 1.0, &cache), 0.5);
+        }
+        let at = vec2<u32>(g.v.w + id.x, id.y);
+        textureStore(planes_out, at, s, vec4<f32>(receivers[slot].flux, 0.0));
+        if DIRECTIONAL {
+            textureStore(planes_out, at, s + slices, receivers[slot].moments);
+        }
+        receivers[slot] = Texels();
+        for (var k = 1u; k <= transfers; k++) {
+            let j = s + step * i32(k);
+            if j < 0 || j >= slices {
+                break;
+            }
+            let r = u32(j) % ring;
+            receivers[r] = add_texels(receivers[r], cached_spread(lod_of(k), &cache), 1.0);
+        }
     }
 }
 
