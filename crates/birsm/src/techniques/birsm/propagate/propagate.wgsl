@@ -312,16 +312,26 @@ fn cs_columns(@builtin(global_invocation_id) id: vec3<u32>) {
     let uv = (vec2<f32>(id.xy) + 0.5) / f32(n);
     let transfers = g.v.z;
     let ring = transfers + 1u;
-    let slices = i32(params.slices);
+    let layers = i32(params.slices);
     let step = select(1, -1, params.negative == 1u);
     let max_level = params.sizes.z - 1u;
     let top = min(u32(max(floor(lod_of(transfers)), 0.0)) + 3u, max_level);
     var cache: array<Texels, COLUMN_LEVELS>;
     // COLUMN_TRANSFERS + 1 receivers.
     var receivers: array<Texels, 5>;
-    for (var i = 0; i < slices; i++) {
-        let s = select(i, slices - 1 - i, params.negative == 1u);
-        for (var level = params.images.x; level <= top; level++) {
+    for (var i = 0; i < layers; i++) {
+        let s = select(i, layers - 1 - i, params.negative == 1u);
+        // Where level L has the volume's resolution, the columns sit on its texel centres: its
+        // bilinear read is the texel itself, a load instead of four taps.
+        var level = params.images.x;
+        if params.images.y == n {
+            cache[0].flux = textureLoad(slices, id.xy, s, 0).rgb;
+            if DIRECTIONAL {
+                cache[0].moments = textureLoad(moment_slices, id.xy, s, 0);
+            }
+            level += 1u;
+        }
+        for (; level <= top; level++) {
             cache[level - params.images.x] = bilinear(level, s, uv);
         }
         let slot = u32(s) % ring;
@@ -331,12 +341,12 @@ fn cs_columns(@builtin(global_invocation_id) id: vec3<u32>) {
         let at = vec2<u32>(g.v.w + id.x, id.y);
         textureStore(planes_out, at, s, vec4<f32>(receivers[slot].flux, 0.0));
         if DIRECTIONAL {
-            textureStore(planes_out, at, s + slices, receivers[slot].moments);
+            textureStore(planes_out, at, s + layers, receivers[slot].moments);
         }
         receivers[slot] = Texels();
         for (var k = 1u; k <= transfers; k++) {
             let j = s + step * i32(k);
-            if j < 0 || j >= slices {
+            if j < 0 || j >= layers {
                 break;
             }
             let r = u32(j) % ring;
