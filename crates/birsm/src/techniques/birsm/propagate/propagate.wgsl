@@ -172,11 +172,18 @@ fn depth_term(j: i32, k: i32, uv: vec2<f32>) -> f32 {
 fn kernel_spread(lod: f32, source: i32, uv: vec2<f32>) -> Texels {
     let max_level = params.sizes.z - 1u;
     let base = floor(lod);
-    let frac = lod - base;
     var reads: array<Texels, 4>;
     for (var i = 0u; i < 4u; i++) {
         reads[i] = bilinear(clamp(u32(max(base, 0.0)) + i, params.images.x, max_level), source, uv);
     }
+    return spread_reads(lod, &reads);
+}
+
+// The kernel's three components at transfer lod `lod` from the reads of levels ⌊lod⌋ … ⌊lod⌋ + 3
+// (`kernel_spread`).
+fn spread_reads(lod: f32, reads: ptr<function, array<Texels, 4>>) -> Texels {
+    let max_level = params.sizes.z - 1u;
+    let frac = lod - floor(lod);
     var kernel = array<f32, 3>(0.2329, 0.4950, 0.2721);
     var out: Texels;
     for (var i = 0u; i < 3u; i++) {
@@ -187,7 +194,7 @@ fn kernel_spread(lod: f32, source: i32, uv: vec2<f32>) -> Texels {
         if beyond > 0.0 {
             weight *= exp2(-2.0 * beyond);
         }
-        let c = lerp_texels(reads[i], reads[i + 1u], frac);
+        let c = lerp_texels((*reads)[i], (*reads)[i + 1u], frac);
         out.flux += weight * c.flux;
         if DIRECTIONAL {
             out.moments += weight * c.moments;
@@ -269,25 +276,12 @@ const COLUMN_LEVELS: u32 = 16u;
 // `kernel_spread` of a slice whose bilinear reads of levels L + i are `cache[i]`.
 fn cached_spread(lod: f32, cache: ptr<function, array<Texels, COLUMN_LEVELS>>) -> Texels {
     let max_level = params.sizes.z - 1u;
-    let base = floor(lod);
-    let frac = lod - base;
-    var kernel = array<f32, 3>(0.2329, 0.4950, 0.2721);
-    var out: Texels;
-    for (var i = 0u; i < 3u; i++) {
-        var weight = kernel[i];
-        let beyond = max(lod + f32(i) - f32(max_level), 0.0);
-        if beyond > 0.0 {
-            weight *= exp2(-2.0 * beyond);
-        }
-        let lo = clamp(u32(max(base, 0.0)) + i, params.images.x, max_level) - params.images.x;
-        let hi = clamp(u32(max(base, 0.0)) + i + 1u, params.images.x, max_level) - params.images.x;
-        let c = lerp_texels((*cache)[lo], (*cache)[hi], frac);
-        out.flux += weight * c.flux;
-        if DIRECTIONAL {
-            out.moments += weight * c.moments;
-        }
+    let base = u32(max(floor(lod), 0.0));
+    var reads: array<Texels, 4>;
+    for (var i = 0u; i < 4u; i++) {
+        reads[i] = (*cache)[clamp(base + i, params.images.x, max_level) - params.images.x];
     }
-    return out;
+    return spread_reads(lod, &reads);
 }
 
 fn add_texels(a: Texels, b: Texels, w: f32) -> Texels {
