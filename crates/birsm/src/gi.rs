@@ -1175,4 +1175,30 @@ mod tests {
             assert!(seen > 0, "no module declares {name}");
         }
     }
+
+    /// Constants that a shader repeats from Rust (array sizes, loop bounds) have Rust's values.
+    #[test]
+    fn wgsl_constants_match_rust() {
+        use crate::techniques::birsm::{opacity::LATERAL_BLOCK, propagate::*};
+        let modules: Vec<_> = super::shader_modules()
+            .into_iter()
+            .map(|(l, s)| (l, naga::front::wgsl::parse_str(&s).unwrap()))
+            .collect();
+        let value = |label: &str, name: &str| -> u32 {
+            let (_, m) =
+                modules.iter().find(|(l, _)| *l == label).unwrap_or_else(|| panic!("no module {label}"));
+            let (_, c) = m
+                .constants
+                .iter()
+                .find(|(_, c)| c.name.as_deref() == Some(name))
+                .unwrap_or_else(|| panic!("{label}: no const {name}"));
+            match m.global_expressions[c.init] {
+                naga::Expression::Literal(naga::Literal::U32(v)) => v,
+                ref e => panic!("{label}: {name} is {e:?}, not a u32 literal"),
+            }
+        };
+        assert_eq!(value("birsm_cube", "LATERAL_BLOCK"), LATERAL_BLOCK);
+        assert_eq!(value("birsm_propagate", "COLUMN_LEVELS"), COLUMN_LEVELS);
+        assert_eq!(value("birsm_propagate", "COLUMN_RING"), COLUMN_TRANSFERS + 1);
+    }
 }

@@ -180,7 +180,7 @@ fn lateral_transmittance(s: Source, q: vec3<f32>, axis: u32) -> f32 {
     return exp(-lateral_depth(here, mean, sigma, axis));
 }
 
-// techniques/birsm/opacity.rs `LATERAL_BLOCK`: cells per axis of a block.
+// techniques/birsm/opacity.rs `LATERAL_BLOCK`: cells per axis of a block (gi.rs checks it).
 const LATERAL_BLOCK: u32 = 2u;
 
 // The centre of block `block`'s cells (normalized): LATERAL_BLOCK cells per axis, fewer where

@@ -270,8 +270,10 @@ fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
     }
 }
 
-// The most slice levels `cs_columns` caches (techniques/birsm/propagate `COLUMN_LEVELS`).
+// The most slice levels `cs_columns` caches, and the receivers it keeps in flight
+// (techniques/birsm/propagate `COLUMN_LEVELS`, `COLUMN_TRANSFERS` + 1; gi.rs checks both).
 const COLUMN_LEVELS: u32 = 16u;
+const COLUMN_RING: u32 = 5u;
 
 // `kernel_spread` of a slice whose bilinear reads of levels L + i are `cache[i]`.
 fn cached_spread(lod: f32, cache: ptr<function, array<Texels, COLUMN_LEVELS>>) -> Texels {
@@ -293,9 +295,10 @@ fn add_texels(a: Texels, b: Texels, w: f32) -> Texels {
     return t;
 }
 
-// Stage 1 for the first group (transfers 1 ... K ≤ 4 at the volume's texels, unattenuated): one invocation per texel column. Slice s, in the family's direction of travel,
-// is read once at levels L ... ⌊lod(K)⌋ + 3; it completes receiver s (its own slice's share)
-// and adds transfer k to receiver s ± k, of a ring of K + 1 receivers in flight.
+// Stage 1 for the first group (transfers 1 ... K ≤ 4 at the volume's texels, unattenuated):
+// one invocation per texel column. Slice s, in the family's direction of travel, is read once
+// at levels L ... ⌊lod(K)⌋ + 3; it completes receiver s (its own slice's share) and adds
+// transfer k to receiver s ± k, of a ring of K + 1 receivers in flight.
 @compute @workgroup_size(8, 8, 1)
 fn cs_columns(@builtin(global_invocation_id) id: vec3<u32>) {
     let g = group(params.groups.y);
@@ -311,8 +314,7 @@ fn cs_columns(@builtin(global_invocation_id) id: vec3<u32>) {
     let max_level = params.sizes.z - 1u;
     let top = min(u32(max(floor(lod_of(transfers)), 0.0)) + 3u, max_level);
     var cache: array<Texels, COLUMN_LEVELS>;
-    // COLUMN_TRANSFERS + 1 receivers.
-    var receivers: array<Texels, 5>;
+    var receivers: array<Texels, COLUMN_RING>;
     for (var i = 0; i < layers; i++) {
         let s = select(i, layers - 1 - i, params.negative == 1u);
         // Where level L has the volume's resolution, the columns sit on its texel centres: its
