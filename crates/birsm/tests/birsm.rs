@@ -417,7 +417,7 @@ fn room_sun_patch_lights_the_ceiling_and_the_shadowed_walls() {
 /// filter (one spot by the window frame; the mean change 0.0020 either way). Reading one cell in
 /// front of the surface (`BirsmSettings::lookup_offset`) and taking the own slice's light
 /// (`own_slice`), the cube's sunlit face takes the light of the sun patch's edge beside its
-/// foot, which moves with the light: the worst pixel changes by 0.070 at 0.5° and 0.122 at 1°
+/// foot, which moves with the light: the worst pixel changes by 0.071 at 0.5° and 0.124 at 1°
 /// (trilinear 0.082 and 0.146; 0.027 and 0.051 reading at the surface without the own slice) —
 /// in proportion to the step, so a gradient and not a pop; the worst pixel must shrink with the
 /// step too.

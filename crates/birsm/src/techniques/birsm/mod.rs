@@ -223,8 +223,8 @@ pub struct BirsmSettings {
     /// surfaces is reflected (albedo/π) from a fixed set of surface samples ([`bounce`]) and
     /// propagated again as the source of bounce b + 1; the gather reads the sum. Needs
     /// [`BirsmSettings::directional`] (the ambient cube). Default 1: what the thesis, RSM and LPV
-    /// compute; 2 came within 0.358 / 0.455 of the full light of Mitsuba on `cornell` / `room`
-    /// (one bounce 0.606 / 0.786) for 3–8 % more frame time (docs/birsm.md, "More than one
+    /// compute; 2 came within 0.358 / 0.469 of the full light of Mitsuba on `cornell` / `room`
+    /// (one bounce 0.606 / 0.793) for 3–8 % more frame time (docs/birsm.md, "More than one
     /// bounce"). Range 1..=4.
     pub bounces: u32,
 }

@@ -27,7 +27,6 @@ pub struct BirsmGatherParams {
     pub hemisphere: u32,
     /// The ambient cube atlas's edge cells on each side of a face's block ([`super::birsm_cube::CUBE_PAD`]).
     pub cube_pad: u32,
-    /// Unused.
     /// [`BirsmSettings::lookup_offset`](crate::techniques::birsm::BirsmSettings::lookup_offset), cells.
     pub lookup_offset: f32,
     /// Camera position; w: a pixel's footprint per unit of distance, 2·tan(fov_y/2) / height.
