@@ -179,8 +179,9 @@ struct SettingsArgs {
     /// slice grid): on or off [default: on; thesis: off].
     #[arg(long, value_name = "on|off", value_parser = parse_on_off)]
     birsm_occlusion: Option<bool>,
-    /// BIRSM RSM texels merged per side before injection: 2 (2 × 2 blocks on one surface
-    /// injected as one VPL) or 1 (texel by texel) [default: 2; thesis: 1].
+    /// BIRSM RSM texels merged per side before injection: 4 (4 × 4 blocks on one surface
+    /// injected as one VPL, else their 2 × 2 blocks), 2 (2 × 2 blocks) or 1 (texel by texel)
+    /// [default: 4; thesis: 1].
     #[arg(long)]
     birsm_rsm_block: Option<u32>,
     /// BIRSM lookup offset: how far in front of its surface a receiver reads the light volume,

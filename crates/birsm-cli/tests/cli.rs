@@ -224,7 +224,7 @@ fn birsm_is_the_default_and_takes_its_options() {
         (vec!["--receiver", "sideways"], "--receiver"),
         (vec!["--birsm-filter", "lanczos"], "unknown volume filter 'lanczos'"),
         (vec!["--birsm-occlusion", "maybe"], "'maybe' is neither on nor off"),
-        (vec!["--birsm-rsm-block", "4"], "RSM block 4 is not in 1..=2"),
+        (vec!["--birsm-rsm-block", "3"], "RSM block 3 is not a power of two in 1..=4"),
         (vec!["--technique", "lpv", "--lpv-filter", "box"], "unknown volume filter 'box'"),
     ] {
         let mut all = vec!["render", "--width", "16"];

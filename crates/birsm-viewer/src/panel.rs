@@ -374,9 +374,7 @@ impl PanelState {
             b.directional,
             Slider::new(&mut b.bounces, ranges::BIRSM_BOUNCES).text("bounces (needs directional)"),
         );
-        ui.add(
-            Slider::new(&mut b.rsm_block, ranges::BIRSM_RSM_BLOCK).text("RSM block (2 = merge 2×2 texels)"),
-        );
+        power_of_two_combo(ui, "RSM block (4 = merge 4×4 texels)", &mut b.rsm_block, ranges::BIRSM_RSM_BLOCK);
         ui.add(Slider::new(&mut b.intensity, ranges::INTENSITY).logarithmic(true).text("intensity"));
     }
 

@@ -25,8 +25,8 @@ pub const RSM_INTERPOLATE: RangeInclusive<u32> = 2..=16;
 pub const BIRSM_SLICES: RangeInclusive<u32> = 8..=128;
 /// `BirsmSettings::slice_resolution` R, a power of two.
 pub const BIRSM_SLICE_RESOLUTION: RangeInclusive<u32> = 16..=512;
-/// `BirsmSettings::rsm_block`: 1 (every texel) or 2 (2 × 2 blocks merged).
-pub const BIRSM_RSM_BLOCK: RangeInclusive<u32> = 1..=2;
+/// `BirsmSettings::rsm_block`, a power of two: 1 (every texel), 2 or 4 (B × B blocks merged).
+pub const BIRSM_RSM_BLOCK: RangeInclusive<u32> = 1..=4;
 /// `BirsmSettings::bounces`: 1 (one bounce) to 4.
 pub const BIRSM_BOUNCES: RangeInclusive<u32> = 1..=4;
 /// `BirsmSettings::lookup_offset`, cells along the receiver's normal.

@@ -284,7 +284,8 @@ mod tests {
         check("BIRSM slice resolution", &BIRSM_SLICE_RESOLUTION, [Some(8), Some(1024)], |s, v| {
             s.birsm.slice_resolution = v
         });
-        check("BIRSM RSM block", &BIRSM_RSM_BLOCK, [Some(0), Some(3)], |s, v| s.birsm.rsm_block = v);
+        check("BIRSM RSM block", &BIRSM_RSM_BLOCK, [Some(0), Some(5)], |s, v| s.birsm.rsm_block = v);
+        check("BIRSM RSM block", &(2..=2), [Some(3), None], |s, v| s.birsm.rsm_block = v);
         check("BIRSM lookup offset", &BIRSM_LOOKUP_OFFSET, [Some(-0.1), Some(2.1)], |s, v| {
             s.birsm.lookup_offset = v
         });

@@ -66,13 +66,23 @@ fn gpu_matches_the_golden_model() {
     // The propagation's coarse transfer groups are part of what is compared.
     let groups = transfer_groups(&reference::transfer_lods(&volume, b, 0), b);
     assert!(groups.iter().filter(|g| g.resolution < b.volume_resolution()).count() >= 2, "{groups:?}");
-    // Both halves of the 2 × 2 reduction are part of it: merged blocks and texels injected alone.
-    let (_, rest) = reference::reduce_rsm(&vpls, 64, &volume, b);
-    let lit: Vec<f32> =
-        rest.iter().zip(&vpls).filter(|(_, v)| v.flux.max_element() > 0.0).map(|(r, _)| *r).collect();
-    let merged = lit.iter().filter(|r| **r == 0.0).count();
-    let alone = lit.iter().filter(|r| **r == 1.0).count();
-    assert!(merged > 0 && alone > 0, "{merged} of {} lit texels merged, {alone} alone", lit.len());
+    // Both halves of each level of the reduction (4 × 4: two levels of 2 × 2) are part of it:
+    // merged blocks and VPLs injected alone.
+    assert_eq!(b.rsm_block, 4);
+    let (mut level, mut side) = (vpls.clone(), 64);
+    for l in 0..2 {
+        let (next, rest) = reference::reduce_rsm(&level, side, &volume, b);
+        let lit: Vec<f32> =
+            rest.iter().zip(&level).filter(|(_, v)| v.flux.max_element() > 0.0).map(|(r, _)| *r).collect();
+        let merged = lit.iter().filter(|r| **r == 0.0).count();
+        let alone = lit.iter().filter(|r| **r == 1.0).count();
+        assert!(
+            merged > 0 && alone > 0,
+            "level {l}: {merged} of {} lit VPLs merged, {alone} alone",
+            lit.len()
+        );
+        (level, side) = (next, side / 2);
+    }
     let mut stacks = reference::inject_rsm(&vpls, 64, &volume, b);
     reference::build_mips(&mut stacks);
     // Relative, plus a little of the channel's largest value, plus three f16 subnormal steps.

@@ -82,8 +82,9 @@ pub struct LightStages {
     /// The cube's parameters per normal, and bind groups.
     cube_work: Option<(wgpu::Buffer, wgpu::BindGroup)>,
     inject_group: wgpu::BindGroup,
-    /// With [`BirsmSettings::rsm_block`] = 2: the reduced RSM and its bind groups.
-    merge: Option<MergeGroups>,
+    /// The reduction's levels ([`BirsmSettings::rsm_block`] = 2^levels), finest first, and their
+    /// bind groups.
+    merge: Vec<MergeGroups>,
     resolve_groups: [wgpu::BindGroup; 6],
     mip_groups: [Vec<wgpu::BindGroup>; 6],
     moment_mip_groups: Option<[Vec<wgpu::BindGroup>; 6]>,
@@ -178,32 +179,14 @@ impl LightStages {
         });
         let vpl_views = [vpls.position, vpls.normal, vpls.flux];
         let mut buffers = vec![];
-        let merge = (settings.rsm_block == 2).then(|| {
-            let merged = MergedRsm::new(device, vpls.resolution, vpls.layers);
-            let p = ReduceParams {
-                volume_min: volume.min.extend(0.0).to_array(),
-                volume_inv_size: inv.extend(0.0).to_array(),
-                rsm_resolution: vpls.resolution,
-                merge_cells: merge_cells(&volume, settings),
-                unused0: 0,
-                unused1: 0,
-            };
-            let reduce_buffer = uniform(device, "birsm_inject_reduce_params", bytemuck::bytes_of(&p));
-            let merged_params = InjectParams { rsm_resolution: merged.resolution, ..inject_params };
-            let merged_buffer =
-                uniform(device, "birsm_inject_merged_params", bytemuck::bytes_of(&merged_params));
-            let reduce = passes.inject.bind_reduce(device, vpls, &merged, &reduce_buffer);
-            let inject = passes.inject.bind_inject(
-                device,
-                [&merged.position.view, &merged.normal.view, &merged.flux.view],
-                &slices,
-                &merged_buffer,
-                (&merged.position.view, &merged.rest),
-            );
-            buffers.extend([reduce_buffer, merged_buffer]);
-            MergeGroups { rsm: merged, reduce, inject }
-        });
-        let merged_view = merge.as_ref().map_or(vpls.position, |m| &m.rsm.position.view);
+        // The reduction's levels, finest first: level i merges the 2 × 2 blocks of level i − 1
+        // (the RSM for i = 0).
+        let levels = settings.rsm_block.trailing_zeros();
+        let mut merged: Vec<MergedRsm> = Vec::new();
+        for _ in 0..levels {
+            let below = merged.last().map_or(vpls.resolution, |m| m.resolution);
+            merged.push(MergedRsm::new(device, below, vpls.layers));
+        }
         // Without the reduction the scatter's list of unmerged blocks is a placeholder.
         let no_rest = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("birsm_inject_rest_unused"),
@@ -211,9 +194,45 @@ impl LightStages {
             usage: wgpu::BufferUsages::STORAGE,
             mapped_at_creation: false,
         });
-        let rest = merge.as_ref().map_or(&no_rest, |m| &m.rsm.rest);
-        let inject_group =
-            passes.inject.bind_inject(device, vpl_views, &slices, &inject_buffer, (merged_view, rest));
+        // The scatter of level i's VPLs reads level i + 1's merge weights and list of blocks
+        // not wholly merged (its fallback); the coarsest level's none.
+        let above = |i: usize| {
+            merged.get(i).map_or((vpls.position, &no_rest), |m: &MergedRsm| (&m.position.view, &m.rest))
+        };
+        let inject_group = passes.inject.bind_inject(device, vpl_views, &slices, &inject_buffer, above(0));
+        let merge_cells = merge_cells(&volume, settings);
+        let merge: Vec<MergeGroups> = (0..merged.len())
+            .map(|i| {
+                let below = if i == 0 { vpls } else { merged[i - 1].views(vpls.layers) };
+                let p = ReduceParams {
+                    volume_min: volume.min.extend(0.0).to_array(),
+                    volume_inv_size: inv.extend(0.0).to_array(),
+                    rsm_resolution: below.resolution,
+                    merge_cells,
+                    unused0: 0,
+                    unused1: 0,
+                };
+                let reduce_buffer = uniform(device, "birsm_inject_reduce_params", bytemuck::bytes_of(&p));
+                let merged_params = InjectParams { rsm_resolution: merged[i].resolution, ..inject_params };
+                let merged_buffer =
+                    uniform(device, "birsm_inject_merged_params", bytemuck::bytes_of(&merged_params));
+                let reduce = passes.inject.bind_reduce(device, below, &merged[i], &reduce_buffer);
+                let m = merged[i].views(vpls.layers);
+                let inject = passes.inject.bind_inject(
+                    device,
+                    [m.position, m.normal, m.flux],
+                    &slices,
+                    &merged_buffer,
+                    above(i + 1),
+                );
+                buffers.extend([reduce_buffer, merged_buffer]);
+                (reduce, inject)
+            })
+            .collect::<Vec<_>>()
+            .into_iter()
+            .zip(merged)
+            .map(|((reduce, inject), rsm)| MergeGroups { rsm, reduce, inject })
+            .collect();
         buffers.push(no_rest);
         let resolve_groups =
             std::array::from_fn(|f| passes.inject.bind_resolve(device, &slices, f, &resolve_buffers[f]));
@@ -276,7 +295,7 @@ impl LightStages {
 
     /// Records the injection (clear, scatter, resolve).
     pub fn encode_inject(&self, encoder: &mut wgpu::CommandEncoder, passes: &BirsmPasses) {
-        let (inject, merge) = (&self.inject_group, self.merge.as_ref());
+        let (inject, merge) = (&self.inject_group, &self.merge);
         passes.inject.encode(encoder, &self.slices, self.vpls, inject, merge, &self.resolve_groups);
     }
 

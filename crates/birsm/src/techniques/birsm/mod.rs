@@ -192,8 +192,9 @@ pub struct BirsmSettings {
     /// one VPL, its flux at the luminance-weighted mean position and normal, and blocks across
     /// an edge texel by texel, blended between so that a moving light does not make them jump
     /// (`techniques/birsm/inject/reduce.wgsl`): the scatter handles up to a quarter as many VPLs.
-    /// Default 2 (measured against 1 in
-    /// docs/birsm.md); 1 (texel by texel) or 2; the thesis preset uses 1.
+    /// With 4 the same is done again to the merged VPLs' 2 × 2 blocks, which fall back to those
+    /// VPLs where they do not lie on one surface: up to a sixteenth. Default 4 (measured against
+    /// 2 and 1 in docs/birsm.md); 1 (texel by texel), 2 or 4; the thesis preset uses 1.
     pub rsm_block: u32,
     /// The gather's resolution. Default [`GatherResolution::Half`]; the thesis preset uses
     /// [`GatherResolution::Full`].
@@ -241,7 +242,7 @@ impl Default for BirsmSettings {
             filter: VolumeFilter::Cubic,
             directional: true,
             occlusion: true,
-            rsm_block: 2,
+            rsm_block: 4,
             gather: GatherResolution::Half,
             lookup_offset: 1.0,
             own_slice: true,
@@ -324,8 +325,12 @@ impl BirsmSettings {
                 text(&BIRSM_SLICE_RESOLUTION)
             ));
         }
-        if !BIRSM_RSM_BLOCK.contains(&self.rsm_block) {
-            return bad(format!("BIRSM RSM block {} is not in {}", self.rsm_block, text(&BIRSM_RSM_BLOCK)));
+        if !BIRSM_RSM_BLOCK.contains(&self.rsm_block) || !self.rsm_block.is_power_of_two() {
+            return bad(format!(
+                "BIRSM RSM block {} is not a power of two in {}",
+                self.rsm_block,
+                text(&BIRSM_RSM_BLOCK)
+            ));
         }
         if !BIRSM_BOUNCES.contains(&self.bounces) {
             return bad(format!("BIRSM bounces {} is not in {}", self.bounces, text(&BIRSM_BOUNCES)));

@@ -153,8 +153,8 @@ fn axis_weight(settings: &BirsmSettings, n: Vec3, axis: usize) -> f32 {
 /// falls from 1 to 0 (reduce.wgsl `FULL_COSINE`, `NO_COSINE`).
 pub const MERGE_COSINES: [f32; 2] = [0.99, 0.95];
 
-/// Step 2a with [`BirsmSettings::rsm_block`] = 2, as reduce.wgsl: an RSM of `side`² texels
-/// (row-major) reduced to one VPL per 2 × 2 block — flux α·Σ Φ_i at the luminance-weighted mean
+/// Step 2a, one level of [`BirsmSettings::rsm_block`]'s reduction, as reduce.wgsl: an RSM of
+/// `side`² texels (row-major), or the merged VPLs of the level below, reduced to one VPL per 2 × 2 block — flux α·Σ Φ_i at the luminance-weighted mean
 /// position and normal — and each texel's weight 1 − α for the rest of its flux. α is
 /// min(1, max(0, 2 − 2e)) for the block's extent e in texels of the finest slice level the
 /// propagation tells apart ([`merge_cells`]) times the normals' agreement between [`MERGE_COSINES`].
@@ -212,18 +212,28 @@ pub fn reduce_rsm(
     (merged, rest)
 }
 
-/// Step 2 as the GPU does it for an RSM of `side`² texels (row-major): with
-/// [`BirsmSettings::rsm_block`] = 2 the merged VPLs of [`reduce_rsm`] and each texel's unmerged
-/// rest, else each texel alone; scattered by [`inject`].
+/// Step 2 as the GPU does it for an RSM of `side`² texels (row-major): the VPLs of
+/// [`merge_rsm`] scattered by [`inject`].
 pub fn inject_rsm(rsm: &[Vpl], side: usize, volume: &SceneVolume, settings: &BirsmSettings) -> Slices {
-    let texels = (side * side) as u32;
-    if settings.rsm_block != 2 {
-        return inject(rsm, volume, settings, texels);
+    inject(&merge_rsm(rsm, side, volume, settings), volume, settings, (side * side) as u32)
+}
+
+/// The VPLs the GPU scatters for an RSM of `side`² texels (row-major) with
+/// [`BirsmSettings::rsm_block`] = B: [`reduce_rsm`] applied log2 B times, each time to the
+/// merged VPLs of the time before; the last level's merged VPLs, and at every level below the
+/// VPLs of the blocks not wholly merged, each with the share 1 − α its block did not take. With
+/// B = 1, the texels themselves.
+pub fn merge_rsm(rsm: &[Vpl], side: usize, volume: &SceneVolume, settings: &BirsmSettings) -> Vec<Vpl> {
+    let mut out = Vec::new();
+    let (mut level, mut side) = (rsm.to_vec(), side);
+    for _ in 0..settings.rsm_block.trailing_zeros() {
+        let (merged, rest) = reduce_rsm(&level, side, volume, settings);
+        let unmerged = level.iter().zip(&rest).filter(|(_, r)| **r > 0.0);
+        out.extend(unmerged.map(|(v, r)| Vpl { flux: v.flux * *r, ..*v }));
+        (level, side) = (merged, side.div_ceil(2));
     }
-    let (mut vpls, rest) = reduce_rsm(rsm, side, volume, settings);
-    let unmerged = rsm.iter().zip(&rest).filter(|(_, r)| **r > 0.0);
-    vpls.extend(unmerged.map(|(v, r)| Vpl { flux: v.flux * *r, ..*v }));
-    inject(&vpls, volume, settings, texels)
+    out.extend(level);
+    out
 }
 
 /// Step 2: scatter the VPLs into the six families' slice images at their first level

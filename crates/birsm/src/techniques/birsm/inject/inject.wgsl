@@ -10,9 +10,10 @@
 // With DIRECTIONAL, each share's luminance L = r + g + b also adds L·o (x, y, z; signed, two's
 // complement) and L·(o_u² + o_v²), o its moment-space offset from the texel's centre in units of
 // the moment unit (techniques/birsm/mod.rs `moment_unit`): seven words a texel instead of three.
-// With B = 2 the scatter reads the merged VPLs of reduce.wgsl (a quarter of the texels), and then,
-// with FALLBACK (`cs_fallback`), the texels of the blocks reduce.wgsl listed as not wholly merged,
-// each with the share (1 − α) of its block that was not merged. The list keeps the SIMD lanes
+// With B > 1 the scatter reads the coarsest merged VPLs of reduce.wgsl (1/B² of the texels), and
+// then, with FALLBACK (`cs_fallback`), level by level down to the RSM, the VPLs (texels at the
+// last) of the blocks reduce.wgsl listed as not wholly merged, each with the share (1 − α) of its
+// block that was not merged. The list keeps the SIMD lanes
 // full: run over all texels, most of which return at once, the few left each held a whole group
 // of lanes.
 // Golden model: techniques/birsm/reference.rs `inject_rsm`.

@@ -3,9 +3,10 @@
 //! fixed-point sums to `rgba16float` slice images (`resolve.wgsl`): the flux and, with
 //! [`BirsmSettings::directional`], the moments of the source positions.
 //!
-//! With [`BirsmSettings::rsm_block`] = 2 the RSM is first reduced to one VPL per 2 × 2 block of
-//! texels on one surface (`reduce.wgsl`, [`MergedRsm`]), the scatter reads those and then the
-//! texels of the blocks that were not (all) merged.
+//! With [`BirsmSettings::rsm_block`] = B > 1 the RSM is first reduced, log2 B times over, to one
+//! VPL per 2 × 2 block of the level below on one surface (`reduce.wgsl`, [`MergedRsm`]): the
+//! scatter reads the coarsest VPLs, and then, level by level down to the RSM's texels, the VPLs
+//! of the blocks that were not (all) merged.
 //!
 //! Input: [`RsmTargets`]. Output: level 0 of [`SliceImages`] (flux and moments).
 
@@ -141,8 +142,9 @@ impl SliceImages {
 /// Names of the families 2a + s, for labels and debug images.
 pub const FAMILY_NAMES: [&str; 6] = ["px", "nx", "py", "ny", "pz", "nz"];
 
-/// The RSM reduced to one VPL per 2 × 2 block (`reduce.wgsl`): ⌈res/2⌉² texels of world position
-/// with the merge weight α in w (`rgba32float`), normal and flux α·Σ Φ (`rgba16float`).
+/// A set of VPLs (the RSM, or the level of merged VPLs below) reduced to one VPL per 2 × 2 block
+/// (`reduce.wgsl`): ⌈res/2⌉² texels of world position with the merge weight α in w
+/// (`rgba32float`), normal and flux α·Σ Φ (`rgba16float`).
 #[derive(Debug)]
 pub struct MergedRsm {
     /// Texels per side.
@@ -159,7 +161,7 @@ pub struct MergedRsm {
 }
 
 impl MergedRsm {
-    /// Allocates the reduction of a `rsm_resolution`² RSM of `layers` layers.
+    /// Allocates the reduction of `rsm_resolution`² VPLs in `layers` layers.
     pub fn new(device: &wgpu::Device, rsm_resolution: u32, layers: u32) -> Self {
         let r = rsm_resolution.div_ceil(2);
         let usage = wgpu::TextureUsages::TEXTURE_BINDING
@@ -179,6 +181,17 @@ impl MergedRsm {
                     | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             }),
+        }
+    }
+
+    /// Its VPLs, as the next level's reduction and the scatter read them.
+    pub fn views(&self, layers: u32) -> RsmViews<'_> {
+        RsmViews {
+            position: &self.position.view,
+            normal: &self.normal.view,
+            flux: &self.flux.view,
+            resolution: self.resolution,
+            layers,
         }
     }
 }
@@ -201,8 +214,9 @@ pub struct ReduceParams {
     pub unused1: u32,
 }
 
-/// The 2 × 2 reduction: its output and bind groups — the reduction itself, and the scatter of
-/// its VPLs.
+/// One level of the 2 × 2 reduction: its output and bind groups — the reduction itself, and the
+/// scatter of its VPLs (of all of them at the coarsest level; else, as the fallback of the level
+/// above, of those its blocks did not wholly merge).
 #[derive(Debug)]
 pub struct MergeGroups {
     /// What `reduce.wgsl` writes.
@@ -452,15 +466,15 @@ impl InjectPass {
         })
     }
 
-    /// Clears the sums, scatters the RSM (reduced first with `merge`) and resolves every
-    /// family's level 0.
+    /// Clears the sums, scatters the RSM (reduced first by each of `merge` in turn, [`MergeGroups`])
+    /// and resolves every family's level 0.
     pub fn encode(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         slices: &SliceImages,
         (rsm_resolution, layers): (u32, u32),
         inject: &wgpu::BindGroup,
-        merge: Option<&MergeGroups>,
+        merge: &[MergeGroups],
         resolve: &[wgpu::BindGroup; 6],
     ) {
         for buffer in &slices.accumulators {
@@ -468,26 +482,39 @@ impl InjectPass {
         }
         let g = rsm_resolution.div_ceil(8);
         let d = slices.directional as usize;
-        match merge {
+        match merge.last() {
             None => dispatch(encoder, "birsm_inject_pass", &self.inject[d], &[(inject, [g, g, layers])]),
-            Some(m) => {
-                let h = m.rsm.resolution.div_ceil(8);
-                // The list's dispatch and count; its entries are overwritten.
-                encoder.clear_buffer(&m.rsm.rest, 0, Some(16));
-                dispatch(encoder, "birsm_inject_reduce_pass", &self.reduce, &[(&m.reduce, [h, h, layers])]);
+            Some(top) => {
+                for m in merge {
+                    let h = m.rsm.resolution.div_ceil(8);
+                    // The list's dispatch and count; its entries are overwritten.
+                    encoder.clear_buffer(&m.rsm.rest, 0, Some(16));
+                    dispatch(
+                        encoder,
+                        "birsm_inject_reduce_pass",
+                        &self.reduce,
+                        &[(&m.reduce, [h, h, layers])],
+                    );
+                }
+                let h = top.rsm.resolution.div_ceil(8);
                 dispatch(
                     encoder,
                     "birsm_inject_merged_pass",
                     &self.inject[d],
-                    &[(&m.inject, [h, h, layers])],
+                    &[(&top.inject, [h, h, layers])],
                 );
-                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("birsm_inject_fallback_pass"),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(&self.fallback[d]);
-                pass.set_bind_group(0, inject, &[]);
-                pass.dispatch_workgroups_indirect(&m.rsm.rest, 0);
+                // Down the levels: the VPLs below each level's blocks not wholly merged, with
+                // the share their block did not take.
+                for (i, m) in merge.iter().enumerate().rev() {
+                    let below = if i == 0 { inject } else { &merge[i - 1].inject };
+                    let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                        label: Some("birsm_inject_fallback_pass"),
+                        timestamp_writes: None,
+                    });
+                    pass.set_pipeline(&self.fallback[d]);
+                    pass.set_bind_group(0, below, &[]);
+                    pass.dispatch_workgroups_indirect(&m.rsm.rest, 0);
+                }
             }
         }
         if let Some(zeros) = &slices.zeros {
