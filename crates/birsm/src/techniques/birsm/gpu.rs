@@ -158,7 +158,7 @@ impl LightStages {
         });
         let axis_lods: [Vec<f32>; 3] = std::array::from_fn(|a| transfer_lods(&volume, settings, a));
         let axis_groups = std::array::from_fn(|a| transfer_groups(&axis_lods[a], settings));
-        let planes = TransferPlanes::new(device, queue, settings, &axis_lods, &axis_groups);
+        let planes = TransferPlanes::new(device, queue, settings, first_level, &axis_lods, &axis_groups);
         let propagate_buffers: [wgpu::Buffer; 6] = std::array::from_fn(|f| {
             let p = PropagateParams {
                 axis: (f / 2) as u32,

@@ -188,14 +188,23 @@ pub struct TransferPlanes {
 /// transfer k's occlusion starts at k = 2 + the source and receiver margins.
 pub const COLUMN_TRANSFERS: u32 = 1 + super::opacity::SOURCE_MARGIN + super::opacity::RECEIVER_MARGIN;
 
-/// The most slice levels `cs_columns` reads per slice (propagate.wgsl `COLUMN_LEVELS`).
-pub const COLUMN_LEVELS: u32 = 16;
+/// The most slice levels `cs_columns` reads per slice, from the images' first level L on
+/// (propagate.wgsl `COLUMN_LEVELS`, the size of its arrays).
+pub const COLUMN_LEVELS: u32 = 6;
 
-/// Whether `cs_columns` sums the first of an axis' `groups`: at the volume's texels (not
-/// nodes), from transfer 1 to at most [`COLUMN_TRANSFERS`], within [`COLUMN_LEVELS`].
-pub fn column_group(groups: &[TransferGroup], settings: &BirsmSettings) -> bool {
+/// Whether `cs_columns` sums the first of an axis' `groups` (of the transfer lods `lods`, slice
+/// images from level `first_level` on): at the volume's texels (not nodes), from transfer 1 to
+/// at most [`COLUMN_TRANSFERS`], its last transfer's reads (levels up to ⌊lod⌋ + 3) within
+/// [`COLUMN_LEVELS`] of L.
+pub fn column_group(
+    groups: &[TransferGroup],
+    lods: &[f32],
+    first_level: u32,
+    settings: &BirsmSettings,
+) -> bool {
     groups.first().is_some_and(|g| {
-        !g.nodes && g.first == 1 && g.last <= COLUMN_TRANSFERS && settings.mip_levels() <= COLUMN_LEVELS
+        let top = (lods[g.last as usize - 1].max(0.0).floor() as u32 + 3).min(settings.mip_levels() - 1);
+        !g.nodes && g.first == 1 && g.last <= COLUMN_TRANSFERS && top < first_level + COLUMN_LEVELS
     })
 }
 
@@ -217,11 +226,12 @@ fn planes_texture(
 
 impl TransferPlanes {
     /// Lays out and allocates the sums of `groups` (one list per axis, of the transfer lods
-    /// `lods`) for `settings`.
+    /// `lods`) for `settings`, the slice images starting at level `first_level`.
     pub fn new(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         settings: &BirsmSettings,
+        first_level: u32,
         lods: &[Vec<f32>; 3],
         groups: &[Vec<TransferGroup>; 3],
     ) -> Self {
@@ -231,7 +241,7 @@ impl TransferPlanes {
         let mut samples = [0u32; 6];
         let mut columns = [0u32; 6];
         for (a, axis) in groups.iter().enumerate() {
-            if column_group(axis, settings) {
+            if column_group(axis, &lods[a], first_level, settings) {
                 let side = axis[0].side();
                 columns[2 * a] = side * side * settings.slices;
                 columns[2 * a + 1] = columns[2 * a];

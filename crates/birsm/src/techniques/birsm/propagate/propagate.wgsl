@@ -270,21 +270,10 @@ fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
     }
 }
 
-// The most slice levels `cs_columns` caches, and the receivers it keeps in flight
-// (techniques/birsm/propagate `COLUMN_LEVELS`, `COLUMN_TRANSFERS` + 1; gi.rs checks both).
-const COLUMN_LEVELS: u32 = 16u;
+// The most slice levels `cs_columns` reads per slice, from L on, and the receivers it keeps in
+// flight (techniques/birsm/propagate `COLUMN_LEVELS`, `COLUMN_TRANSFERS` + 1; gi.rs checks both).
+const COLUMN_LEVELS: u32 = 6u;
 const COLUMN_RING: u32 = 5u;
-
-// `kernel_spread` of a slice whose bilinear reads of levels L + i are `cache[i]`.
-fn cached_spread(lod: f32, cache: ptr<function, array<Texels, COLUMN_LEVELS>>) -> Texels {
-    let max_level = params.sizes.z - 1u;
-    let base = u32(max(floor(lod), 0.0));
-    var reads: array<Texels, 4>;
-    for (var i = 0u; i < 4u; i++) {
-        reads[i] = (*cache)[clamp(base + i, params.images.x, max_level) - params.images.x];
-    }
-    return spread_reads(lod, &reads);
-}
 
 fn add_texels(a: Texels, b: Texels, w: f32) -> Texels {
     var t: Texels;
@@ -295,10 +284,37 @@ fn add_texels(a: Texels, b: Texels, w: f32) -> Texels {
     return t;
 }
 
+// The weight of slice level L + l in `kernel_spread` at transfer lod `lod`, times `scale`: the
+// kernel's components i blend levels ⌊lod⌋ + i and + i + 1 (each clamped to L … the coarsest)
+// by the fraction of lod. Every array index here and in `cs_columns` is a constant once the
+// loops are unrolled: lavapipe keeps such arrays in registers, where a computed index sends
+// each access through memory lane by lane.
+fn level_weights(lod: f32, scale: f32) -> array<f32, COLUMN_LEVELS> {
+    let max_level = params.sizes.z - 1u;
+    let base = floor(lod);
+    let frac = lod - base;
+    var kernel = array<f32, 3>(0.2329, 0.4950, 0.2721);
+    var out: array<f32, COLUMN_LEVELS>;
+    for (var i = 0u; i < 3u; i++) {
+        var weight = scale * kernel[i];
+        let beyond = max(lod + f32(i) - f32(max_level), 0.0);
+        if beyond > 0.0 {
+            weight *= exp2(-2.0 * beyond);
+        }
+        let lo = clamp(u32(max(base, 0.0)) + i, params.images.x, max_level) - params.images.x;
+        let hi = clamp(u32(max(base, 0.0)) + i + 1u, params.images.x, max_level) - params.images.x;
+        for (var l = 0u; l < COLUMN_LEVELS; l++) {
+            out[l] += select(0.0, weight * (1.0 - frac), l == lo) + select(0.0, weight * frac, l == hi);
+        }
+    }
+    return out;
+}
+
 // Stage 1 for the first group (transfers 1 ... K ≤ 4 at the volume's texels, unattenuated):
 // one invocation per texel column. Slice s, in the family's direction of travel, is read once
 // at levels L ... ⌊lod(K)⌋ + 3; it completes receiver s (its own slice's share) and adds
-// transfer k to receiver s ± k, of a ring of K + 1 receivers in flight.
+// transfer k to receiver s ± k. The K + 1 receivers in flight are a shift register: entry m
+// holds receiver s + m (in the direction of travel).
 @compute @workgroup_size(8, 8, 1)
 fn cs_columns(@builtin(global_invocation_id) id: vec3<u32>) {
     let g = group(params.groups.y);
@@ -308,45 +324,52 @@ fn cs_columns(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let uv = (vec2<f32>(id.xy) + 0.5) / f32(n);
     let transfers = g.v.z;
-    let ring = transfers + 1u;
     let layers = i32(params.slices);
-    let step = select(1, -1, params.negative == 1u);
     let max_level = params.sizes.z - 1u;
-    let top = min(u32(max(floor(lod_of(transfers)), 0.0)) + 3u, max_level);
-    var cache: array<Texels, COLUMN_LEVELS>;
+    let top = min(u32(max(floor(lod_of(transfers)), 0.0)) + 3u, max_level) - params.images.x;
+    // weights[k]: transfer k's weight per level; k = 0 the own slice's half.
+    var weights: array<array<f32, COLUMN_LEVELS>, COLUMN_RING>;
+    if params.images.w == 1u {
+        weights[0] = level_weights(lod_of(1u) - 1.0, 0.5);
+    }
+    for (var k = 1u; k < COLUMN_RING; k++) {
+        if k <= transfers {
+            weights[k] = level_weights(lod_of(k), 1.0);
+        }
+    }
+    // Where level L has the volume's resolution, the columns sit on its texel centres: its
+    // bilinear read is the texel itself, a load instead of four taps.
+    let exact = params.images.y == n;
     var receivers: array<Texels, COLUMN_RING>;
     for (var i = 0; i < layers; i++) {
         let s = select(i, layers - 1 - i, params.negative == 1u);
-        // Where level L has the volume's resolution, the columns sit on its texel centres: its
-        // bilinear read is the texel itself, a load instead of four taps.
-        var level = params.images.x;
-        if params.images.y == n {
-            cache[0].flux = textureLoad(slices, id.xy, s, 0).rgb;
-            if DIRECTIONAL {
-                cache[0].moments = textureLoad(moment_slices, id.xy, s, 0);
+        var cache: array<Texels, COLUMN_LEVELS>;
+        for (var l = 0u; l < COLUMN_LEVELS; l++) {
+            if l == 0u && exact {
+                cache[0].flux = textureLoad(slices, id.xy, s, 0).rgb;
+                if DIRECTIONAL {
+                    cache[0].moments = textureLoad(moment_slices, id.xy, s, 0);
+                }
+            } else if l <= top {
+                cache[l] = bilinear(params.images.x + l, s, uv);
             }
-            level += 1u;
         }
-        for (; level <= top; level++) {
-            cache[level - params.images.x] = bilinear(level, s, uv);
-        }
-        let slot = u32(s) % ring;
-        if params.images.w == 1u {
-            receivers[slot] = add_texels(receivers[slot], cached_spread(lod_of(1u) - 1.0, &cache), 0.5);
+        for (var l = 0u; l < COLUMN_LEVELS; l++) {
+            receivers[0] = add_texels(receivers[0], cache[l], weights[0][l]);
         }
         let at = vec2<u32>(g.v.w + id.x, id.y);
-        textureStore(planes_out, at, s, vec4<f32>(receivers[slot].flux, 0.0));
+        textureStore(planes_out, at, s, vec4<f32>(receivers[0].flux, 0.0));
         if DIRECTIONAL {
-            textureStore(planes_out, at, s + layers, receivers[slot].moments);
+            textureStore(planes_out, at, s + layers, receivers[0].moments);
         }
-        receivers[slot] = Texels();
-        for (var k = 1u; k <= transfers; k++) {
-            let j = s + step * i32(k);
-            if j < 0 || j >= layers {
-                break;
+        for (var m = 0u; m + 1u < COLUMN_RING; m++) {
+            receivers[m] = receivers[m + 1u];
+        }
+        receivers[COLUMN_RING - 1u] = Texels();
+        for (var k = 1u; k < COLUMN_RING; k++) {
+            for (var l = 0u; l < COLUMN_LEVELS; l++) {
+                receivers[k - 1u] = add_texels(receivers[k - 1u], cache[l], weights[k][l]);
             }
-            let r = u32(j) % ring;
-            receivers[r] = add_texels(receivers[r], cached_spread(lod_of(k), &cache), 1.0);
         }
     }
 }
