@@ -1198,7 +1198,8 @@ mod tests {
             }
         };
         assert_eq!(value("birsm_cube", "LATERAL_BLOCK"), LATERAL_BLOCK);
-        assert_eq!(value("birsm_propagate", "COLUMN_LEVELS"), COLUMN_LEVELS);
-        assert_eq!(value("birsm_propagate", "COLUMN_RING"), COLUMN_TRANSFERS + 1);
+        assert_eq!(value("birsm_propagate", "WALK_LEVELS"), WALK_LEVELS);
+        assert_eq!(value("birsm_propagate", "WALK_DEPTHS"), WALK_DEPTHS);
+        assert_eq!(value("birsm_propagate", "WALK_RING"), WALK_RING);
     }
 }

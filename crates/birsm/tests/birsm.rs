@@ -6,6 +6,7 @@ mod common;
 use birsm::scene::{Light, Scene};
 use birsm::settings::IndirectOn;
 use birsm::techniques::birsm::opacity::Opacity;
+use birsm::techniques::birsm::propagate::walk_key;
 use birsm::techniques::birsm::reference::{self, FamilyVolume};
 use birsm::techniques::birsm::{
     transfer_groups, BirsmSettings, GatherResolution, Injection, Preset, SceneVolume, VolumeFilter,
@@ -53,155 +54,171 @@ fn injection_conserves_the_rsm_flux() {
 fn gpu_matches_the_golden_model() {
     let gpu = gpu();
     let scene = Scene::builtin("cornell").unwrap();
-    // All 16 transfers: two coarse transfer groups. The model gathers at every pixel (the
-    // half-resolution upsample is held to this full gather by
+    // All 16 transfers: two coarse transfer groups, every group summed by walkers (`cs_walk`).
+    // Then 40 slices and transfers, whose last group of 19 transfers `cs_groups` sums. The model
+    // gathers at every pixel (the half-resolution upsample is held to this full gather by
     // `the_half_resolution_gather_matches_the_full_one`).
-    let settings =
-        birsm_settings(BirsmSettings { transfers: 16, gather: GatherResolution::Full, ..small() }, 64);
-    assert!(settings.birsm.directional && settings.birsm.occlusion);
-    let frame = render(&gpu, scene.clone(), settings.clone(), (48, 48));
-    let vpls = frame.read_rsm_vpls().unwrap();
-    let volume = SceneVolume::new(&scene.bounds());
-    let b = &settings.birsm;
-    // The propagation's coarse transfer groups are part of what is compared.
-    let groups = transfer_groups(&reference::transfer_lods(&volume, b, 0), b);
-    assert!(groups.iter().filter(|g| g.resolution < b.volume_resolution()).count() >= 2, "{groups:?}");
-    // Both halves of each level of the reduction (4 × 4: two levels of 2 × 2) are part of it:
-    // merged blocks and VPLs injected alone.
-    assert_eq!(b.rsm_block, 4);
-    let (mut level, mut side) = (vpls.clone(), 64);
-    for l in 0..2 {
-        let (next, rest) = reference::reduce_rsm(&level, side, &volume, b);
-        let lit: Vec<f32> =
-            rest.iter().zip(&level).filter(|(_, v)| v.flux.max_element() > 0.0).map(|(r, _)| *r).collect();
-        let merged = lit.iter().filter(|r| **r == 0.0).count();
-        let alone = lit.iter().filter(|r| **r == 1.0).count();
-        assert!(
-            merged > 0 && alone > 0,
-            "level {l}: {merged} of {} lit VPLs merged, {alone} alone",
-            lit.len()
-        );
-        (level, side) = (next, side / 2);
-    }
-    let mut stacks = reference::inject_rsm(&vpls, 64, &volume, b);
-    reference::build_mips(&mut stacks);
-    // Relative, plus a little of the channel's largest value, plus three f16 subnormal steps.
-    // Each mip level rounds to f16 again: slice level `first + m` gets m × 2^-10 more
-    // (`extra_rounding`, which the f16 steps after the mips set too).
-    let extra_rounding = std::cell::Cell::new(0.0f32);
-    let close = |gpu: f32, cpu: f32, scale: f32| {
-        (gpu - cpu).abs() <= (2e-3 + extra_rounding.get()) * cpu.abs() + 1e-3 * scale + 1.8e-7
-    };
-    // `loose` channels are differences of nearly equal sums (the variance L·σ² = M2 − |M1|²/L),
-    // which amplify the f16 rounding of their inputs: up to 3 % of their largest value.
-    let compare = |what: &str,
-                   gpu: &[Vec<[f32; 4]>; 6],
-                   cpu: &dyn Fn(usize) -> Vec<[f32; 4]>,
-                   channels: usize,
-                   loose: usize| {
-        for (f, gpu) in gpu.iter().enumerate() {
-            let cpu = cpu(f);
-            assert_eq!(gpu.len(), cpu.len(), "{what} family {f}");
-            for i in 0..channels {
-                let max = cpu.iter().map(|t| t[i].abs()).fold(0.0, f32::max);
-                let scale = if i >= loose { 30.0 * max } else { max };
-                for (t, (g, c)) in gpu.iter().zip(&cpu).enumerate() {
-                    assert!(
-                        close(g[i], c[i], scale),
-                        "{what} family {f} texel {t} channel {i}: GPU {} vs CPU {} (max {scale})",
-                        g[i],
-                        c[i]
-                    );
+    let walked = BirsmSettings { transfers: 16, gather: GatherResolution::Full, ..small() };
+    let grouped = BirsmSettings { slices: 40, transfers: 40, ..walked.clone() };
+    for (settings, all_walked) in [(birsm_settings(walked, 64), true), (birsm_settings(grouped, 64), false)] {
+        assert!(settings.birsm.directional && settings.birsm.occlusion);
+        let frame = render(&gpu, scene.clone(), settings.clone(), (48, 48));
+        let vpls = frame.read_rsm_vpls().unwrap();
+        let volume = SceneVolume::new(&scene.bounds());
+        let b = &settings.birsm;
+        // The propagation's coarse transfer groups are part of what is compared.
+        let lods = reference::transfer_lods(&volume, b, 0);
+        let groups = transfer_groups(&lods, b);
+        assert!(groups.iter().filter(|g| g.resolution < b.volume_resolution()).count() >= 2, "{groups:?}");
+        let first = birsm::techniques::birsm::injection_level(&volume, b);
+        let walks = (0..groups.len()).filter(|&i| walk_key(&groups, i, &lods, first, b).is_some()).count();
+        assert_eq!(walks == groups.len(), all_walked, "{walks} of {groups:?} walked");
+        // Both halves of each level of the reduction (4 × 4: two levels of 2 × 2) are part of it:
+        // merged blocks and VPLs injected alone.
+        assert_eq!(b.rsm_block, 4);
+        let (mut level, mut side) = (vpls.clone(), 64);
+        for l in 0..2 {
+            let (next, rest) = reference::reduce_rsm(&level, side, &volume, b);
+            let lit: Vec<f32> = rest
+                .iter()
+                .zip(&level)
+                .filter(|(_, v)| v.flux.max_element() > 0.0)
+                .map(|(r, _)| *r)
+                .collect();
+            let merged = lit.iter().filter(|r| **r == 0.0).count();
+            let alone = lit.iter().filter(|r| **r == 1.0).count();
+            assert!(
+                merged > 0 && alone > 0,
+                "level {l}: {merged} of {} lit VPLs merged, {alone} alone",
+                lit.len()
+            );
+            (level, side) = (next, side / 2);
+        }
+        let mut stacks = reference::inject_rsm(&vpls, 64, &volume, b);
+        reference::build_mips(&mut stacks);
+        // Relative, plus a little of the channel's largest value, plus three f16 subnormal steps.
+        // Each mip level rounds to f16 again: slice level `first + m` gets m × 2^-10 more
+        // (`extra_rounding`, which the f16 steps after the mips set too).
+        let extra_rounding = std::cell::Cell::new(0.0f32);
+        let close = |gpu: f32, cpu: f32, scale: f32| {
+            (gpu - cpu).abs() <= (2e-3 + extra_rounding.get()) * cpu.abs() + 1e-3 * scale + 1.8e-7
+        };
+        // `loose` channels are differences of nearly equal sums (the variance L·σ² = M2 − |M1|²/L),
+        // which amplify the f16 rounding of their inputs: up to 3 % of their largest value.
+        let compare = |what: &str,
+                       gpu: &[Vec<[f32; 4]>; 6],
+                       cpu: &dyn Fn(usize) -> Vec<[f32; 4]>,
+                       channels: usize,
+                       loose: usize| {
+            for (f, gpu) in gpu.iter().enumerate() {
+                let cpu = cpu(f);
+                assert_eq!(gpu.len(), cpu.len(), "{what} family {f}");
+                for i in 0..channels {
+                    let max = cpu.iter().map(|t| t[i].abs()).fold(0.0, f32::max);
+                    let scale = if i >= loose { 30.0 * max } else { max };
+                    for (t, (g, c)) in gpu.iter().zip(&cpu).enumerate() {
+                        assert!(
+                            close(g[i], c[i], scale),
+                            "{what} family {f} texel {t} channel {i}: GPU {} vs CPU {} (max {scale})",
+                            g[i],
+                            c[i]
+                        );
+                    }
                 }
             }
+        };
+        let widen = |t: &[f32; 3]| [t[0], t[1], t[2], 0.0];
+        let moments = stacks.moments.as_ref().expect("moments are injected by default");
+        // From the first level the images hold (level 1 here: `injection_level`) to the last.
+        let first = frame.birsm_first_slice_level().unwrap();
+        assert_eq!(first, stacks.flux[0].first_level as u32);
+        // (40 slices, no power of two, inject into level 0.)
+        if all_walked {
+            assert!(first > 0, "the test covers injection into a level above 0");
+            assert!(frame.read_birsm_slices(first - 1).is_err(), "level {} is not made", first - 1);
         }
-    };
-    let widen = |t: &[f32; 3]| [t[0], t[1], t[2], 0.0];
-    let moments = stacks.moments.as_ref().expect("moments are injected by default");
-    // From the first level the images hold (level 1 here: `injection_level`) to the last.
-    let first = frame.birsm_first_slice_level().unwrap();
-    assert_eq!(first, stacks.flux[0].first_level as u32);
-    assert!(first > 0, "the test covers injection into a level above 0");
-    assert!(frame.read_birsm_slices(first - 1).is_err(), "level {} is not made", first - 1);
-    for level in [first, first + 2, 5] {
-        let gpu_slices = frame.read_birsm_slices(level).unwrap().unwrap();
-        let l = (level - first) as usize;
-        extra_rounding.set(l as f32 / 1024.0);
-        compare(
-            &format!("slices level {level}"),
-            &gpu_slices,
-            &|f| stacks.flux[f].levels[l].iter().map(widen).collect(),
-            3,
-            4,
-        );
-        let gpu_moments = frame.read_birsm_slice_moments(level).unwrap().unwrap();
-        compare(&format!("moments level {level}"), &gpu_moments, &|f| moments[f].levels[l].clone(), 4, 4);
-    }
-    // The propagation's group sums are stored in f16 once more (techniques/birsm/propagate
-    // `PLANES_FORMAT`) before they are added up: one more step of f16 rounding.
-    extra_rounding.set(1.0 / 1024.0);
-    let opacity = Opacity::build(&scene.triangles(), &volume, b);
-    let volumes: [FamilyVolume; 6] = reference::propagate(&stacks, Some(&opacity), &volume, b);
-    for (f, v) in volumes.iter().enumerate() {
-        assert!(v.texels.iter().any(|t| t[0] > 0.0) || f == 3, "family {f} is empty");
-    }
-    // Occlusion has an effect here, or the comparison would not test it.
-    let open: [FamilyVolume; 6] = reference::propagate(&stacks, None, &volume, b);
-    let total = |v: &[FamilyVolume; 6]| v.iter().flat_map(|f| &f.texels).map(|t| t[0] as f64).sum::<f64>();
-    assert!(total(&volumes) < 0.98 * total(&open), "{} vs {}", total(&volumes), total(&open));
-    let gpu_volume = frame.read_birsm_volume().unwrap().unwrap();
-    compare("volume", &gpu_volume, &|f| volumes[f].texels.clone(), 4, 3);
-    let gpu_volume_moments = frame.read_birsm_volume_moments().unwrap().unwrap();
-    compare("volume moments", &gpu_volume_moments, &|f| volumes[f].moments.clone(), 4, 4);
-    // The gather at every geometry pixel, with each volume filter, from the GPU's own volume
-    // (the variance amplifies f16 rounding; the propagation's match is checked above).
-    let volumes: [FamilyVolume; 6] = std::array::from_fn(|f| FamilyVolume {
-        texels: gpu_volume[f].clone(),
-        moments: gpu_volume_moments[f].clone(),
-        ..volumes[f].clone()
-    });
-    let cube = reference::ambient_cube(&volumes, &volume, b, frame.renderer.rsm_flux_scale(), Some(&opacity));
-    let mut frame = frame;
-    for filter in [VolumeFilter::Cubic, VolumeFilter::Trilinear] {
-        let mut s = settings.clone();
-        s.birsm.filter = filter;
-        frame.renderer.set_settings(s.clone()).unwrap();
-        frame.render().unwrap();
-        let b = &s.birsm;
-        let (pos, indirect) = (frame.read_positions().unwrap(), frame.read_indirect().unwrap());
-        let normals = frame.read_normals().unwrap();
-        let albedos = frame.read_albedo().unwrap();
-        let flux_scale = frame.renderer.rsm_flux_scale();
-        let mut checked = 0;
-        let max = indirect.pixels.iter().map(|p| p[1]).fold(0.0, f32::max);
-        for (x, y, p) in pixels(&pos) {
-            if p[3] == 0.0 {
-                continue;
-            }
-            let n = normals.get(x, y);
-            let a = albedos.get(x, y);
-            let e = reference::gather(
-                &volumes,
-                Some(&cube),
-                &volume,
-                b,
-                flux_scale,
-                Vec3::new(p[0], p[1], p[2]),
-                Vec3::new(n[0], n[1], n[2]),
+        for level in [first, first + 2, 5] {
+            let gpu_slices = frame.read_birsm_slices(level).unwrap().unwrap();
+            let l = (level - first) as usize;
+            extra_rounding.set(l as f32 / 1024.0);
+            compare(
+                &format!("slices level {level}"),
+                &gpu_slices,
+                &|f| stacks.flux[f].levels[l].iter().map(widen).collect(),
+                3,
+                4,
             );
-            let expected = Vec3::new(a[0], a[1], a[2]) * e / std::f32::consts::PI;
-            let got = indirect.get(x, y);
-            for i in 0..3 {
-                assert!(
-                    (got[i] - expected[i]).abs() <= 5e-3 * expected[i].abs() + 1e-3 * max,
-                    "{filter}: pixel ({x},{y}): {} vs {}",
-                    got[i],
-                    expected[i]
-                );
-            }
-            checked += 1;
+            let gpu_moments = frame.read_birsm_slice_moments(level).unwrap().unwrap();
+            compare(&format!("moments level {level}"), &gpu_moments, &|f| moments[f].levels[l].clone(), 4, 4);
         }
-        assert!(checked > 1000);
+        // The propagation's group sums are stored in f16 once more (techniques/birsm/propagate
+        // `PLANES_FORMAT`) before they are added up: one more step of f16 rounding.
+        extra_rounding.set(1.0 / 1024.0);
+        let opacity = Opacity::build(&scene.triangles(), &volume, b);
+        let volumes: [FamilyVolume; 6] = reference::propagate(&stacks, Some(&opacity), &volume, b);
+        for (f, v) in volumes.iter().enumerate() {
+            assert!(v.texels.iter().any(|t| t[0] > 0.0) || f == 3, "family {f} is empty");
+        }
+        // Occlusion has an effect here, or the comparison would not test it.
+        let open: [FamilyVolume; 6] = reference::propagate(&stacks, None, &volume, b);
+        let total =
+            |v: &[FamilyVolume; 6]| v.iter().flat_map(|f| &f.texels).map(|t| t[0] as f64).sum::<f64>();
+        assert!(total(&volumes) < 0.98 * total(&open), "{} vs {}", total(&volumes), total(&open));
+        let gpu_volume = frame.read_birsm_volume().unwrap().unwrap();
+        compare("volume", &gpu_volume, &|f| volumes[f].texels.clone(), 4, 3);
+        let gpu_volume_moments = frame.read_birsm_volume_moments().unwrap().unwrap();
+        compare("volume moments", &gpu_volume_moments, &|f| volumes[f].moments.clone(), 4, 4);
+        // The gather at every geometry pixel, with each volume filter, from the GPU's own volume
+        // (the variance amplifies f16 rounding; the propagation's match is checked above).
+        let volumes: [FamilyVolume; 6] = std::array::from_fn(|f| FamilyVolume {
+            texels: gpu_volume[f].clone(),
+            moments: gpu_volume_moments[f].clone(),
+            ..volumes[f].clone()
+        });
+        let cube =
+            reference::ambient_cube(&volumes, &volume, b, frame.renderer.rsm_flux_scale(), Some(&opacity));
+        let mut frame = frame;
+        for filter in [VolumeFilter::Cubic, VolumeFilter::Trilinear] {
+            let mut s = settings.clone();
+            s.birsm.filter = filter;
+            frame.renderer.set_settings(s.clone()).unwrap();
+            frame.render().unwrap();
+            let b = &s.birsm;
+            let (pos, indirect) = (frame.read_positions().unwrap(), frame.read_indirect().unwrap());
+            let normals = frame.read_normals().unwrap();
+            let albedos = frame.read_albedo().unwrap();
+            let flux_scale = frame.renderer.rsm_flux_scale();
+            let mut checked = 0;
+            let max = indirect.pixels.iter().map(|p| p[1]).fold(0.0, f32::max);
+            for (x, y, p) in pixels(&pos) {
+                if p[3] == 0.0 {
+                    continue;
+                }
+                let n = normals.get(x, y);
+                let a = albedos.get(x, y);
+                let e = reference::gather(
+                    &volumes,
+                    Some(&cube),
+                    &volume,
+                    b,
+                    flux_scale,
+                    Vec3::new(p[0], p[1], p[2]),
+                    Vec3::new(n[0], n[1], n[2]),
+                );
+                let expected = Vec3::new(a[0], a[1], a[2]) * e / std::f32::consts::PI;
+                let got = indirect.get(x, y);
+                for i in 0..3 {
+                    assert!(
+                        (got[i] - expected[i]).abs() <= 5e-3 * expected[i].abs() + 1e-3 * max,
+                        "{filter}: pixel ({x},{y}): {} vs {}",
+                        got[i],
+                        expected[i]
+                    );
+                }
+                checked += 1;
+            }
+            assert!(checked > 1000);
+        }
     }
 }
 

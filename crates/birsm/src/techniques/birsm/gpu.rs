@@ -23,7 +23,7 @@ use crate::techniques::birsm::inject::{
 };
 use crate::techniques::birsm::mips::MipsPass;
 use crate::techniques::birsm::propagate::{
-    LightVolume, OpacityTextures, PropagateParams, PropagatePass, TransferPlanes,
+    LightVolume, OpacityTextures, PropagateParams, PropagatePass, TransferPlanes, Walkers,
 };
 use crate::timing::Recorder;
 use bytemuck::Zeroable as _;
@@ -89,6 +89,7 @@ pub struct LightStages {
     mip_groups: [Vec<wgpu::BindGroup>; 6],
     moment_mip_groups: Option<[Vec<wgpu::BindGroup>; 6]>,
     propagate_groups: [[wgpu::BindGroup; 2]; 6],
+    walkers: Walkers,
     // Kept alive for the bind groups.
     _buffers: Vec<wgpu::Buffer>,
 }
@@ -169,7 +170,7 @@ impl LightStages {
                     settings.slice_resolution,
                     settings.volume_resolution(),
                     settings.mip_levels(),
-                    planes.columns[f],
+                    planes.walked[f],
                 ],
                 opacity: opacity_grid,
                 groups: planes.families[f],
@@ -239,6 +240,7 @@ impl LightStages {
         let mip_groups = passes.mips.bind(device, &slices, &slices.flux);
         let moment_mip_groups =
             settings.directional.then(|| passes.mips.bind(device, &slices, &slices.moments));
+        let walkers = passes.propagate.walkers(device, &planes, settings.directional, settings.occlusion);
         let propagate_groups = std::array::from_fn(|f| {
             passes.propagate.bind(device, &slices, &propagate_buffers[f], &light, &opacity, &planes, f)
         });
@@ -267,6 +269,7 @@ impl LightStages {
             mip_groups,
             moment_mip_groups,
             propagate_groups,
+            walkers,
             _buffers: buffers,
         }
     }
@@ -311,7 +314,16 @@ impl LightStages {
     pub fn encode_propagate(&self, encoder: &mut wgpu::CommandEncoder, passes: &BirsmPasses) {
         let s = &self.settings;
         let groups = &self.propagate_groups;
-        passes.propagate.encode(encoder, &self.light, &self.planes, groups, s.directional, s.occlusion);
+        let walkers = &self.walkers;
+        passes.propagate.encode(
+            encoder,
+            &self.light,
+            &self.planes,
+            groups,
+            walkers,
+            s.directional,
+            s.occlusion,
+        );
     }
 
     /// Records the ambient cube (with directional transfer; nothing without).

@@ -3,9 +3,10 @@
 //! emitter at that distance (`propagate.wgsl`), into the family's 3D light volume. Transfers
 //! that read the same finest level are summed once per node of a grid of twice that level's
 //! resolution ([`TransferGroup`]) and interpolated at the volume's texels, which reproduces the
-//! direct sum exactly; the cost grows with log T, not T. The first group, at the volume's own
-//! texels, is summed by texel columns ([`column_group`], `cs_columns`): each slice's levels are
-//! read once and added to the receivers downstream, instead of once per receiver and transfer.
+//! direct sum exactly; the cost grows with log T, not T. A group of at most 16 transfers is
+//! summed by walkers ([`walk_key`], `cs_walk`), one per sample of its grid: each walks the
+//! slices, reads each slice's levels once and adds them to the receivers downstream, instead of
+//! once per receiver and transfer.
 //!
 //! With moments (`DIRECTIONAL`) the same kernel spreads them; with occlusion (`OCCLUSION`) each
 //! transfer is attenuated by the scene's opacity between its slices ([`OpacityTextures`]).
@@ -179,32 +180,85 @@ pub struct TransferPlanes {
     pub families: [[u32; 4]; 6],
     /// Per family: its group samples P = Σ side² · N, an invocation each in the first stage.
     pub samples: [u32; 6],
-    /// Per family: the samples of its first group when `cs_columns` sums it
-    /// ([`column_group`]), which `cs_groups` then skips; else 0.
-    pub columns: [u32; 6],
+    /// Per axis: the walker of each group `cs_walk` sums (the first ones), and its grid side.
+    pub walks: [Vec<(WalkKey, u32)>; 3],
+    /// Per family: the samples of the groups `cs_walk` sums, which `cs_groups` skips.
+    pub walked: [u32; 6],
 }
 
-/// The most transfers of a first group that `cs_columns` sums: none of them attenuated, as
-/// transfer k's occlusion starts at k = 2 + the source and receiver margins.
-pub const COLUMN_TRANSFERS: u32 = 1 + super::opacity::SOURCE_MARGIN + super::opacity::RECEIVER_MARGIN;
+/// The most transfers of a group `cs_walk` sums (propagate.wgsl `WALK_RING`).
+pub const WALK_RING: u32 = 16;
 
-/// The most slice levels `cs_columns` reads per slice, from the images' first level L on
-/// (propagate.wgsl `COLUMN_LEVELS`, the size of its arrays).
-pub const COLUMN_LEVELS: u32 = 6;
+/// The slice-image mips `cs_walk` can read: levels L … L + 5 (propagate.wgsl `WALK_LEVELS`).
+pub const WALK_LEVELS: u32 = 6;
 
-/// Whether `cs_columns` sums the first of an axis' `groups` (of the transfer lods `lods`, slice
-/// images from level `first_level` on): at the volume's texels (not nodes), from transfer 1 to
-/// at most [`COLUMN_TRANSFERS`], its last transfer's reads (levels up to ⌊lod⌋ + 3) within
-/// [`COLUMN_LEVELS`] of L.
-pub fn column_group(
+/// The opacity levels `cs_walk` can read (propagate.wgsl `WALK_DEPTHS`).
+pub const WALK_DEPTHS: u32 = 8;
+
+/// A `cs_walk` pipeline's specialisation (propagate.wgsl's `WALK_*` overrides): one transfer
+/// group's place, transfers and reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct WalkKey {
+    /// The group's index among its axis' groups.
+    pub index: u32,
+    /// Its first transfer a.
+    pub first: u32,
+    /// Its transfers K (≤ [`WALK_RING`]).
+    pub transfers: u32,
+    /// Whether it takes the own slice ([`BirsmSettings::own_slice`], a = 1).
+    pub own: bool,
+    /// Whether mip 0 has the grid's resolution, so that its reads at the texel centres are loads.
+    pub exact: bool,
+    /// The slice mips it reads (level L + mip), first and last.
+    pub mips: [u32; 2],
+    /// The opacity levels it reads, first and last (first > last: none).
+    pub depths: [u32; 2],
+}
+
+/// The walker of group `index` of an axis' groups (of the transfer lods `lods`, slice images
+/// from level `first_level` on, R >> L texels per side), or `None` where `cs_groups` sums it:
+/// more transfers than [`WALK_RING`], or slice reads beyond L + [`WALK_LEVELS`] − 1 (levels
+/// ⌊lod(k)⌋ … ⌊lod(k)⌋ + 3 of each transfer k, ⌊lod(1) − 1⌋ for the own slice, clamped to
+/// L … the coarsest), or opacity reads beyond [`WALK_DEPTHS`] − 1. As propagate.wgsl computes
+/// the same levels from the same lods.
+pub fn walk_key(
     groups: &[TransferGroup],
+    index: usize,
     lods: &[f32],
     first_level: u32,
     settings: &BirsmSettings,
-) -> bool {
-    groups.first().is_some_and(|g| {
-        let top = (lods[g.last as usize - 1].max(0.0).floor() as u32 + 3).min(settings.mip_levels() - 1);
-        !g.nodes && g.first == 1 && g.last <= COLUMN_TRANSFERS && top < first_level + COLUMN_LEVELS
+) -> Option<WalkKey> {
+    let g = groups[index];
+    let max_level = settings.mip_levels() - 1;
+    let floor = |lod: f32| lod.floor().max(0.0) as u32;
+    let lod = |k: u32| lods[k as usize - 1];
+    let own = g.first == 1 && settings.own_slice;
+    let first_lod = if own { lod(1) - 1.0 } else { lod(g.first) };
+    let lo = floor(first_lod).clamp(first_level, max_level) - first_level;
+    let hi = (floor(lod(g.last)) + 3).min(max_level) - first_level;
+    let mut depths = [1, 0];
+    if settings.occlusion {
+        let opacity = super::opacity::opacity_resolution(settings);
+        let (offset, levels) =
+            ((settings.slice_resolution / opacity).trailing_zeros(), opacity.trailing_zeros() + 1);
+        let mip = |d: u32| (floor(lod(d)).min(max_level).saturating_sub(offset)).min(levels - 1);
+        let terms: Vec<u32> = (g.first.max(5)..=g.last).map(|k| mip(k - 2)).collect();
+        if let (Some(&a), Some(&b)) = (terms.iter().min(), terms.iter().max()) {
+            depths = [a, b];
+        }
+    }
+    let transfers = g.last - g.first + 1;
+    let exact = !g.nodes && settings.slice_resolution >> first_level == g.resolution;
+    let fits =
+        transfers <= WALK_RING && hi < WALK_LEVELS && (depths[0] > depths[1] || depths[1] < WALK_DEPTHS);
+    fits.then_some(WalkKey {
+        index: index as u32,
+        first: g.first,
+        transfers,
+        own,
+        exact,
+        mips: [lo, hi],
+        depths,
     })
 }
 
@@ -239,16 +293,20 @@ impl TransferPlanes {
         let mut table: Vec<[[u32; 4]; 2]> = Vec::new();
         let mut families = [[0u32; 4]; 6];
         let mut samples = [0u32; 6];
-        let mut columns = [0u32; 6];
+        let mut walks: [Vec<(WalkKey, u32)>; 3] = Default::default();
+        let mut walked = [0u32; 6];
         for (a, axis) in groups.iter().enumerate() {
-            if column_group(axis, &lods[a], first_level, settings) {
-                let side = axis[0].side();
-                columns[2 * a] = side * side * settings.slices;
-                columns[2 * a + 1] = columns[2 * a];
-            }
             let first_entry = table.len() as u32;
             let (mut width, mut height, mut sample) = (0u32, 0u32, 0u32);
-            for g in axis {
+            // The walked groups are the first ones (`cs_groups` starts after their samples).
+            let mut walking = true;
+            for (i, g) in axis.iter().enumerate() {
+                let key = walk_key(axis, i, &lods[a], first_level, settings).filter(|_| walking);
+                walking = key.is_some();
+                if let Some(key) = key {
+                    walks[a].push((key, g.side()));
+                    walked[2 * a] += g.side() * g.side() * settings.slices;
+                }
                 // x: cells, and 1 << 16 for a node grid.
                 table.push([
                     [g.resolution | (g.nodes as u32) << 16, g.first, g.last, width],
@@ -263,6 +321,7 @@ impl TransferPlanes {
             families[2 * a + 1] = families[2 * a];
             samples[2 * a] = sample;
             samples[2 * a + 1] = sample;
+            walked[2 * a + 1] = walked[2 * a];
         }
         let texels: Vec<[u32; 4]> = table.iter().map(|e| e[0]).chain(table.iter().map(|e| e[1])).collect();
         let table = crate::passes::data_texture(
@@ -289,7 +348,7 @@ impl TransferPlanes {
             })
             .unzip::<_, _, Vec<_>, Vec<_>>();
         let (atlases, views) = (atlases.try_into().unwrap(), views.try_into().unwrap());
-        Self { table, lods, atlases, views, families, samples, columns }
+        Self { table, lods, atlases, views, families, samples, walks, walked }
     }
 }
 
@@ -305,7 +364,7 @@ pub struct PropagateParams {
     pub slices: u32,
     /// Transfers T.
     pub transfers: u32,
-    /// R, V, mip levels, and the samples the first stage skips ([`TransferPlanes::columns`]).
+    /// R, V, mip levels, 0.
     pub sizes: [u32; 4],
     /// Opacity: resolution R_o, level offset log2(R / R_o), its levels.
     pub opacity: [u32; 4],
@@ -318,13 +377,19 @@ pub struct PropagateParams {
     pub images: [u32; 4],
 }
 
+/// Per axis, per group `cs_walk` sums: its pipeline and grid side ([`PropagatePass::walkers`]).
+pub type Walkers = [Vec<(wgpu::ComputePipeline, u32)>; 3];
+
 /// The propagation pipelines.
 #[derive(Debug)]
 pub struct PropagatePass {
     /// Stage 1 (group sums), index 2 · directional + occlusion: each combination its own.
     groups: [wgpu::ComputePipeline; 4],
-    /// Stage 1's first group by texel columns, where [`column_group`] holds; the same variants.
-    columns: [wgpu::ComputePipeline; 4],
+    /// The module of all three stages.
+    module: wgpu::ShaderModule,
+    /// Stage 1 by walkers (`cs_walk`): a pipeline per [`WalkKey`] and variant, made when a
+    /// light volume first needs it.
+    walks: std::sync::Mutex<std::collections::HashMap<(WalkKey, usize), wgpu::ComputePipeline>>,
     /// Stage 2 (upsample and add), the same.
     collect: [wgpu::ComputePipeline; 4],
     /// Layout: slices, lods, params, volume.
@@ -384,20 +449,21 @@ impl PropagatePass {
         let (unused_write, unused_read) =
             (unused("birsm_propagate_planes_unused_write"), unused("birsm_propagate_planes_unused_read"));
         let module = shaders::module(device, "birsm_propagate_shader", Self::source());
-        let pipelines = |entry: &str| -> [wgpu::ComputePipeline; 4] {
+        let pipelines = |module: &wgpu::ShaderModule, entry: &str| -> [wgpu::ComputePipeline; 4] {
             std::array::from_fn(|i| {
                 let (directional, occlusion) = (i / 2 == 1, i % 2 == 1);
                 let constants =
                     [("DIRECTIONAL", directional as u32 as f64), ("OCCLUSION", occlusion as u32 as f64)];
                 let label =
                     format!("birsm_propagate_{entry}_directional_{directional}_occlusion_{occlusion}");
-                crate::passes::compute_pipeline_with(device, &label, &module, entry, &[&layout], &constants)
+                crate::passes::compute_pipeline_with(device, &label, module, entry, &[&layout], &constants)
             })
         };
         Self {
-            groups: pipelines("cs_groups"),
-            columns: pipelines("cs_columns"),
-            collect: pipelines("cs_collect"),
+            groups: pipelines(&module, "cs_groups"),
+            walks: Default::default(),
+            collect: pipelines(&module, "cs_collect"),
+            module,
             layout,
             unused_write,
             unused_read,
@@ -449,26 +515,74 @@ impl PropagatePass {
         [stage(1, &planes.views[f], &self.unused_read), stage(2, &self.unused_write, &planes.views[f])]
     }
 
+    /// The walker pipelines of `planes` (per axis, per walked group: pipeline and grid side) for
+    /// the variant `directional`, `occlusion`, made once per [`WalkKey`] and variant.
+    pub fn walkers(
+        &self,
+        device: &wgpu::Device,
+        planes: &TransferPlanes,
+        directional: bool,
+        occlusion: bool,
+    ) -> Walkers {
+        let variant = 2 * directional as usize + occlusion as usize;
+        let mut cache = self.walks.lock().unwrap_or_else(|e| e.into_inner());
+        std::array::from_fn(|a| {
+            planes.walks[a]
+                .iter()
+                .map(|(key, side)| {
+                    let pipeline = cache.entry((*key, variant)).or_insert_with(|| {
+                        let flag = |b: bool| b as u32 as f64;
+                        let constants = [
+                            ("DIRECTIONAL", flag(directional)),
+                            ("OCCLUSION", flag(occlusion)),
+                            ("WALK_INDEX", key.index as f64),
+                            ("WALK_FIRST", key.first as f64),
+                            ("WALK_TRANSFERS", key.transfers as f64),
+                            ("WALK_OWN", flag(key.own)),
+                            ("WALK_EXACT", flag(key.exact)),
+                            ("WALK_MIP_LO", key.mips[0] as f64),
+                            ("WALK_MIP_HI", key.mips[1] as f64),
+                            ("WALK_DEPTH_LO", key.depths[0] as f64),
+                            ("WALK_DEPTH_HI", key.depths[1] as f64),
+                        ];
+                        let label = format!("birsm_propagate_walk_{}_{}_{variant}", key.first, key.transfers);
+                        crate::passes::compute_pipeline_with(
+                            device,
+                            &label,
+                            &self.module,
+                            "cs_walk",
+                            &[&self.layout],
+                            &constants,
+                        )
+                    });
+                    (pipeline.clone(), *side)
+                })
+                .collect()
+        })
+    }
+
     /// Records the transfer of all six families, with moments and occlusion as asked: the group
     /// sums, then their collection into the volume.
+    #[allow(clippy::too_many_arguments)]
     pub fn encode(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         out: &LightVolume,
         planes: &TransferPlanes,
         groups: &[[wgpu::BindGroup; 2]; 6],
+        walkers: &Walkers,
         directional: bool,
         occlusion: bool,
     ) {
         let variant = 2 * directional as usize + occlusion as usize;
         let work: Vec<_> = groups
             .iter()
-            .zip(planes.samples.iter().zip(&planes.columns))
-            .filter(|(_, (samples, columns))| samples > columns)
-            .map(|(g, (samples, columns))| {
-                // One invocation per group sample after those of `cs_columns`, in rows of at
-                // most 65535 workgroups.
-                let workgroups = (samples - columns).div_ceil(64);
+            .zip(planes.samples.iter().zip(&planes.walked))
+            .filter(|(_, (samples, walked))| samples > walked)
+            .map(|(g, (samples, walked))| {
+                // One invocation per group sample after the walked ones, in rows of at most
+                // 65535 workgroups.
+                let workgroups = (samples - walked).div_ceil(64);
                 let x = workgroups.min(65535);
                 (&g[0], [x, workgroups.div_ceil(x), 1])
             })
@@ -476,16 +590,25 @@ impl PropagatePass {
         if !work.is_empty() {
             dispatch(encoder, "birsm_propagate_groups_pass", &self.groups[variant], &work);
         }
-        let v = out.resolution.div_ceil(8);
-        let work: Vec<_> = groups
+        // Each walker over both families of its axis.
+        let work: Vec<_> = walkers
             .iter()
-            .zip(&planes.columns)
-            .filter(|(_, columns)| **columns > 0)
-            .map(|(g, _)| (&g[0], [v, v, 1]))
+            .enumerate()
+            .flat_map(|(a, axis)| axis.iter().flat_map(move |w| [(2 * a, w), (2 * a + 1, w)]))
             .collect();
         if !work.is_empty() {
-            dispatch(encoder, "birsm_propagate_columns_pass", &self.columns[variant], &work);
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("birsm_propagate_walk_pass"),
+                timestamp_writes: None,
+            });
+            for (f, (pipeline, side)) in work {
+                pass.set_pipeline(pipeline);
+                pass.set_bind_group(0, &groups[f][0], &[]);
+                let w = side.div_ceil(8);
+                pass.dispatch_workgroups(w, w, 1);
+            }
         }
+        let v = out.resolution.div_ceil(8);
         let n = out.slices;
         let work: Vec<_> = groups.iter().map(|g| (&g[1], [v, v, n])).collect();
         dispatch(encoder, "birsm_propagate_collect_pass", &self.collect[variant], &work);

@@ -15,12 +15,11 @@
 // exact) into a buffer;
 // `cs_collect` interpolates every group bilinearly at the volume's texels, adds them and
 // writes the family's light volume.
-// The first group, where it lies at the volume's texels and none of its transfers is
-// attenuated (k ≤ 4, techniques/birsm/propagate `COLUMN_TRANSFERS`), is summed by `cs_columns`
-// instead: one invocation per texel column walks the slices in the family's direction, reads
-// each slice's levels once and adds them to the K receivers downstream of it, where
-// `cs_groups` read every source K times over (once per receiver and transfer). The same sums
-// in another order.
+// The first groups of at most 16 transfers each (all of the default's) are summed by `cs_walk`
+// instead, a pipeline per group specialised to it: one invocation per sample of the group's grid
+// walks the slices, reads each slice's levels once and adds them to the receivers downstream of
+// it, where `cs_groups` read every source once per receiver and transfer. The same sums in
+// another order.
 // With DIRECTIONAL the moment slices are spread by the same kernel, and the volume's alpha gets
 // the sources' in-plane variance times luminance, L·σ² = M2 − (M1_u² + M1_v²)/L, a second
 // volume the first moments and L. With OCCLUSION transfer k is attenuated by exp(-Σ τ) over the
@@ -42,7 +41,7 @@ struct PropagateParams {
     slices: u32,
     transfers: u32,
     // x: slice resolution R; y: volume resolution V; z: mip levels; w: the samples of the
-    // first group when `cs_columns` sums it (`cs_groups` starts after them), else 0.
+    // groups `cs_walk` sums, which come first (`cs_groups` starts after them).
     sizes: vec4<u32>,
     // x: opacity resolution R_o; y: level offset (slice level l reads opacity level l - y); z: its
     // levels.
@@ -111,7 +110,11 @@ fn group(entry: u32) -> Group {
 // That is exact: within half a texel of an edge both of clamp-to-edge's taps are the edge texel,
 // and the zero beyond it weighs 1 − that share.
 fn bilinear(level: u32, layer: i32, uv: vec2<f32>) -> Texels {
-    let mip = level - params.images.x;
+    return bilinear_mip(level - params.images.x, layer, uv);
+}
+
+// `bilinear` of mip `mip` of the slice images (level L + mip).
+fn bilinear_mip(mip: u32, layer: i32, uv: vec2<f32>) -> Texels {
     let s = f32(params.images.y >> mip);
     let x = uv * s;
     let inside = clamp(min(x + 0.5, s + 0.5 - x), vec2<f32>(0.0), vec2<f32>(1.0));
@@ -270,10 +273,29 @@ fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
     }
 }
 
-// The most slice levels `cs_columns` reads per slice, from L on, and the receivers it keeps in
-// flight (techniques/birsm/propagate `COLUMN_LEVELS`, `COLUMN_TRANSFERS` + 1; gi.rs checks both).
-const COLUMN_LEVELS: u32 = 6u;
-const COLUMN_RING: u32 = 5u;
+// `cs_walk`'s capacity: receivers in flight (transfers per group), slice-image mips from L on,
+// opacity levels (techniques/birsm/propagate `WALK_RING`, `WALK_LEVELS`, `WALK_DEPTHS`; gi.rs
+// checks them).
+const WALK_RING: u32 = 16u;
+const WALK_LEVELS: u32 = 6u;
+const WALK_DEPTHS: u32 = 8u;
+
+// One `cs_walk` pipeline per transfer group, specialised by these (techniques/birsm/propagate
+// `WalkKey`): the group's index among its axis' groups, its first transfer a and its K
+// transfers, whether it takes the own slice and reads mip 0 by loads, the slice mips and the
+// opacity levels it reads (none where DEPTH_LO > DEPTH_HI). Lavapipe runs both sides of every
+// branch and samples a computed mip level lane by lane: with these constant, every loop below
+// runs exactly its reads, every array index is a constant (the arrays stay in registers) and
+// every level read is one level for all lanes.
+override WALK_INDEX: u32 = 0u;
+override WALK_FIRST: u32 = 1u;
+override WALK_TRANSFERS: u32 = 1u;
+override WALK_OWN: bool = false;
+override WALK_EXACT: bool = false;
+override WALK_MIP_LO: u32 = 0u;
+override WALK_MIP_HI: u32 = 0u;
+override WALK_DEPTH_LO: u32 = 1u;
+override WALK_DEPTH_HI: u32 = 0u;
 
 fn add_texels(a: Texels, b: Texels, w: f32) -> Texels {
     var t: Texels;
@@ -284,17 +306,15 @@ fn add_texels(a: Texels, b: Texels, w: f32) -> Texels {
     return t;
 }
 
-// The weight of slice level L + l in `kernel_spread` at transfer lod `lod`, times `scale`: the
-// kernel's components i blend levels ⌊lod⌋ + i and + i + 1 (each clamped to L … the coarsest)
-// by the fraction of lod. Every array index here and in `cs_columns` is a constant once the
-// loops are unrolled: lavapipe keeps such arrays in registers, where a computed index sends
-// each access through memory lane by lane.
-fn level_weights(lod: f32, scale: f32) -> array<f32, COLUMN_LEVELS> {
+// The weight of slice mip m (level L + m) in `kernel_spread` at transfer lod `lod`, times
+// `scale`: the kernel's components i blend levels ⌊lod⌋ + i and + i + 1 (each clamped to L … the
+// coarsest) by the fraction of lod.
+fn level_weights(lod: f32, scale: f32) -> array<f32, WALK_LEVELS> {
     let max_level = params.sizes.z - 1u;
     let base = floor(lod);
     let frac = lod - base;
     var kernel = array<f32, 3>(0.2329, 0.4950, 0.2721);
-    var out: array<f32, COLUMN_LEVELS>;
+    var out: array<f32, WALK_LEVELS>;
     for (var i = 0u; i < 3u; i++) {
         var weight = scale * kernel[i];
         let beyond = max(lod + f32(i) - f32(max_level), 0.0);
@@ -303,74 +323,147 @@ fn level_weights(lod: f32, scale: f32) -> array<f32, COLUMN_LEVELS> {
         }
         let lo = clamp(u32(max(base, 0.0)) + i, params.images.x, max_level) - params.images.x;
         let hi = clamp(u32(max(base, 0.0)) + i + 1u, params.images.x, max_level) - params.images.x;
-        for (var l = 0u; l < COLUMN_LEVELS; l++) {
-            out[l] += select(0.0, weight * (1.0 - frac), l == lo) + select(0.0, weight * frac, l == hi);
+        for (var m = 0u; m < WALK_LEVELS; m++) {
+            out[m] += select(0.0, weight * (1.0 - frac), m == lo) + select(0.0, weight * frac, m == hi);
         }
     }
     return out;
 }
 
-// Stage 1 for the first group (transfers 1 ... K ≤ 4 at the volume's texels, unattenuated):
-// one invocation per texel column. Slice s, in the family's direction of travel, is read once
-// at levels L ... ⌊lod(K)⌋ + 3; it completes receiver s (its own slice's share) and adds
-// transfer k to receiver s ± k. The K + 1 receivers in flight are a shift register: entry m
-// holds receiver s + m (in the direction of travel).
-@compute @workgroup_size(8, 8, 1)
-fn cs_columns(@builtin(global_invocation_id) id: vec3<u32>) {
-    let g = group(params.groups.y);
-    let n = g.v.x & 0xffffu;
-    if id.x >= n || id.y >= n {
-        return;
-    }
-    let uv = (vec2<f32>(id.xy) + 0.5) / f32(n);
-    let transfers = g.v.z;
+// The opacity level of transfer d's optical-depth term (`depth_term`, `depth`).
+fn depth_mip(d: u32) -> u32 {
+    let level = min(u32(floor(lod_of(d))), params.sizes.z - 1u);
+    return min(u32(max(i32(level) - i32(params.opacity.y), 0)), params.opacity.z - 1u);
+}
+
+// The receivers in flight: entry m holds receiver s ± (a + m) at slice s, flux, moments and the
+// optical depth so far.
+struct Ring {
+    texels: array<Texels, WALK_RING>,
+    depth: array<f32, WALK_RING>,
+};
+
+// Writes the ring's last entry, receiver `j` (if it is a slice), and shifts the ring by one,
+// `entering` its new first entry.
+fn walk_shift(ring: ptr<function, Ring>, entering: Texels, at: vec2<u32>, j: i32) {
+    let last = WALK_TRANSFERS - 1u;
     let layers = i32(params.slices);
-    let max_level = params.sizes.z - 1u;
-    let top = min(u32(max(floor(lod_of(transfers)), 0.0)) + 3u, max_level) - params.images.x;
-    // weights[k]: transfer k's weight per level; k = 0 the own slice's half.
-    var weights: array<array<f32, COLUMN_LEVELS>, COLUMN_RING>;
-    if params.images.w == 1u {
-        weights[0] = level_weights(lod_of(1u) - 1.0, 0.5);
-    }
-    for (var k = 1u; k < COLUMN_RING; k++) {
-        if k <= transfers {
-            weights[k] = level_weights(lod_of(k), 1.0);
+    if j >= 0 && j < layers {
+        textureStore(planes_out, at, j, vec4<f32>((*ring).texels[last].flux, (*ring).depth[last]));
+        if DIRECTIONAL {
+            textureStore(planes_out, at, j + layers, (*ring).texels[last].moments);
         }
     }
-    // Where level L has the volume's resolution, the columns sit on its texel centres: its
-    // bilinear read is the texel itself, a load instead of four taps.
-    let exact = params.images.y == n;
-    var receivers: array<Texels, COLUMN_RING>;
-    for (var i = 0; i < layers; i++) {
-        let s = select(i, layers - 1 - i, params.negative == 1u);
-        var cache: array<Texels, COLUMN_LEVELS>;
-        for (var l = 0u; l < COLUMN_LEVELS; l++) {
-            if l == 0u && exact {
+    // (Counting up: a loop lavapipe unrolls.)
+    for (var i = 1u; i < WALK_TRANSFERS; i++) {
+        (*ring).texels[WALK_TRANSFERS - i] = (*ring).texels[WALK_TRANSFERS - i - 1u];
+        (*ring).depth[WALK_TRANSFERS - i] = (*ring).depth[WALK_TRANSFERS - i - 1u];
+    }
+    (*ring).texels[0] = entering;
+    (*ring).depth[0] = 0.0;
+}
+
+// Stage 1 for a group of at most WALK_RING transfers a … b whose reads fit the arrays
+// (techniques/birsm/propagate `walk_key`): one invocation per sample of the group's grid walks
+// the slices against the family's direction of travel. Slice s is read once, at the group's
+// levels, and adds transfer k to receiver s ± k for every k of the group, where `cs_groups` read
+// each source once per receiver and transfer. The receivers in flight are a shift register
+// (`Ring`): at slice s, entry m holds receiver s ± (a + m), for which slice s is transfer
+// k = a + m, and whose optical depth grows by one term a slice (transfer k's: the slice two
+// beyond s, s ± 2, at transfer k − 2's level), as in `cs_groups`. The same sums in another order.
+@compute @workgroup_size(8, 8, 1)
+fn cs_walk(@builtin(global_invocation_id) id: vec3<u32>) {
+    let g = group(params.groups.y + WALK_INDEX);
+    let n = g.v.x & 0xffffu;
+    let nodes = (g.v.x >> 16u) == 1u;
+    let side = n + select(0u, 1u, nodes);
+    if id.x >= side || id.y >= side {
+        return;
+    }
+    var uv = (vec2<f32>(id.xy) + 0.5) / f32(n);
+    if nodes {
+        uv = vec2<f32>(id.xy) / f32(n);
+    }
+    let layers = i32(params.slices);
+    // Direction of travel: receiver j = s + step · k.
+    let step = select(1, -1, params.negative == 1u);
+    var weights: array<array<f32, WALK_LEVELS>, WALK_RING>;
+    var depth_of: array<u32, WALK_RING>;
+    for (var m = 0u; m < WALK_TRANSFERS; m++) {
+        let k = WALK_FIRST + m;
+        weights[m] = level_weights(lod_of(k), 1.0);
+        // Transfer k's optical-depth term, none for k ≤ 4 (`depth_term`).
+        depth_of[m] = WALK_DEPTHS;
+        if k > 4u {
+            depth_of[m] = depth_mip(k - 2u);
+        }
+    }
+    // The own slice (as in `cs_groups`): half of slice s's light, spread by the kernel of half a
+    // slice, goes to receiver s itself, the next to enter the ring.
+    var own_weights: array<f32, WALK_LEVELS>;
+    if WALK_OWN {
+        own_weights = level_weights(lod_of(1u) - 1.0, 0.5);
+    }
+    let at = vec2<u32>(g.v.w + id.x, id.y);
+    // Receivers before a − 1, which no slice reaches: zero.
+    for (var i = 0; i + 1 < i32(WALK_FIRST) && i < layers; i++) {
+        let j = select(i, layers - 1 - i, params.negative == 1u);
+        textureStore(planes_out, at, j, vec4<f32>(0.0));
+        if DIRECTIONAL {
+            textureStore(planes_out, at, j + layers, vec4<f32>(0.0));
+        }
+    }
+    var ring: Ring;
+    // Receiver s ± (a + K − 1) is complete after slice s: the walk, then K positions beyond it.
+    let reach = i32(WALK_FIRST + WALK_TRANSFERS - 1u) * step;
+    for (var t = 0; t < layers; t++) {
+        let s = select(layers - 1 - t, t, params.negative == 1u);
+        var cache: array<Texels, WALK_LEVELS>;
+        for (var m = WALK_MIP_LO; m <= WALK_MIP_HI; m++) {
+            if WALK_EXACT && m == 0u {
+                // At the texel centres of a mip of the volume's resolution the bilinear read
+                // is the texel: a load.
                 cache[0].flux = textureLoad(slices, id.xy, s, 0).rgb;
                 if DIRECTIONAL {
                     cache[0].moments = textureLoad(moment_slices, id.xy, s, 0);
                 }
-            } else if l <= top {
-                cache[l] = bilinear(params.images.x + l, s, uv);
+            } else {
+                cache[m] = bilinear_mip(m, s, uv);
             }
         }
-        for (var l = 0u; l < COLUMN_LEVELS; l++) {
-            receivers[0] = add_texels(receivers[0], cache[l], weights[0][l]);
+        var transmittance: array<f32, WALK_RING>;
+        for (var m = 0u; m < WALK_TRANSFERS; m++) {
+            transmittance[m] = 1.0;
         }
-        let at = vec2<u32>(g.v.w + id.x, id.y);
-        textureStore(planes_out, at, s, vec4<f32>(receivers[0].flux, 0.0));
-        if DIRECTIONAL {
-            textureStore(planes_out, at, s + layers, receivers[0].moments);
-        }
-        for (var m = 0u; m + 1u < COLUMN_RING; m++) {
-            receivers[m] = receivers[m + 1u];
-        }
-        receivers[COLUMN_RING - 1u] = Texels();
-        for (var k = 1u; k < COLUMN_RING; k++) {
-            for (var l = 0u; l < COLUMN_LEVELS; l++) {
-                receivers[k - 1u] = add_texels(receivers[k - 1u], cache[l], weights[k][l]);
+        let layer = s + 2 * step;
+        if OCCLUSION && WALK_DEPTH_LO <= WALK_DEPTH_HI && layer >= 0 && layer < layers {
+            var tau: array<f32, WALK_DEPTHS>;
+            for (var q = WALK_DEPTH_LO; q <= WALK_DEPTH_HI; q++) {
+                tau[q] = textureSampleLevel(opacity, slice_sampler, uv, layer, f32(q)).r;
+            }
+            for (var m = 0u; m < WALK_TRANSFERS; m++) {
+                for (var q = WALK_DEPTH_LO; q <= WALK_DEPTH_HI; q++) {
+                    ring.depth[m] += select(0.0, tau[q], q == depth_of[m]);
+                }
+                transmittance[m] = exp(-ring.depth[m]);
             }
         }
+        for (var m = 0u; m < WALK_TRANSFERS; m++) {
+            for (var l = WALK_MIP_LO; l <= WALK_MIP_HI; l++) {
+                ring.texels[m] = add_texels(ring.texels[m], cache[l], transmittance[m] * weights[m][l]);
+            }
+        }
+        var entering: Texels;
+        if WALK_OWN {
+            for (var l = WALK_MIP_LO; l <= WALK_MIP_HI; l++) {
+                entering = add_texels(entering, cache[l], own_weights[l]);
+            }
+        }
+        walk_shift(&ring, entering, at, s + reach);
+    }
+    for (var t = layers; t < layers + i32(WALK_TRANSFERS); t++) {
+        let s = select(layers - 1 - t, t, params.negative == 1u);
+        walk_shift(&ring, Texels(), at, s + reach);
     }
 }
 
