@@ -23,7 +23,7 @@ use crate::techniques::birsm::inject::{
 };
 use crate::techniques::birsm::mips::MipsPass;
 use crate::techniques::birsm::propagate::{
-    LightVolume, OpacityTextures, PropagateParams, PropagatePass, TransferPlanes, Walkers,
+    LightVolume, OpacityTextures, PropagateParams, PropagatePass, Specialised, TransferPlanes,
 };
 use crate::timing::Recorder;
 use bytemuck::Zeroable as _;
@@ -89,7 +89,7 @@ pub struct LightStages {
     mip_groups: [Vec<wgpu::BindGroup>; 6],
     moment_mip_groups: Option<[Vec<wgpu::BindGroup>; 6]>,
     propagate_groups: [[wgpu::BindGroup; 2]; 6],
-    walkers: Walkers,
+    special: Specialised,
     // Kept alive for the bind groups.
     _buffers: Vec<wgpu::Buffer>,
 }
@@ -240,7 +240,7 @@ impl LightStages {
         let mip_groups = passes.mips.bind(device, &slices, &slices.flux);
         let moment_mip_groups =
             settings.directional.then(|| passes.mips.bind(device, &slices, &slices.moments));
-        let walkers = passes.propagate.walkers(device, &planes, settings.directional, settings.occlusion);
+        let special = passes.propagate.pipelines(device, &planes, settings.directional, settings.occlusion);
         let propagate_groups = std::array::from_fn(|f| {
             passes.propagate.bind(device, &slices, &propagate_buffers[f], &light, &opacity, &planes, f)
         });
@@ -269,7 +269,7 @@ impl LightStages {
             mip_groups,
             moment_mip_groups,
             propagate_groups,
-            walkers,
+            special,
             _buffers: buffers,
         }
     }
@@ -314,13 +314,13 @@ impl LightStages {
     pub fn encode_propagate(&self, encoder: &mut wgpu::CommandEncoder, passes: &BirsmPasses) {
         let s = &self.settings;
         let groups = &self.propagate_groups;
-        let walkers = &self.walkers;
+        let special = &self.special;
         passes.propagate.encode(
             encoder,
             &self.light,
             &self.planes,
             groups,
-            walkers,
+            special,
             s.directional,
             s.occlusion,
         );

@@ -184,6 +184,8 @@ pub struct TransferPlanes {
     pub walks: [Vec<(WalkKey, u32)>; 3],
     /// Per family: the samples of the groups `cs_walk` sums, which `cs_groups` skips.
     pub walked: [u32; 6],
+    /// Per axis: bit i set where its group i lies on nodes.
+    pub nodes: [u32; 3],
 }
 
 /// The most transfers of a group `cs_walk` sums (propagate.wgsl `WALK_RING`).
@@ -348,7 +350,9 @@ impl TransferPlanes {
             })
             .unzip::<_, _, Vec<_>, Vec<_>>();
         let (atlases, views) = (atlases.try_into().unwrap(), views.try_into().unwrap());
-        Self { table, lods, atlases, views, families, samples, walks, walked }
+        let nodes =
+            std::array::from_fn(|a| groups[a].iter().enumerate().map(|(i, g)| (g.nodes as u32) << i).sum());
+        Self { table, lods, atlases, views, families, samples, walks, walked, nodes }
     }
 }
 
@@ -377,8 +381,22 @@ pub struct PropagateParams {
     pub images: [u32; 4],
 }
 
-/// Per axis, per group `cs_walk` sums: its pipeline and grid side ([`PropagatePass::walkers`]).
-pub type Walkers = [Vec<(wgpu::ComputePipeline, u32)>; 3];
+/// The pipelines specialised to one light volume's transfer groups ([`PropagatePass::pipelines`]).
+#[derive(Debug)]
+pub struct Specialised {
+    /// Per axis, per group `cs_walk` sums: its pipeline and grid side.
+    pub walks: [Vec<(wgpu::ComputePipeline, u32)>; 3],
+    /// Per axis: `cs_collect` for its groups.
+    pub collect: [wgpu::ComputePipeline; 3],
+}
+
+/// What a specialised pipeline is made for: a walker, or the collection of an axis' groups
+/// (their count and the bit mask of those on nodes); and the variant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+enum SpecialKey {
+    Walk(WalkKey),
+    Collect(u32, u32),
+}
 
 /// The propagation pipelines.
 #[derive(Debug)]
@@ -387,11 +405,9 @@ pub struct PropagatePass {
     groups: [wgpu::ComputePipeline; 4],
     /// The module of all three stages.
     module: wgpu::ShaderModule,
-    /// Stage 1 by walkers (`cs_walk`): a pipeline per [`WalkKey`] and variant, made when a
-    /// light volume first needs it.
-    walks: std::sync::Mutex<std::collections::HashMap<(WalkKey, usize), wgpu::ComputePipeline>>,
-    /// Stage 2 (upsample and add), the same.
-    collect: [wgpu::ComputePipeline; 4],
+    /// Stage 1 by walkers (`cs_walk`), a pipeline per [`WalkKey`] and variant, and stage 2 per
+    /// axis' groups and variant: made when a light volume first needs them.
+    special: std::sync::Mutex<std::collections::HashMap<(SpecialKey, usize), wgpu::ComputePipeline>>,
     /// Layout: slices, lods, params, volume.
     pub layout: wgpu::BindGroupLayout,
     /// What a stage does not use in place of the planes: the other binding must hold a texture,
@@ -461,8 +477,7 @@ impl PropagatePass {
         };
         Self {
             groups: pipelines(&module, "cs_groups"),
-            walks: Default::default(),
-            collect: pipelines(&module, "cs_collect"),
+            special: Default::default(),
             module,
             layout,
             unused_write,
@@ -515,50 +530,63 @@ impl PropagatePass {
         [stage(1, &planes.views[f], &self.unused_read), stage(2, &self.unused_write, &planes.views[f])]
     }
 
-    /// The walker pipelines of `planes` (per axis, per walked group: pipeline and grid side) for
-    /// the variant `directional`, `occlusion`, made once per [`WalkKey`] and variant.
-    pub fn walkers(
+    /// The pipelines specialised to `planes` for the variant `directional`, `occlusion`, each
+    /// made once per key and variant.
+    pub fn pipelines(
         &self,
         device: &wgpu::Device,
         planes: &TransferPlanes,
         directional: bool,
         occlusion: bool,
-    ) -> Walkers {
+    ) -> Specialised {
         let variant = 2 * directional as usize + occlusion as usize;
-        let mut cache = self.walks.lock().unwrap_or_else(|e| e.into_inner());
-        std::array::from_fn(|a| {
-            planes.walks[a]
-                .iter()
-                .map(|(key, side)| {
-                    let pipeline = cache.entry((*key, variant)).or_insert_with(|| {
-                        let flag = |b: bool| b as u32 as f64;
-                        let constants = [
-                            ("DIRECTIONAL", flag(directional)),
-                            ("OCCLUSION", flag(occlusion)),
-                            ("WALK_INDEX", key.index as f64),
-                            ("WALK_FIRST", key.first as f64),
-                            ("WALK_TRANSFERS", key.transfers as f64),
-                            ("WALK_OWN", flag(key.own)),
-                            ("WALK_EXACT", flag(key.exact)),
-                            ("WALK_MIP_LO", key.mips[0] as f64),
-                            ("WALK_MIP_HI", key.mips[1] as f64),
-                            ("WALK_DEPTH_LO", key.depths[0] as f64),
-                            ("WALK_DEPTH_HI", key.depths[1] as f64),
-                        ];
-                        let label = format!("birsm_propagate_walk_{}_{}_{variant}", key.first, key.transfers);
-                        crate::passes::compute_pipeline_with(
-                            device,
-                            &label,
-                            &self.module,
-                            "cs_walk",
-                            &[&self.layout],
-                            &constants,
-                        )
-                    });
-                    (pipeline.clone(), *side)
+        let mut cache = self.special.lock().unwrap_or_else(|e| e.into_inner());
+        let flag = |b: bool| b as u32 as f64;
+        let mut get = |key: SpecialKey| {
+            cache
+                .entry((key, variant))
+                .or_insert_with(|| {
+                    let mut constants =
+                        vec![("DIRECTIONAL", flag(directional)), ("OCCLUSION", flag(occlusion))];
+                    let (entry, label) = match key {
+                        SpecialKey::Walk(k) => {
+                            constants.extend([
+                                ("WALK_INDEX", k.index as f64),
+                                ("WALK_FIRST", k.first as f64),
+                                ("WALK_TRANSFERS", k.transfers as f64),
+                                ("WALK_OWN", flag(k.own)),
+                                ("WALK_EXACT", flag(k.exact)),
+                                ("WALK_MIP_LO", k.mips[0] as f64),
+                                ("WALK_MIP_HI", k.mips[1] as f64),
+                                ("WALK_DEPTH_LO", k.depths[0] as f64),
+                                ("WALK_DEPTH_HI", k.depths[1] as f64),
+                            ]);
+                            ("cs_walk", format!("birsm_propagate_walk_{}_{}_{variant}", k.first, k.transfers))
+                        }
+                        SpecialKey::Collect(groups, nodes) => {
+                            constants
+                                .extend([("COLLECT_GROUPS", groups as f64), ("COLLECT_NODES", nodes as f64)]);
+                            ("cs_collect", format!("birsm_propagate_collect_{groups}_{nodes}_{variant}"))
+                        }
+                    };
+                    let layouts = [&self.layout];
+                    crate::passes::compute_pipeline_with(
+                        device,
+                        &label,
+                        &self.module,
+                        entry,
+                        &layouts,
+                        &constants,
+                    )
                 })
-                .collect()
-        })
+                .clone()
+        };
+        let walks = std::array::from_fn(|a| {
+            planes.walks[a].iter().map(|(key, side)| (get(SpecialKey::Walk(*key)), *side)).collect()
+        });
+        let collect =
+            std::array::from_fn(|a| get(SpecialKey::Collect(planes.families[2 * a][0], planes.nodes[a])));
+        Specialised { walks, collect }
     }
 
     /// Records the transfer of all six families, with moments and occlusion as asked: the group
@@ -570,7 +598,7 @@ impl PropagatePass {
         out: &LightVolume,
         planes: &TransferPlanes,
         groups: &[[wgpu::BindGroup; 2]; 6],
-        walkers: &Walkers,
+        special: &Specialised,
         directional: bool,
         occlusion: bool,
     ) {
@@ -591,7 +619,8 @@ impl PropagatePass {
             dispatch(encoder, "birsm_propagate_groups_pass", &self.groups[variant], &work);
         }
         // Each walker over both families of its axis.
-        let work: Vec<_> = walkers
+        let work: Vec<_> = special
+            .walks
             .iter()
             .enumerate()
             .flat_map(|(a, axis)| axis.iter().flat_map(move |w| [(2 * a, w), (2 * a + 1, w)]))
@@ -610,7 +639,14 @@ impl PropagatePass {
         }
         let v = out.resolution.div_ceil(8);
         let n = out.slices;
-        let work: Vec<_> = groups.iter().map(|g| (&g[1], [v, v, n])).collect();
-        dispatch(encoder, "birsm_propagate_collect_pass", &self.collect[variant], &work);
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("birsm_propagate_collect_pass"),
+            timestamp_writes: None,
+        });
+        for (f, g) in groups.iter().enumerate() {
+            pass.set_pipeline(&special.collect[f / 2]);
+            pass.set_bind_group(0, &g[1], &[]);
+            pass.dispatch_workgroups(v, v, n);
+        }
     }
 }

@@ -490,6 +490,12 @@ fn plane_sample(g: vec4<u32>, c: vec2<u32>, j: u32) -> Sample {
 // Stage 2: the sum of every group's bilinear read between its samples at a volume texel, each
 // attenuated by the optical depth Δ of the groups before it. The volume's own texel centres
 // (fine groups) are read directly; nodes (coarse groups) cover the plane.
+// One pipeline per axis, specialised by its groups (techniques/birsm/propagate
+// `PropagatePass::pipelines`): their count and which of them lie on nodes (bit i for group i), so
+// that the loop runs each group's own read only (lavapipe runs both sides of a branch).
+override COLLECT_GROUPS: u32 = 1u;
+override COLLECT_NODES: u32 = 0u;
+
 @compute @workgroup_size(8, 8, 1)
 fn cs_collect(@builtin(global_invocation_id) id: vec3<u32>) {
     let v = params.sizes.y;
@@ -500,11 +506,11 @@ fn cs_collect(@builtin(global_invocation_id) id: vec3<u32>) {
     var sum: Texels;
     // Σ Δ of the groups before: the optical depth of the slices their transfers crossed.
     var optical_depth = 0.0;
-    for (var i = 0u; i < params.groups.x; i++) {
+    for (var i = 0u; i < COLLECT_GROUPS; i++) {
         let g = textureLoad(groups, vec2<u32>(params.groups.y + i, 0u), 0);
         let n = g.x & 0xffffu;
         var c: Sample;
-        if (g.x >> 16u) == 0u {
+        if ((COLLECT_NODES >> i) & 1u) == 0u {
             c = plane_sample(g, id.xy, id.z);
         } else {
             // Bilinear between the group's nodes, by the sampler: node i sits at atlas column
