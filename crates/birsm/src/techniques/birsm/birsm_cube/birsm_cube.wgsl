@@ -138,30 +138,37 @@ fn lateral_depth(a: vec3<f32>, b: vec3<f32>, sigma: f32, axis: u32) -> f32 {
     if len <= 2.0 * LATERAL_MARGIN {
         return 0.0;
     }
+    // One call per axis c with c a constant, so that each reads its own opacity texture only
+    // (lavapipe runs every side of a branch).
+    return lateral_axis_depth(0u, a, b, d, len, sigma, axis) + lateral_axis_depth(1u, a, b, d, len, sigma, axis)
+        + lateral_axis_depth(2u, a, b, d, len, sigma, axis);
+}
+
+// `lateral_depth`'s part through the slices of axis c (d = (b − a) · N, len its largest part).
+fn lateral_axis_depth(c: u32, a: vec3<f32>, b: vec3<f32>, d: vec3<f32>, len: f32, sigma: f32, axis: u32) -> f32 {
+    if c == axis || d[c] == 0.0 {
+        return 0.0;
+    }
+    let n = f32(params.cells);
     let t0 = LATERAL_MARGIN / len;
     let per_cell = f32(textureDimensions(opacity_x).x) / n;
     let max_level = f32(textureNumLevels(opacity_x) - 1u);
     var tau = 0.0;
-    for (var c = 0u; c < 3u; c++) {
-        if c == axis || d[c] == 0.0 {
+    let ac = a[c] * n;
+    let start = ac + d[c] * t0;
+    let end = ac + d[c] * (1.0 - t0);
+    let lo = min(start, end);
+    let hi = max(start, end);
+    for (var i = max(i32(floor(lo)), 0); i <= min(i32(ceil(hi)) - 1, i32(params.cells) - 1); i++) {
+        let s0 = max(lo, f32(i));
+        let s1 = min(hi, f32(i + 1));
+        if s1 <= s0 {
             continue;
         }
-        let ac = a[c] * n;
-        let start = ac + d[c] * t0;
-        let end = ac + d[c] * (1.0 - t0);
-        let lo = min(start, end);
-        let hi = max(start, end);
-        for (var i = max(i32(floor(lo)), 0); i <= min(i32(ceil(hi)) - 1, i32(params.cells) - 1); i++) {
-            let s0 = max(lo, f32(i));
-            let s1 = min(hi, f32(i + 1));
-            if s1 <= s0 {
-                continue;
-            }
-            let t = (0.5 * (s0 + s1) - ac) / d[c];
-            let width = CONE_DIAMETER_PER_SIGMA * sigma * n * t;
-            let level = clamp(log2(max(width * per_cell, 1.0)), 0.0, max_level);
-            tau += (s1 - s0) * opacity_read(c, a + (b - a) * t, i, level);
-        }
+        let t = (0.5 * (s0 + s1) - ac) / d[c];
+        let width = CONE_DIAMETER_PER_SIGMA * sigma * n * t;
+        let level = clamp(log2(max(width * per_cell, 1.0)), 0.0, max_level);
+        tau += (s1 - s0) * opacity_read(c, a + (b - a) * t, i, level);
     }
     return tau;
 }
