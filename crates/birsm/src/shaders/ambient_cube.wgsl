@@ -31,9 +31,6 @@ fn in_front(p: vec3<f32>, n: vec3<f32>, offset: f32, cells: u32) -> vec3<f32> {
 // The ambient cube's irradiance along axis a: normal component na, squared weight; tricubic
 // (`cubic`) or trilinear, through the trilinear sampler `s`.
 fn cube_axis(atlas: texture_3d<f32>, s: sampler, p: vec3<f32>, a: u32, na: f32, cube_pad: u32, cubic: bool) -> vec3<f32> {
-    if na * na < CUBE_MIN_WEIGHT {
-        return vec3<f32>(0.0);
-    }
     let dims = vec3<f32>(textureDimensions(atlas));
     let c = cube_coord(p, 2u * a + select(0u, 1u, na < 0.0), dims, cube_pad);
     if cubic {
@@ -42,8 +39,18 @@ fn cube_axis(atlas: texture_3d<f32>, s: sampler, p: vec3<f32>, a: u32, na: f32, 
     return na * na * textureSampleLevel(atlas, s, c, 0.0).rgb;
 }
 
-// The irradiance of normal n at normalized position p.
+// The irradiance of normal n at normalized position p: the axes of weight n_a² ≥
+// CUBE_MIN_WEIGHT, read in a loop that runs as many times as a pixel has such axes. (Lavapipe
+// runs both sides of every branch, so a branch per axis would read all three; it leaves a loop
+// when no lane is left in it, so pixels on axis-aligned faces read one.)
 fn cube_irradiance(atlas: texture_3d<f32>, s: sampler, p: vec3<f32>, n: vec3<f32>, cube_pad: u32, cubic: bool) -> vec3<f32> {
-    return cube_axis(atlas, s, p, 0u, n.x, cube_pad, cubic) + cube_axis(atlas, s, p, 1u, n.y, cube_pad, cubic)
-        + cube_axis(atlas, s, p, 2u, n.z, cube_pad, cubic);
+    var left = n * n >= vec3<f32>(CUBE_MIN_WEIGHT);
+    let count = u32(left.x) + u32(left.y) + u32(left.z);
+    var e = vec3<f32>(0.0);
+    for (var i = 0u; i < count; i++) {
+        let a = select(select(2u, 1u, left.y), 0u, left.x);
+        left[a] = false;
+        e += cube_axis(atlas, s, p, a, n[a], cube_pad, cubic);
+    }
+    return e;
 }
