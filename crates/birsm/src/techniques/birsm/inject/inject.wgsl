@@ -142,8 +142,6 @@ fn scatter(texel: vec2<i32>, layer: u32) {
     }
     let p = (textureLoad(rsm_position, texel, layer, 0).xyz - params.volume_min.xyz) * params.volume_inv_size.xyz;
     let n = textureLoad(rsm_normal, texel, layer, 0).xyz;
-    let slices = params.slices;
-    let r = params.grid.x;
     // Ties go to the first axis (the golden model does the same).
     var dominant = 0u;
     if abs(n.z) > max(abs(n.x), abs(n.y)) {
@@ -151,49 +149,58 @@ fn scatter(texel: vec2<i32>, layer: u32) {
     } else if abs(n.y) > abs(n.x) {
         dominant = 1u;
     }
-    for (var axis = 0u; axis < 3u; axis++) {
-        var w = n[axis] * n[axis];
-        if params.dominant == 1u {
-            w = select(0.0, 1.0, axis == dominant);
-        }
-        if w <= 0.0 {
-            continue;
-        }
-        let sign = select(0u, 1u, n[axis] < 0.0);
-        // Linear splat over the two nearest slices, bilinear over the four nearest texels: the
-        // injected light moves continuously with the VPL (no popping as it crosses a slice).
-        let sj = split(p[axis], slices);
-        let su = split_plane(p[(axis + 1u) % 3u]);
-        let sv = split_plane(p[(axis + 2u) % 3u]);
-        for (var a = 0u; a < 2u; a++) {
-            for (var b = 0u; b < 2u; b++) {
-                for (var c = 0u; c < 2u; c++) {
-                    let share = w * sj.weight[a] * sv.weight[b] * su.weight[c];
-                    // Zero shares add nothing (most are the merged split's second texel).
-                    if share <= 0.0 {
-                        continue;
-                    }
-                    let words = select(3u, 7u, DIRECTIONAL);
-                    let index = (((sign * slices + sj.index[a]) * r + sv.index[b]) * r + su.index[c]) * words;
-                    let value = vec3<u32>(flux * share * params.scale.x + 0.5);
-                    add(axis, index, value.x);
-                    add(axis, index + 1u, value.y);
-                    add(axis, index + 2u, value.z);
-                    if DIRECTIONAL {
-                        let lum = (flux.r + flux.g + flux.b) * share;
-                        var centre: vec3<f32>;
-                        centre[axis] = (f32(sj.index[a]) + 0.5) / f32(slices);
-                        centre[(axis + 1u) % 3u] = (f32(su.index[c]) + 0.5) / f32(r);
-                        centre[(axis + 2u) % 3u] = (f32(sv.index[b]) + 0.5) / f32(r);
-                        let o = (p - centre) * params.moments.xyz;
-                        let m1 = lum * o * params.scale.y;
-                        add(axis, index + 3u, bitcast<u32>(i32(floor(m1.x + 0.5))));
-                        add(axis, index + 4u, bitcast<u32>(i32(floor(m1.y + 0.5))));
-                        add(axis, index + 5u, bitcast<u32>(i32(floor(m1.z + 0.5))));
-                        let ou = o[(axis + 1u) % 3u];
-                        let ov = o[(axis + 2u) % 3u];
-                        add(axis, index + 6u, u32(lum * (ou * ou + ov * ov) * params.scale.y + 0.5));
-                    }
+    // One call per axis with the axis a constant: each adds to its own axis' buffer only
+    // (lavapipe runs every side of a branch, and `add` chooses the buffer by one).
+    scatter_axis(0u, flux, p, n, dominant);
+    scatter_axis(1u, flux, p, n, dominant);
+    scatter_axis(2u, flux, p, n, dominant);
+}
+
+// `scatter`'s share of axis `axis`: normalized position p, normal n, the dominant axis.
+fn scatter_axis(axis: u32, flux: vec3<f32>, p: vec3<f32>, n: vec3<f32>, dominant: u32) {
+    let slices = params.slices;
+    let r = params.grid.x;
+    var w = n[axis] * n[axis];
+    if params.dominant == 1u {
+        w = select(0.0, 1.0, axis == dominant);
+    }
+    if w <= 0.0 {
+        return;
+    }
+    let sign = select(0u, 1u, n[axis] < 0.0);
+    // Linear splat over the two nearest slices, bilinear over the four nearest texels: the
+    // injected light moves continuously with the VPL (no popping as it crosses a slice).
+    let sj = split(p[axis], slices);
+    let su = split_plane(p[(axis + 1u) % 3u]);
+    let sv = split_plane(p[(axis + 2u) % 3u]);
+    for (var a = 0u; a < 2u; a++) {
+        for (var b = 0u; b < 2u; b++) {
+            for (var c = 0u; c < 2u; c++) {
+                let share = w * sj.weight[a] * sv.weight[b] * su.weight[c];
+                // Zero shares add nothing (most are the merged split's second texel).
+                if share <= 0.0 {
+                    continue;
+                }
+                let words = select(3u, 7u, DIRECTIONAL);
+                let index = (((sign * slices + sj.index[a]) * r + sv.index[b]) * r + su.index[c]) * words;
+                let value = vec3<u32>(flux * share * params.scale.x + 0.5);
+                add(axis, index, value.x);
+                add(axis, index + 1u, value.y);
+                add(axis, index + 2u, value.z);
+                if DIRECTIONAL {
+                    let lum = (flux.r + flux.g + flux.b) * share;
+                    var centre: vec3<f32>;
+                    centre[axis] = (f32(sj.index[a]) + 0.5) / f32(slices);
+                    centre[(axis + 1u) % 3u] = (f32(su.index[c]) + 0.5) / f32(r);
+                    centre[(axis + 2u) % 3u] = (f32(sv.index[b]) + 0.5) / f32(r);
+                    let o = (p - centre) * params.moments.xyz;
+                    let m1 = lum * o * params.scale.y;
+                    add(axis, index + 3u, bitcast<u32>(i32(floor(m1.x + 0.5))));
+                    add(axis, index + 4u, bitcast<u32>(i32(floor(m1.y + 0.5))));
+                    add(axis, index + 5u, bitcast<u32>(i32(floor(m1.z + 0.5))));
+                    let ou = o[(axis + 1u) % 3u];
+                    let ov = o[(axis + 2u) % 3u];
+                    add(axis, index + 6u, u32(lum * (ou * ou + ov * ov) * params.scale.y + 0.5));
                 }
             }
         }
