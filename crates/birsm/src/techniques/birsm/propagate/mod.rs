@@ -6,7 +6,10 @@
 //! direct sum exactly; the cost grows with log T, not T. A group of at most 16 transfers is
 //! summed by walkers ([`walk_key`], `cs_walk`), one per sample of its grid: each walks the
 //! slices, reads each slice's levels once and adds them to the receivers downstream, instead of
-//! once per receiver and transfer.
+//! once per receiver and transfer. The walkers, and the collection of each axis' groups, are
+//! pipelines specialised by override constants to one light volume's groups
+//! ([`PropagatePass::pipelines`]): lavapipe runs both sides of every branch, samples a computed
+//! mip level lane by lane and keeps arrays read at computed indices in memory (DEVELOPERS.md).
 //!
 //! With moments (`DIRECTIONAL`) the same kernel spreads them; with occlusion (`OCCLUSION`) each
 //! transfer is attenuated by the scene's opacity between its slices ([`OpacityTextures`]).
@@ -368,7 +371,8 @@ pub struct PropagateParams {
     pub slices: u32,
     /// Transfers T.
     pub transfers: u32,
-    /// R, V, mip levels, 0.
+    /// R, V, mip levels, and the samples of the walked groups, which `cs_groups` skips
+    /// ([`TransferPlanes::walked`]).
     pub sizes: [u32; 4],
     /// Opacity: resolution R_o, level offset log2(R / R_o), its levels.
     pub opacity: [u32; 4],
