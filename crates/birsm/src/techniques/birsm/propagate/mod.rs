@@ -385,6 +385,10 @@ pub struct PropagateParams {
     pub images: [u32; 4],
 }
 
+/// The most specialised pipelines [`PropagatePass`] keeps for reuse (a light volume of the default
+/// makes about a dozen).
+const SPECIAL_CACHE: usize = 64;
+
 /// The pipelines specialised to one light volume's transfer groups ([`PropagatePass::pipelines`]).
 #[derive(Debug)]
 pub struct Specialised {
@@ -545,6 +549,11 @@ impl PropagatePass {
     ) -> Specialised {
         let variant = 2 * directional as usize + occlusion as usize;
         let mut cache = self.special.lock().unwrap_or_else(|e| e.into_inner());
+        // Bounded: a session that visits many scenes and settings starts over (the light
+        // volumes in use hold their own handles).
+        if cache.len() > SPECIAL_CACHE {
+            cache.clear();
+        }
         let flag = |b: bool| b as u32 as f64;
         let mut get = |key: SpecialKey| {
             cache
