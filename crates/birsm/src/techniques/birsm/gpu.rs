@@ -202,7 +202,9 @@ impl LightStages {
         };
         let inject_group = passes.inject.bind_inject(device, vpl_views, &slices, &inject_buffer, above(0));
         let merge_cells = merge_cells(&volume, settings);
-        let merge: Vec<MergeGroups> = (0..merged.len())
+        // Level i's reduction and scatter bind groups (they borrow the levels, which the groups
+        // then take).
+        let bind: Vec<_> = (0..merged.len())
             .map(|i| {
                 let below = if i == 0 { vpls } else { merged[i - 1].views(vpls.layers) };
                 let p = ReduceParams {
@@ -229,7 +231,8 @@ impl LightStages {
                 buffers.extend([reduce_buffer, merged_buffer]);
                 (reduce, inject)
             })
-            .collect::<Vec<_>>()
+            .collect();
+        let merge: Vec<MergeGroups> = bind
             .into_iter()
             .zip(merged)
             .map(|((reduce, inject), rsm)| MergeGroups { rsm, reduce, inject })

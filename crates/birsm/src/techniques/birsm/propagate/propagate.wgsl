@@ -131,8 +131,13 @@ fn bilinear_mip(mip: u32, layer: i32, uv: vec2<f32>) -> Texels {
 // opacity's finest), bilinear with clamp-to-edge: the sampler's read, one sample instead of
 // four texel loads.
 fn depth(slice_level: u32, layer: i32, uv: vec2<f32>) -> f32 {
-    let level = min(u32(max(i32(slice_level) - i32(params.opacity.y), 0)), params.opacity.z - 1u);
-    return textureSampleLevel(opacity, slice_sampler, uv, layer, f32(level)).r;
+    return textureSampleLevel(opacity, slice_sampler, uv, layer, f32(opacity_level(slice_level))).r;
+}
+
+// The opacity level read for slice level `slice_level`: level − log2(R / R_o), clamped to the
+// opacity's levels.
+fn opacity_level(slice_level: u32) -> u32 {
+    return min(u32(max(i32(slice_level) - i32(params.opacity.y), 0)), params.opacity.z - 1u);
 }
 
 // Slice `source` of transfer k (1-based) into slice j, or -1 outside the slices.
@@ -179,31 +184,21 @@ fn kernel_spread(lod: f32, source: i32, uv: vec2<f32>) -> Texels {
     for (var i = 0u; i < 4u; i++) {
         reads[i] = bilinear(clamp(u32(max(base, 0.0)) + i, params.images.x, max_level), source, uv);
     }
-    return spread_reads(lod, &reads);
-}
-
-// The kernel's three components at transfer lod `lod` from the reads of levels ⌊lod⌋ … ⌊lod⌋ + 3
-// (`kernel_spread`).
-fn spread_reads(lod: f32, reads: ptr<function, array<Texels, 4>>) -> Texels {
-    let max_level = params.sizes.z - 1u;
-    let frac = lod - floor(lod);
-    var kernel = array<f32, 3>(0.2329, 0.4950, 0.2721);
     var out: Texels;
     for (var i = 0u; i < 3u; i++) {
-        // Light spread beyond the coarsest level: 4^-beyond of it stays in the plane (an exp2
-        // only where that is so, most reads are within the levels).
-        var weight = kernel[i];
-        let beyond = max(lod + f32(i) - f32(max_level), 0.0);
-        if beyond > 0.0 {
-            weight *= exp2(-2.0 * beyond);
-        }
-        let c = lerp_texels((*reads)[i], (*reads)[i + 1u], frac);
-        out.flux += weight * c.flux;
-        if DIRECTIONAL {
-            out.moments += weight * c.moments;
-        }
+        let c = lerp_texels(reads[i], reads[i + 1u], lod - base);
+        out = add_texels(out, c, component_weight(lod, i));
     }
     return out;
+}
+
+// The weight of the kernel's component i at transfer lod `lod` (techniques/birsm/mod.rs
+// `KERNEL_WEIGHTS`): light spread beyond the coarsest level, 4^-beyond of it, stays in the
+// plane. Shared by `kernel_spread` and the walkers' `level_weights`.
+fn component_weight(lod: f32, i: u32) -> f32 {
+    var kernel = array<f32, 3>(0.2329, 0.4950, 0.2721);
+    let beyond = max(lod + f32(i) - f32(params.sizes.z - 1u), 0.0);
+    return kernel[i] * exp2(-2.0 * beyond);
 }
 
 // Stage 1: one texel of one transfer group, flattened over the family's P samples (a run of
@@ -313,14 +308,9 @@ fn level_weights(lod: f32, scale: f32) -> array<f32, WALK_LEVELS> {
     let max_level = params.sizes.z - 1u;
     let base = floor(lod);
     let frac = lod - base;
-    var kernel = array<f32, 3>(0.2329, 0.4950, 0.2721);
     var out: array<f32, WALK_LEVELS>;
     for (var i = 0u; i < 3u; i++) {
-        var weight = scale * kernel[i];
-        let beyond = max(lod + f32(i) - f32(max_level), 0.0);
-        if beyond > 0.0 {
-            weight *= exp2(-2.0 * beyond);
-        }
+        let weight = scale * component_weight(lod, i);
         let lo = clamp(u32(max(base, 0.0)) + i, params.images.x, max_level) - params.images.x;
         let hi = clamp(u32(max(base, 0.0)) + i + 1u, params.images.x, max_level) - params.images.x;
         for (var m = 0u; m < WALK_LEVELS; m++) {
@@ -332,8 +322,7 @@ fn level_weights(lod: f32, scale: f32) -> array<f32, WALK_LEVELS> {
 
 // The opacity level of transfer d's optical-depth term (`depth_term`, `depth`).
 fn depth_mip(d: u32) -> u32 {
-    let level = min(u32(floor(lod_of(d))), params.sizes.z - 1u);
-    return min(u32(max(i32(level) - i32(params.opacity.y), 0)), params.opacity.z - 1u);
+    return opacity_level(min(u32(floor(lod_of(d))), params.sizes.z - 1u));
 }
 
 // The receivers in flight: entry m holds receiver s ± (a + m) at slice s, flux, moments and the
