@@ -360,7 +360,10 @@ fn walk_shift(ring: ptr<function, Ring>, entering: Texels, at: vec2<u32>, j: i32
 // (`Ring`): at slice s, entry m holds receiver s ± (a + m), for which slice s is transfer
 // k = a + m, and whose optical depth grows by one term a slice (transfer k's: the slice two
 // beyond s, s ± 2, at transfer k − 2's level), as in `cs_groups`. The same sums in another order.
-@compute @workgroup_size(8, 8, 1)
+// Workgroups of one row of 8 (one SIMD batch on lavapipe): a coarse group's grid is small (9² or
+// 5² samples), and lavapipe runs a workgroup on one thread, so 8 × 8 left its one full
+// workgroup walking the slices on one core while the other idled.
+@compute @workgroup_size(8, 1, 1)
 fn cs_walk(@builtin(global_invocation_id) id: vec3<u32>) {
     let g = group(params.groups.y + WALK_INDEX);
     let n = g.v.x & 0xffffu;
