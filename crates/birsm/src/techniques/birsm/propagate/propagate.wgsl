@@ -352,6 +352,35 @@ fn walk_shift(ring: ptr<function, Ring>, entering: Texels, at: vec2<u32>, j: i32
     (*ring).depth[0] = 0.0;
 }
 
+// Ring entry m's step at one slice: its receiver's optical depth grows by its transfer's term
+// (the one of `tau`'s levels that is `d`, where the slice two beyond the source lies in the
+// volume: `occluded`), and it adds the slice's cached mips, weighted by `w` and the
+// transmittance. Called with m a literal, one line per entry, each under a condition that is a
+// constant (m < K): a loop over the entries was left rolled by Mesa's unroller once K times the
+// mips read grew past about 20 (its size limit), and then the ring, indexed by the loop's
+// counter, lived in memory, lane by lane. Written out, `room`'s propagation took 53–57 ms
+// instead of 93–100 (docs/birsm.md "What the light costs", item 19).
+fn walk_entry(
+    m: u32,
+    ring: ptr<function, Ring>,
+    cache: ptr<function, array<Texels, WALK_LEVELS>>,
+    tau: ptr<function, array<f32, WALK_DEPTHS>>,
+    d: u32,
+    w: array<f32, WALK_LEVELS>,
+    occluded: bool,
+) {
+    var transmittance = 1.0;
+    if occluded {
+        for (var q = WALK_DEPTH_LO; q <= WALK_DEPTH_HI; q++) {
+            (*ring).depth[m] += select(0.0, (*tau)[q], q == d);
+        }
+        transmittance = exp(-(*ring).depth[m]);
+    }
+    for (var l = WALK_MIP_LO; l <= WALK_MIP_HI; l++) {
+        (*ring).texels[m] = add_texels((*ring).texels[m], (*cache)[l], transmittance * w[l]);
+    }
+}
+
 // Stage 1 for a group of at most WALK_RING transfers a … b whose reads fit the arrays
 // (techniques/birsm/propagate `walk_key`): one invocation per sample of the group's grid walks
 // the slices against the family's direction of travel. Slice s is read once, at the group's
@@ -423,28 +452,31 @@ fn cs_walk(@builtin(global_invocation_id) id: vec3<u32>) {
                 cache[m] = bilinear_mip(m, s, uv);
             }
         }
-        var transmittance: array<f32, WALK_RING>;
-        for (var m = 0u; m < WALK_TRANSFERS; m++) {
-            transmittance[m] = 1.0;
-        }
         let layer = s + 2 * step;
-        if OCCLUSION && WALK_DEPTH_LO <= WALK_DEPTH_HI && layer >= 0 && layer < layers {
-            var tau: array<f32, WALK_DEPTHS>;
+        let occluded = OCCLUSION && WALK_DEPTH_LO <= WALK_DEPTH_HI && layer >= 0 && layer < layers;
+        var tau: array<f32, WALK_DEPTHS>;
+        if occluded {
             for (var q = WALK_DEPTH_LO; q <= WALK_DEPTH_HI; q++) {
                 tau[q] = textureSampleLevel(opacity, slice_sampler, uv, layer, f32(q)).r;
             }
-            for (var m = 0u; m < WALK_TRANSFERS; m++) {
-                for (var q = WALK_DEPTH_LO; q <= WALK_DEPTH_HI; q++) {
-                    ring.depth[m] += select(0.0, tau[q], q == depth_of[m]);
-                }
-                transmittance[m] = exp(-ring.depth[m]);
-            }
         }
-        for (var m = 0u; m < WALK_TRANSFERS; m++) {
-            for (var l = WALK_MIP_LO; l <= WALK_MIP_HI; l++) {
-                ring.texels[m] = add_texels(ring.texels[m], cache[l], transmittance[m] * weights[m][l]);
-            }
-        }
+        // Each entry of the ring, written out (`walk_entry`; see there why).
+        if 0u < WALK_TRANSFERS { walk_entry(0u, &ring, &cache, &tau, depth_of[0], weights[0], occluded); }
+        if 1u < WALK_TRANSFERS { walk_entry(1u, &ring, &cache, &tau, depth_of[1], weights[1], occluded); }
+        if 2u < WALK_TRANSFERS { walk_entry(2u, &ring, &cache, &tau, depth_of[2], weights[2], occluded); }
+        if 3u < WALK_TRANSFERS { walk_entry(3u, &ring, &cache, &tau, depth_of[3], weights[3], occluded); }
+        if 4u < WALK_TRANSFERS { walk_entry(4u, &ring, &cache, &tau, depth_of[4], weights[4], occluded); }
+        if 5u < WALK_TRANSFERS { walk_entry(5u, &ring, &cache, &tau, depth_of[5], weights[5], occluded); }
+        if 6u < WALK_TRANSFERS { walk_entry(6u, &ring, &cache, &tau, depth_of[6], weights[6], occluded); }
+        if 7u < WALK_TRANSFERS { walk_entry(7u, &ring, &cache, &tau, depth_of[7], weights[7], occluded); }
+        if 8u < WALK_TRANSFERS { walk_entry(8u, &ring, &cache, &tau, depth_of[8], weights[8], occluded); }
+        if 9u < WALK_TRANSFERS { walk_entry(9u, &ring, &cache, &tau, depth_of[9], weights[9], occluded); }
+        if 10u < WALK_TRANSFERS { walk_entry(10u, &ring, &cache, &tau, depth_of[10], weights[10], occluded); }
+        if 11u < WALK_TRANSFERS { walk_entry(11u, &ring, &cache, &tau, depth_of[11], weights[11], occluded); }
+        if 12u < WALK_TRANSFERS { walk_entry(12u, &ring, &cache, &tau, depth_of[12], weights[12], occluded); }
+        if 13u < WALK_TRANSFERS { walk_entry(13u, &ring, &cache, &tau, depth_of[13], weights[13], occluded); }
+        if 14u < WALK_TRANSFERS { walk_entry(14u, &ring, &cache, &tau, depth_of[14], weights[14], occluded); }
+        if 15u < WALK_TRANSFERS { walk_entry(15u, &ring, &cache, &tau, depth_of[15], weights[15], occluded); }
         var entering: Texels;
         if WALK_OWN {
             for (var l = WALK_MIP_LO; l <= WALK_MIP_HI; l++) {
