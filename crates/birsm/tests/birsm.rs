@@ -6,7 +6,7 @@ mod common;
 use birsm::scene::{Light, Scene};
 use birsm::settings::IndirectOn;
 use birsm::techniques::birsm::opacity::Opacity;
-use birsm::techniques::birsm::propagate::walk_key;
+use birsm::techniques::birsm::propagate::{walk_key, walk_keys};
 use birsm::techniques::birsm::reference::{self, FamilyVolume};
 use birsm::techniques::birsm::{
     transfer_groups, BirsmSettings, GatherResolution, Injection, Preset, SceneVolume, VolumeFilter,
@@ -54,12 +54,14 @@ fn injection_conserves_the_rsm_flux() {
 fn gpu_matches_the_golden_model() {
     let gpu = gpu();
     let scene = Scene::builtin("cornell").unwrap();
-    // All 16 transfers: two coarse transfer groups, every group summed by walkers (`cs_walk`).
-    // Then 40 slices and transfers, whose last group of 19 transfers `cs_groups` sums. The model
-    // gathers at every pixel (the half-resolution upsample is held to this full gather by
-    // `the_half_resolution_gather_matches_the_full_one`).
-    let walked = BirsmSettings { transfers: 16, gather: GatherResolution::Full, ..small() };
-    let grouped = BirsmSettings { slices: 40, transfers: 40, ..walked.clone() };
+    // All 16 transfers at R = 64: two coarse transfer groups, every group summed by walkers
+    // (`cs_walk`), group 0 (transfers 1–4) leaving its coarse mips to group 1's. Then 40 slices
+    // and transfers at R = 32, whose group 0 has optical depth and whose last group of 19
+    // transfers `cs_groups` sums. The model gathers at every pixel (the half-resolution upsample
+    // is held to this full gather by `the_half_resolution_gather_matches_the_full_one`).
+    let full = BirsmSettings { gather: GatherResolution::Full, ..small() };
+    let walked = BirsmSettings { transfers: 16, slice_resolution: 64, ..full.clone() };
+    let grouped = BirsmSettings { slices: 40, transfers: 40, ..full };
     for (settings, all_walked) in [(birsm_settings(walked, 64), true), (birsm_settings(grouped, 64), false)] {
         assert!(settings.birsm.directional && settings.birsm.occlusion);
         let frame = render(&gpu, scene.clone(), settings.clone(), (48, 48));
@@ -71,8 +73,14 @@ fn gpu_matches_the_golden_model() {
         let groups = transfer_groups(&lods, b);
         assert!(groups.iter().filter(|g| g.resolution < b.volume_resolution()).count() >= 2, "{groups:?}");
         let first = birsm::techniques::birsm::injection_level(&volume, b);
-        let walks = (0..groups.len()).filter(|&i| walk_key(&groups, i, &lods, first, b).is_some()).count();
-        assert_eq!(walks == groups.len(), all_walked, "{walks} of {groups:?} walked");
+        let walks = walk_keys(&groups, &lods, first, b);
+        assert_eq!(walks.len() == groups.len(), all_walked, "{walks:?} of {groups:?} walked");
+        // Group 0 (transfers 1–4, no optical depth) leaves its coarse mips to group 1's walker.
+        let moved = walks[1].first == 1 && walks[1].transfers == groups[1].last;
+        assert_eq!(moved, all_walked, "{walks:?}");
+        if moved {
+            assert!(walks[0].ring[1] < walk_key(&groups, 0, &lods, first, b).unwrap().ring[1], "{walks:?}");
+        }
         // Both halves of each level of the reduction (4 × 4: two levels of 2 × 2) are part of it:
         // merged blocks and VPLs injected alone.
         assert_eq!(b.rsm_block, 4);

@@ -6,7 +6,8 @@
 //! direct sum exactly; the cost grows with log T, not T. A group of at most 16 transfers is
 //! summed by walkers ([`walk_key`], `cs_walk`), one per sample of its grid: each walks the
 //! slices, reads each slice's levels once and adds them to the receivers downstream, instead of
-//! once per receiver and transfer. The walkers, and the collection of each axis' groups, are
+//! once per receiver and transfer; where group 0 has no optical depth, group 1's walker also
+//! sums group 0's coarse mips, which are exact on its grid ([`walk_keys`]). The walkers, and the collection of each axis' groups, are
 //! pipelines specialised by override constants to one light volume's groups
 //! ([`PropagatePass::pipelines`]): lavapipe runs both sides of every branch, samples a computed
 //! mip level lane by lane and keeps arrays read at computed indices in memory (DEVELOPERS.md).
@@ -216,6 +217,9 @@ pub struct WalkKey {
     pub exact: bool,
     /// The slice mips it reads (level L + mip), first and last.
     pub mips: [u32; 2],
+    /// The mips its transfers add, first and last (within `mips`; the own slice adds all of
+    /// `mips`). Not all of them where [`walk_keys`] moved group 0's coarse mips to group 1.
+    pub ring: [u32; 2],
     /// The opacity levels it reads, first and last (first > last: none).
     pub depths: [u32; 2],
 }
@@ -263,8 +267,51 @@ pub fn walk_key(
         own,
         exact,
         mips: [lo, hi],
+        ring: [lo, hi],
         depths,
     })
+}
+
+/// The walkers of an axis' groups (of the transfer lods `lods`, slice images from level
+/// `first_level` on): [`walk_key`] of the first groups, as long as each has one (`cs_groups`
+/// sums the rest), and where it is exact, group 0's coarse mips summed by group 1's walker.
+///
+/// Group 1's walker reads mips m₁ … of every slice at the nodes of its grid, 2R >> ⌊lod(a₁)⌋
+/// cells. Every level from ⌊lod(a₁)⌋ on is piecewise bilinear between nodes of that grid (its
+/// texel centres and the plane's edges are nodes; [`super::transfer_groups`]), so its part of
+/// group 0's transfers is reproduced exactly by the collection's bilinear read of group 1's
+/// sums: group 0's walker need not read those mips of every slice at every volume texel. Group
+/// 1's walker then runs transfers 1 … b₁, the first ones adding mips m₁ … only, and group 0's
+/// walker adds the mips below m₁ (its own slice still all it needs). Only where group 0 has no
+/// optical depth (transfers k ≤ 4, which occlusion leaves alone, or no occlusion): the
+/// collection attenuates group 1's sums by group 0's Δ, which is then 0. On `cornell` this
+/// takes 3 of the 5 mips group 0 read at each of the volume's 32² texels.
+pub fn walk_keys(
+    groups: &[TransferGroup],
+    lods: &[f32],
+    first_level: u32,
+    settings: &BirsmSettings,
+) -> Vec<WalkKey> {
+    let mut keys: Vec<WalkKey> =
+        (0..groups.len()).map_while(|i| walk_key(groups, i, lods, first_level, settings)).collect();
+    if let [zero, one, ..] = &mut keys[..] {
+        let split = one.mips[0];
+        let no_depth = zero.depths[0] > zero.depths[1];
+        let last = one.first + one.transfers - 1;
+        if no_depth && last <= WALK_RING && split > zero.ring[0] && split <= zero.ring[1] {
+            // The own slice reads levels ⌊lod(1) − 1⌋ … + 3 (`walk_key`).
+            let max_level = settings.mip_levels() - 1;
+            let own_hi = if zero.own {
+                ((lods[0] - 1.0).floor().max(0.0) as u32 + 3).min(max_level).max(first_level) - first_level
+            } else {
+                0
+            };
+            zero.ring[1] = split - 1;
+            zero.mips[1] = zero.ring[1].max(own_hi);
+            *one = WalkKey { first: 1, transfers: last, ..*one };
+        }
+    }
+    keys
 }
 
 /// A `width × height × layers` atlas of group sums ([`PLANES_FORMAT`]) and its 2D-array view.
@@ -304,12 +351,10 @@ impl TransferPlanes {
             let first_entry = table.len() as u32;
             let (mut width, mut height, mut sample) = (0u32, 0u32, 0u32);
             // The walked groups are the first ones (`cs_groups` starts after their samples).
-            let mut walking = true;
+            let keys = walk_keys(axis, &lods[a], first_level, settings);
             for (i, g) in axis.iter().enumerate() {
-                let key = walk_key(axis, i, &lods[a], first_level, settings).filter(|_| walking);
-                walking = key.is_some();
-                if let Some(key) = key {
-                    walks[a].push((key, g.side()));
+                if let Some(key) = keys.get(i) {
+                    walks[a].push((*key, g.side()));
                     walked[2 * a] += g.side() * g.side() * settings.slices;
                 }
                 // x: cells, and 1 << 16 for a node grid.
@@ -573,6 +618,8 @@ impl PropagatePass {
                                 ("WALK_MIP_HI", k.mips[1] as f64),
                                 ("WALK_DEPTH_LO", k.depths[0] as f64),
                                 ("WALK_DEPTH_HI", k.depths[1] as f64),
+                                ("WALK_RING_LO", k.ring[0] as f64),
+                                ("WALK_RING_HI", k.ring[1] as f64),
                             ]);
                             ("cs_walk", format!("birsm_propagate_walk_{}_{}_{variant}", k.first, k.transfers))
                         }

@@ -291,6 +291,11 @@ override WALK_MIP_LO: u32 = 0u;
 override WALK_MIP_HI: u32 = 0u;
 override WALK_DEPTH_LO: u32 = 1u;
 override WALK_DEPTH_HI: u32 = 0u;
+// The mips the ring's transfers add (within MIP_LO … MIP_HI; the own slice adds all of those):
+// where group 0 has no optical depth, its coarse mips are summed by group 1's walker instead
+// (techniques/birsm/propagate `walk_keys`).
+override WALK_RING_LO: u32 = 0u;
+override WALK_RING_HI: u32 = 0u;
 
 fn add_texels(a: Texels, b: Texels, w: f32) -> Texels {
     var t: Texels;
@@ -376,7 +381,7 @@ fn walk_entry(
         }
         transmittance = exp(-(*ring).depth[m]);
     }
-    for (var l = WALK_MIP_LO; l <= WALK_MIP_HI; l++) {
+    for (var l = WALK_RING_LO; l <= WALK_RING_HI; l++) {
         (*ring).texels[m] = add_texels((*ring).texels[m], (*cache)[l], transmittance * w[l]);
     }
 }
