@@ -7,9 +7,9 @@
 //! summed by walkers ([`walk_key`], `cs_walk`), one per sample of its grid: each walks the
 //! slices, reads each slice's levels once and adds them to the receivers downstream, instead of
 //! once per receiver and transfer; where group 0 has no optical depth, group 1's walker also
-//! sums group 0's coarse mips, which are exact on its grid ([`walk_keys`]). The walkers, and the collection of each axis' groups, are
-//! pipelines specialised by override constants to one light volume's groups
-//! ([`PropagatePass::pipelines`]): lavapipe runs both sides of every branch, samples a computed
+//! sums group 0's coarse mips, which are exact on its grid ([`walk_keys`]). The walkers, and
+//! the collection of each axis' groups, are pipelines specialised by override constants to one
+//! light volume's groups ([`PropagatePass::pipelines`]): lavapipe runs both sides of every branch, samples a computed
 //! mip level lane by lane and keeps arrays read at computed indices in memory (DEVELOPERS.md).
 //!
 //! With moments (`DIRECTIONAL`) the same kernel spreads them; with occlusion (`OCCLUSION`) each
@@ -243,8 +243,8 @@ pub fn walk_key(
     let lod = |k: u32| lods[k as usize - 1];
     let own = g.first == 1 && settings.own_slice;
     let first_lod = if own { lod(1) - 1.0 } else { lod(g.first) };
-    let lo = floor(first_lod).clamp(first_level, max_level) - first_level;
-    let hi = (floor(lod(g.last)) + 3).min(max_level) - first_level;
+    let lo = slice_mip(first_lod, 0, first_level, max_level);
+    let hi = slice_mip(lod(g.last), 3, first_level, max_level);
     let mut depths = [1, 0];
     if settings.occlusion {
         let opacity = super::opacity::opacity_resolution(settings);
@@ -270,6 +270,12 @@ pub fn walk_key(
         ring: [lo, hi],
         depths,
     })
+}
+
+/// The slice mip (level L + mip, L = `first_level`) that transfer lod `lod` reads for its level
+/// ⌊lod⌋ + `plus`, clamped to L … `max_level` (as propagate.wgsl `level_weights`).
+fn slice_mip(lod: f32, plus: u32, first_level: u32, max_level: u32) -> u32 {
+    (lod.floor().max(0.0) as u32 + plus).clamp(first_level, max_level) - first_level
 }
 
 /// The walkers of an axis' groups (of the transfer lods `lods`, slice images from level
@@ -300,9 +306,8 @@ pub fn walk_keys(
         let last = one.first + one.transfers - 1;
         if no_depth && last <= WALK_RING && split > zero.ring[0] && split <= zero.ring[1] {
             // The own slice reads levels ⌊lod(1) − 1⌋ … + 3 (`walk_key`).
-            let max_level = settings.mip_levels() - 1;
             let own_hi = if zero.own {
-                ((lods[0] - 1.0).floor().max(0.0) as u32 + 3).min(max_level).max(first_level) - first_level
+                slice_mip(lods[0] - 1.0, 3, first_level, settings.mip_levels() - 1)
             } else {
                 0
             };

@@ -361,9 +361,9 @@ fn walk_shift(ring: ptr<function, Ring>, entering: Texels, at: vec2<u32>, j: i32
 // (the one of `tau`'s levels that is `d`, where the slice two beyond the source lies in the
 // volume: `occluded`), and it adds the slice's cached mips, weighted by `w` and the
 // transmittance. Called with m a literal, one line per entry, each under a condition that is a
-// constant (m < K): a loop over the entries was left rolled by Mesa's unroller once K times the
-// mips read grew past about 20 (its size limit), and then the ring, indexed by the loop's
-// counter, lived in memory, lane by lane. Written out, `room`'s propagation took 53–57 ms
+// constant (m < K): Mesa's unroller leaves a loop rolled past a size limit (its count times its
+// body), and then the ring, indexed by the loop's counter, lived in memory, lane by lane (as on
+// `room`'s first group on y: 7 transfers × 5 mips). Written out, `room`'s propagation took 53–57 ms
 // instead of 93–100 (docs/birsm.md "What the light costs", item 19).
 fn walk_entry(
     m: u32,
