@@ -164,25 +164,34 @@ fn scatter_axis(axis: u32, flux: vec3<f32>, p: vec3<f32>, n: vec3<f32>, dominant
     if params.dominant == 1u {
         w = select(0.0, 1.0, axis == dominant);
     }
-    if w <= 0.0 {
-        return;
-    }
     let sign = select(0u, 1u, n[axis] < 0.0);
     // Linear splat over the two nearest slices, bilinear over the four nearest texels: the
     // injected light moves continuously with the VPL (no popping as it crosses a slice).
     let sj = split(p[axis], slices);
     let su = split_plane(p[(axis + 1u) % 3u]);
     let sv = split_plane(p[(axis + 2u) % 3u]);
-    for (var a = 0u; a < 2u; a++) {
-        for (var b = 0u; b < 2u; b++) {
-            for (var c = 0u; c < 2u; c++) {
-                let share = w * sj.weight[a] * sv.weight[b] * su.weight[c];
-                // Zero shares add nothing (most are the merged split's second texel).
+    // Loops over the shares that exist, not over all eight: lavapipe runs a loop only while a
+    // lane is in it, but both sides of a branch always (a skipped share's seven atomics ran
+    // masked). No share where the axis takes nothing; one texel per in-plane axis where the
+    // level-0 split lies in one level-L texel (three times in four at the default).
+    let count_j = select(0u, select(1u, 2u, sj.weight[1] > 0.0), w > 0.0);
+    let count_v = select(1u, 2u, sv.weight[1] > 0.0);
+    let count_u = select(1u, 2u, su.weight[1] > 0.0);
+    let words = select(3u, 7u, DIRECTIONAL);
+    for (var a = 0u; a < count_j; a++) {
+        let j = select(sj.index[0], sj.index[1], a == 1u);
+        let wj = w * select(sj.weight[0], sj.weight[1], a == 1u);
+        for (var b = 0u; b < count_v; b++) {
+            let v = select(sv.index[0], sv.index[1], b == 1u);
+            let wv = wj * select(sv.weight[0], sv.weight[1], b == 1u);
+            for (var c = 0u; c < count_u; c++) {
+                let u = select(su.index[0], su.index[1], c == 1u);
+                let share = wv * select(su.weight[0], su.weight[1], c == 1u);
+                // Zero shares add nothing.
                 if share <= 0.0 {
                     continue;
                 }
-                let words = select(3u, 7u, DIRECTIONAL);
-                let index = (((sign * slices + sj.index[a]) * r + sv.index[b]) * r + su.index[c]) * words;
+                let index = (((sign * slices + j) * r + v) * r + u) * words;
                 let value = vec3<u32>(flux * share * params.scale.x + 0.5);
                 add(axis, index, value.x);
                 add(axis, index + 1u, value.y);
@@ -190,9 +199,9 @@ fn scatter_axis(axis: u32, flux: vec3<f32>, p: vec3<f32>, n: vec3<f32>, dominant
                 if DIRECTIONAL {
                     let lum = (flux.r + flux.g + flux.b) * share;
                     var centre: vec3<f32>;
-                    centre[axis] = (f32(sj.index[a]) + 0.5) / f32(slices);
-                    centre[(axis + 1u) % 3u] = (f32(su.index[c]) + 0.5) / f32(r);
-                    centre[(axis + 2u) % 3u] = (f32(sv.index[b]) + 0.5) / f32(r);
+                    centre[axis] = (f32(j) + 0.5) / f32(slices);
+                    centre[(axis + 1u) % 3u] = (f32(u) + 0.5) / f32(r);
+                    centre[(axis + 2u) % 3u] = (f32(v) + 0.5) / f32(r);
                     let o = (p - centre) * params.moments.xyz;
                     let m1 = lum * o * params.scale.y;
                     add(axis, index + 3u, bitcast<u32>(i32(floor(m1.x + 0.5))));
