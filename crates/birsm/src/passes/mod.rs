@@ -200,6 +200,11 @@ pub(crate) fn params_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu
     storage_entry(binding, visibility)
 }
 
+/// Where a full-screen pass reads its parameter block: its vertex stage, which hands the block to
+/// the fragments as flat varyings (`shaders/fullscreen.wgsl`): lavapipe loads a storage buffer
+/// lane by lane in a fragment shader, ~3–4 ms per float read in a 1280 × 720 pass.
+pub(crate) const FULLSCREEN_PARAMS: wgpu::ShaderStages = wgpu::ShaderStages::VERTEX;
+
 /// Usage of a parameter-block buffer (see [`params_entry`]): written by `queue.write_buffer`.
 pub(crate) const PARAMS_USAGE: wgpu::BufferUsages =
     wgpu::BufferUsages::STORAGE.union(wgpu::BufferUsages::COPY_DST);
@@ -323,7 +328,7 @@ pub(crate) fn gather_frame_layout(device: &wgpu::Device, label: &str) -> wgpu::B
             texture_entry(1, f),
             texture_entry(2, f),
             texture_entry(3, f),
-            params_entry(4, f),
+            params_entry(4, FULLSCREEN_PARAMS),
         ],
     })
 }

@@ -14,6 +14,17 @@ struct CompositeParams {
 @group(0) @binding(1) var indirect: texture_2d<f32>;
 @group(0) @binding(2) var<storage, read> params: CompositeParams;
 
+// The parameters as flat varyings (shaders/fullscreen.wgsl).
+struct CompositeIn {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) @interpolate(flat) exposure: vec4<f32>,
+};
+
+@vertex
+fn vs_main(@builtin(vertex_index) index: u32) -> CompositeIn {
+    return CompositeIn(fullscreen_clip(index), params.exposure);
+}
+
 struct CompositeOut {
     @location(0) display: vec4<f32>,
     @location(1) linear: vec4<f32>,
@@ -30,18 +41,18 @@ fn srgb_encode(c: vec3<f32>) -> vec3<f32> {
 }
 
 @fragment
-fn fs_main(in: FullscreenOut) -> CompositeOut {
+fn fs_main(in: CompositeIn) -> CompositeOut {
     let pixel = vec2<i32>(in.clip.xy);
     var radiance = textureLoad(direct, pixel, 0).rgb;
-    if params.exposure.w > 0.5 {
+    if in.exposure.w > 0.5 {
         radiance += textureLoad(indirect, pixel, 0).rgb;
     }
-    let exposed = max(radiance * params.exposure.x, vec3<f32>(0.0));
+    let exposed = max(radiance * in.exposure.x, vec3<f32>(0.0));
     var mapped = clamp(exposed, vec3<f32>(0.0), vec3<f32>(1.0));
-    if params.exposure.y > 0.5 {
+    if in.exposure.y > 0.5 {
         mapped = aces(exposed);
     }
-    if params.exposure.z > 0.5 {
+    if in.exposure.z > 0.5 {
         mapped = srgb_encode(mapped);
     }
     var out: CompositeOut;

@@ -52,7 +52,7 @@ impl CompositePass {
             entries: &[
                 super::texture_entry(0, fragment),
                 super::texture_entry(1, fragment),
-                super::params_entry(2, fragment),
+                super::params_entry(2, super::FULLSCREEN_PARAMS),
             ],
         });
         let pipeline = super::fullscreen_pipeline(

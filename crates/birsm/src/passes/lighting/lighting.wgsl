@@ -20,6 +20,17 @@ struct LightingParams {
 @group(0) @binding(5) var light_table: texture_2d<f32>;
 @group(0) @binding(6) var<storage, read> params: LightingParams;
 
+// The parameters as flat varyings (shaders/fullscreen.wgsl).
+struct LightingIn {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) @interpolate(flat) ambient: vec4<f32>,
+};
+
+@vertex
+fn vs_main(@builtin(vertex_index) index: u32) -> LightingIn {
+    return LightingIn(fullscreen_clip(index), params.ambient);
+}
+
 const INV_PI: f32 = 0.31830988618379067;
 
 // Light view v from the table: texel i of row v is vec4 i of `Light` (its padding is not read).
@@ -48,7 +59,7 @@ fn view_proj(v: u32) -> mat4x4<f32> {
 }
 
 @fragment
-fn fs_main(in: FullscreenOut) -> @location(0) vec4<f32> {
+fn fs_main(in: LightingIn) -> @location(0) vec4<f32> {
     let pixel = vec2<i32>(in.clip.xy);
     let position = textureLoad(gbuffer_position, pixel, 0);
     if position.w == 0.0 {
@@ -89,6 +100,6 @@ fn fs_main(in: FullscreenOut) -> @location(0) vec4<f32> {
             lit = max(lit, view_lit);
         }
     }
-    let radiance = albedo * INV_PI * (e + params.ambient.rgb);
+    let radiance = albedo * INV_PI * (e + in.ambient.rgb);
     return vec4<f32>(radiance, lit);
 }

@@ -62,7 +62,7 @@ impl LightingPass {
                     count: None,
                 },
                 super::texture_entry(5, fragment),
-                super::params_entry(6, fragment),
+                super::params_entry(6, super::FULLSCREEN_PARAMS),
             ],
         });
         let pipeline = super::fullscreen_pipeline(

@@ -21,7 +21,7 @@ struct LpvGatherParams {
 @group(0) @binding(1) var gbuffer_normal: texture_2d<f32>;
 @group(0) @binding(2) var gbuffer_albedo: texture_2d<f32>;
 @group(0) @binding(3) var direct: texture_2d<f32>;
-@group(0) @binding(4) var<storage, read> gather: LpvGatherParams;
+@group(0) @binding(4) var<storage, read> params: LpvGatherParams;
 @group(1) @binding(0) var accum: texture_3d<f32>;
 @group(1) @binding(1) var accum_sampler: sampler;
 
@@ -57,18 +57,41 @@ fn sample_cell(p: vec3<f32>, cubic: bool) -> array<vec4<f32>, 3> {
     return out;
 }
 
+// The parameters as flat varyings, copied into `gather` by each fragment entry point
+// (shaders/fullscreen.wgsl).
+struct LpvGatherIn {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) @interpolate(flat) grid: vec4<f32>,
+    @location(1) @interpolate(flat) modes: vec4<u32>,
+    @location(2) @interpolate(flat) scale: vec4<f32>,
+};
+
+var<private> gather: LpvGatherParams;
+
+@vertex
+fn vs_main(@builtin(vertex_index) index: u32) -> LpvGatherIn {
+    let p = params;
+    return LpvGatherIn(fullscreen_clip(index), p.grid, vec4<u32>(p.cells, p.shadowed, p.damping, p.unused), p.scale);
+}
+
+fn frame_params(in: LpvGatherIn) {
+    gather = LpvGatherParams(in.grid, in.modes.x, in.modes.y, in.modes.z, in.modes.w, in.scale);
+}
+
 // One entry point per filter, each with a constant `cubic` the compiler folds.
 @fragment
-fn fs_trilinear(in: FullscreenOut) -> @location(0) vec4<f32> {
+fn fs_trilinear(in: LpvGatherIn) -> @location(0) vec4<f32> {
+    frame_params(in);
     return shade(in, false);
 }
 
 @fragment
-fn fs_cubic(in: FullscreenOut) -> @location(0) vec4<f32> {
+fn fs_cubic(in: LpvGatherIn) -> @location(0) vec4<f32> {
+    frame_params(in);
     return shade(in, true);
 }
 
-fn shade(in: FullscreenOut, cubic: bool) -> vec4<f32> {
+fn shade(in: LpvGatherIn, cubic: bool) -> vec4<f32> {
     let pixel = vec2<i32>(in.clip.xy);
     let position = textureLoad(gbuffer_position, pixel, 0);
     var mask = 1.0;

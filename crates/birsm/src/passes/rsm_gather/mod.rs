@@ -96,7 +96,7 @@ impl RsmGatherPass {
                 texture_entry(2, fragment),
                 texture_entry(3, fragment),
                 params_entry(4, fragment),
-                params_entry(5, fragment),
+                params_entry(5, super::FULLSCREEN_PARAMS),
             ],
         });
         let rsm_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {

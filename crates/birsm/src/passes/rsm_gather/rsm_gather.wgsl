@@ -11,7 +11,29 @@
 @group(0) @binding(3) var direct: texture_2d<f32>;
 // Every light view (shaders/light.wgsl).
 @group(0) @binding(4) var<storage, read> lights: array<Light>;
-@group(0) @binding(5) var<storage, read> params: RsmGatherParams;
+@group(0) @binding(5) var<storage, read> params_block: RsmGatherParams;
+
+// The parameters as flat varyings, copied into `params` by each fragment entry point
+// (shaders/fullscreen.wgsl).
+struct RsmGatherIn {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) @interpolate(flat) modes: vec4<u32>,
+    @location(1) @interpolate(flat) lowres: vec4<f32>,
+    @location(2) @interpolate(flat) camera: vec4<f32>,
+};
+
+var<private> params: RsmGatherParams;
+
+@vertex
+fn vs_main(@builtin(vertex_index) index: u32) -> RsmGatherIn {
+    let p = params_block;
+    let modes = vec4<u32>(p.samples, p.brute_force, p.resolution, p.shadowed);
+    return RsmGatherIn(fullscreen_clip(index), modes, p.lowres, p.camera);
+}
+
+fn frame_params(in: RsmGatherIn) {
+    params = RsmGatherParams(in.modes.x, in.modes.y, in.modes.z, in.modes.w, in.lowres, in.camera);
+}
 
 const INV_PI: f32 = 0.31830988618379067;
 
@@ -24,7 +46,8 @@ fn indirect_mask(pixel: vec2<i32>) -> f32 {
 }
 
 @fragment
-fn fs_main(in: FullscreenOut) -> @location(0) vec4<f32> {
+fn fs_main(in: RsmGatherIn) -> @location(0) vec4<f32> {
+    frame_params(in);
     let pixel = vec2<i32>(in.clip.xy);
     let position = textureLoad(gbuffer_position, pixel, 0);
     let mask = indirect_mask(pixel);
@@ -45,7 +68,8 @@ fn representative(low: vec2<i32>) -> vec2<i32> {
 }
 
 @fragment
-fn fs_lowres(in: FullscreenOut) -> @location(0) vec4<f32> {
+fn fs_lowres(in: RsmGatherIn) -> @location(0) vec4<f32> {
+    frame_params(in);
     let pixel = representative(vec2<i32>(in.clip.xy));
     let position = textureLoad(gbuffer_position, pixel, 0);
     if position.w == 0.0 {

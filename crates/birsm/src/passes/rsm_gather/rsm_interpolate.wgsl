@@ -8,7 +8,8 @@
 @group(2) @binding(0) var lowres_irradiance: texture_2d<f32>;
 
 @fragment
-fn fs_interpolate(in: FullscreenOut) -> @location(0) vec4<f32> {
+fn fs_interpolate(in: RsmGatherIn) -> @location(0) vec4<f32> {
+    frame_params(in);
     let pixel = vec2<i32>(in.clip.xy);
     let position = textureLoad(gbuffer_position, pixel, 0);
     let mask = indirect_mask(pixel);

@@ -36,7 +36,41 @@ struct BirsmGatherParams {
 @group(0) @binding(1) var gbuffer_normal: texture_2d<f32>;
 @group(0) @binding(2) var gbuffer_albedo: texture_2d<f32>;
 @group(0) @binding(3) var direct: texture_2d<f32>;
-@group(0) @binding(4) var<storage, read> params: BirsmGatherParams;
+@group(0) @binding(4) var<storage, read> params_block: BirsmGatherParams;
+
+// The parameters as flat varyings, copied into `params` by each fragment entry point
+// (shaders/fullscreen.wgsl).
+struct GatherIn {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) @interpolate(flat) volume_min: vec4<f32>,
+    @location(1) @interpolate(flat) volume_inv_size: vec4<f32>,
+    @location(2) @interpolate(flat) family_scale: vec4<f32>,
+    @location(3) @interpolate(flat) modes: vec3<u32>,
+    @location(4) @interpolate(flat) lookup_offset: f32,
+    @location(5) @interpolate(flat) camera: vec4<f32>,
+};
+
+var<private> params: BirsmGatherParams;
+
+@vertex
+fn vs_main(@builtin(vertex_index) index: u32) -> GatherIn {
+    let p = params_block;
+    let modes = vec3<u32>(p.shadowed, p.hemisphere, p.cube_pad);
+    return GatherIn(fullscreen_clip(index), p.volume_min, p.volume_inv_size, p.family_scale, modes, p.lookup_offset, p.camera);
+}
+
+fn frame_params(in: GatherIn) {
+    params = BirsmGatherParams(
+        in.volume_min,
+        in.volume_inv_size,
+        in.family_scale,
+        in.modes.x,
+        in.modes.y,
+        in.modes.z,
+        in.lookup_offset,
+        in.camera,
+    );
+}
 
 // Families 2a + s: light travelling along +a (s = 0) or -a (s = 1) (`fs_trilinear`, `fs_cubic`).
 @group(1) @binding(0) var volume_px: texture_3d<f32>;
@@ -92,45 +126,53 @@ fn axis_light(vp: texture_3d<f32>, vn: texture_3d<f32>, c: vec3<f32>, wp: f32, w
 // own shading function. The `_half` ones shade one sample per 2 × 2 block (`block_sample`)
 // into a half-resolution target, writing irradiance E (alpha 1 on geometry) for `fs_upsample`.
 @fragment
-fn fs_trilinear(in: FullscreenOut) -> @location(0) vec4<f32> {
+fn fs_trilinear(in: GatherIn) -> @location(0) vec4<f32> {
+    frame_params(in);
     return shade_families(receiver(in), false);
 }
 
 @fragment
-fn fs_cubic(in: FullscreenOut) -> @location(0) vec4<f32> {
+fn fs_cubic(in: GatherIn) -> @location(0) vec4<f32> {
+    frame_params(in);
     return shade_families(receiver(in), true);
 }
 
 @fragment
-fn fs_cube_trilinear(in: FullscreenOut) -> @location(0) vec4<f32> {
+fn fs_cube_trilinear(in: GatherIn) -> @location(0) vec4<f32> {
+    frame_params(in);
     return shade_cube(receiver(in), false);
 }
 
 @fragment
-fn fs_cube_cubic(in: FullscreenOut) -> @location(0) vec4<f32> {
+fn fs_cube_cubic(in: GatherIn) -> @location(0) vec4<f32> {
+    frame_params(in);
     return shade_cube(receiver(in), true);
 }
 
 @fragment
-fn fs_half_trilinear(in: FullscreenOut) -> HalfOut {
+fn fs_half_trilinear(in: GatherIn) -> HalfOut {
+    frame_params(in);
     let b = block_sample(in);
     return HalfOut(shade_families(b.receiver, false), b.plane);
 }
 
 @fragment
-fn fs_half_cubic(in: FullscreenOut) -> HalfOut {
+fn fs_half_cubic(in: GatherIn) -> HalfOut {
+    frame_params(in);
     let b = block_sample(in);
     return HalfOut(shade_families(b.receiver, true), b.plane);
 }
 
 @fragment
-fn fs_cube_half_trilinear(in: FullscreenOut) -> HalfOut {
+fn fs_cube_half_trilinear(in: GatherIn) -> HalfOut {
+    frame_params(in);
     let b = block_sample(in);
     return HalfOut(shade_cube(b.receiver, false), b.plane);
 }
 
 @fragment
-fn fs_cube_half_cubic(in: FullscreenOut) -> HalfOut {
+fn fs_cube_half_cubic(in: GatherIn) -> HalfOut {
+    frame_params(in);
     let b = block_sample(in);
     return HalfOut(shade_cube(b.receiver, true), b.plane);
 }
@@ -157,7 +199,7 @@ fn volume_position(x: vec3<f32>) -> vec3<f32> {
 }
 
 // The pixel's own G-buffer (the full-resolution gather).
-fn receiver(in: FullscreenOut) -> Receiver {
+fn receiver(in: GatherIn) -> Receiver {
     let pixel = vec2<i32>(in.clip.xy);
     let position = textureLoad(gbuffer_position, pixel, 0);
     var r: Receiver;
@@ -183,7 +225,7 @@ struct BlockSample {
     plane: vec4<f32>,
 };
 
-fn block_sample(in: FullscreenOut) -> BlockSample {
+fn block_sample(in: GatherIn) -> BlockSample {
     let size = vec2<i32>(textureDimensions(gbuffer_position));
     let corner = min(2 * vec2<i32>(in.clip.xy), size - 1);
     let p0 = textureLoad(gbuffer_position, corner, 0);
@@ -270,7 +312,8 @@ fn shade_families(r: Receiver, cubic: bool) -> vec4<f32> {
 const UPSAMPLE_FLOOR: f32 = 1e-4;
 
 @fragment
-fn fs_upsample(in: FullscreenOut) -> @location(0) vec4<f32> {
+fn fs_upsample(in: GatherIn) -> @location(0) vec4<f32> {
+    frame_params(in);
     let pixel = vec2<i32>(in.clip.xy);
     let position = textureLoad(gbuffer_position, pixel, 0);
     var mask = 1.0;
