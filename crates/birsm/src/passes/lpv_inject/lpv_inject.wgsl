@@ -17,7 +17,11 @@
 // [cell][channel][coefficient] and [view][cell][coefficient], i32 fixed point.
 @group(0) @binding(5) var<storage, read_write> light_sums: array<atomic<i32>>;
 @group(0) @binding(6) var<storage, read_write> geometry_sums: array<atomic<i32>>;
-@group(0) @binding(7) var<storage, read> params: LpvParams;
+@group(0) @binding(7) var<storage, read> params_block: LpvParams;
+// The parameters, copied at the top of every entry point: lavapipe loads a storage buffer at
+// a uniform offset once for all lanes only outside any branch or loop (an early return puts
+// the rest of the shader in one), else lane by lane (DEVELOPERS.md).
+var<private> params: LpvParams;
 
 @group(1) @binding(0) var light_out: texture_storage_3d<rgba16float, write>;
 @group(1) @binding(1) var accum_out: texture_storage_3d<rgba16float, write>;
@@ -44,6 +48,7 @@ fn grid_coord(p: vec3<f32>) -> vec3<f32> {
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_inject_light(@builtin(global_invocation_id) id: vec3<u32>) {
+    params = params_block;
     let res = params.rsm_resolution;
     if id.x >= res || id.y >= res {
         return;
@@ -83,6 +88,7 @@ fn inject_surfel(view: u32, x: vec3<f32>, n: vec3<f32>, area: f32) {
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_inject_geometry_rsm(@builtin(global_invocation_id) id: vec3<u32>) {
+    params = params_block;
     let res = params.rsm_resolution;
     if id.x >= res || id.y >= res {
         return;
@@ -102,6 +108,7 @@ fn cs_inject_geometry_rsm(@builtin(global_invocation_id) id: vec3<u32>) {
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_inject_geometry_camera(@builtin(global_invocation_id) id: vec3<u32>) {
+    params = params_block;
     let size = vec2<u32>(textureDimensions(gbuffer_position));
     let stride = params.stride;
     let pixel = id.xy * stride + vec2<u32>(stride / 2u);
@@ -123,6 +130,7 @@ fn cs_inject_geometry_camera(@builtin(global_invocation_id) id: vec3<u32>) {
 
 @compute @workgroup_size(4, 4, 4)
 fn cs_resolve_light(@builtin(global_invocation_id) id: vec3<u32>) {
+    params = params_block;
     let n = params.cells;
     if any(id >= vec3<u32>(n)) {
         return;
@@ -144,6 +152,7 @@ fn cs_resolve_light(@builtin(global_invocation_id) id: vec3<u32>) {
 
 @compute @workgroup_size(4, 4, 4)
 fn cs_resolve_geometry(@builtin(global_invocation_id) id: vec3<u32>) {
+    params = params_block;
     let side = params.cells + 1u;
     if any(id >= vec3<u32>(side)) {
         return;

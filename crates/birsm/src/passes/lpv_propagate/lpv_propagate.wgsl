@@ -13,7 +13,11 @@
 @group(0) @binding(3) var geometry_sampler: sampler;
 @group(0) @binding(4) var light_out: texture_storage_3d<rgba16float, write>;
 @group(0) @binding(5) var accum_out: texture_storage_3d<rgba16float, write>;
-@group(0) @binding(6) var<storage, read> params: LpvParams;
+@group(0) @binding(6) var<storage, read> params_block: LpvParams;
+// The parameters, copied at the top of every entry point: lavapipe loads a storage buffer at
+// a uniform offset once for all lanes only outside any branch or loop (an early return puts
+// the rest of the shader in one), else lane by lane (DEVELOPERS.md).
+var<private> params: LpvParams;
 
 const FRONT_FACE: f32 = 0.4006697;
 const SIDE_FACE: f32 = 0.42344135;
@@ -31,6 +35,7 @@ fn direction(i: u32) -> vec3<i32> {
 
 @compute @workgroup_size(4, 4, 4)
 fn cs_propagate(@builtin(global_invocation_id) id: vec3<u32>) {
+    params = params_block;
     let n = i32(params.cells);
     let c = vec3<i32>(id);
     if any(c >= vec3<i32>(n)) {

@@ -46,7 +46,11 @@ struct CubeParams {
 @group(0) @binding(10) var moments_ny: texture_3d<f32>;
 @group(0) @binding(11) var moments_pz: texture_3d<f32>;
 @group(0) @binding(12) var moments_nz: texture_3d<f32>;
-@group(0) @binding(13) var<storage, read> params: CubeParams;
+@group(0) @binding(13) var<storage, read> params_block: CubeParams;
+// The parameters, copied at the top of every entry point: lavapipe loads a storage buffer at
+// a uniform offset once for all lanes only outside any branch or loop (an early return puts
+// the rest of the shader in one), else lane by lane (DEVELOPERS.md).
+var<private> params: CubeParams;
 // The atlas (techniques/birsm/birsm_cube `AmbientCube`): face b's block of N + 2P cells along z.
 @group(0) @binding(14) var cube: texture_storage_3d<rgba16float, write>;
 // The scene's opacity per axis (techniques/birsm/propagate `OpacityTextures`), read with
@@ -214,6 +218,7 @@ fn sources_at(p: vec3<f32>) -> array<Source, 6> {
 // families, then its cells' six normals.
 @compute @workgroup_size(4, 4, 4)
 fn cs_cube(@builtin(global_invocation_id) id: vec3<u32>) {
+    params = params_block;
     let size = params.cells;
     let pad = params.cube_pad;
     let blocks = (size + LATERAL_BLOCK - 1u) / LATERAL_BLOCK;

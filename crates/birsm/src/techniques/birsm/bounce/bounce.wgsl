@@ -30,11 +30,16 @@ struct BounceParams {
 // The previous bounce's ambient cube, and its trilinear sampler.
 @group(0) @binding(3) var cube_atlas: texture_3d<f32>;
 @group(0) @binding(4) var cube_sampler: sampler;
-@group(0) @binding(5) var<storage, read> params: BounceParams;
+@group(0) @binding(5) var<storage, read> params_block: BounceParams;
+// The parameters, copied at the top of every entry point: lavapipe loads a storage buffer at
+// a uniform offset once for all lanes only outside any branch or loop (an early return puts
+// the rest of the shader in one), else lane by lane (DEVELOPERS.md).
+var<private> params: BounceParams;
 @group(0) @binding(6) var surfel_flux: texture_storage_2d_array<rgba32float, write>;
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_reflect(@builtin(global_invocation_id) id: vec3<u32>) {
+    params = params_block;
     if id.x >= params.width || id.y >= params.width {
         return;
     }

@@ -46,7 +46,11 @@ struct InjectParams {
 @group(0) @binding(3) var<storage, read_write> acc_x: array<atomic<u32>>;
 @group(0) @binding(4) var<storage, read_write> acc_y: array<atomic<u32>>;
 @group(0) @binding(5) var<storage, read_write> acc_z: array<atomic<u32>>;
-@group(0) @binding(6) var<storage, read> params: InjectParams;
+@group(0) @binding(6) var<storage, read> params_block: InjectParams;
+// The parameters, copied at the top of every entry point: lavapipe loads a storage buffer at
+// a uniform offset once for all lanes only outside any branch or loop (an early return puts
+// the rest of the shader in one), else lane by lane (DEVELOPERS.md).
+var<private> params: InjectParams;
 // With FALLBACK: reduce.wgsl's merged positions, α in w.
 @group(0) @binding(7) var merged: texture_2d_array<f32>;
 // With FALLBACK: the blocks not wholly merged (reduce.wgsl `rest`): the indirect dispatch's
@@ -102,6 +106,7 @@ fn add(axis: u32, index: u32, value: u32) {
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_inject(@builtin(global_invocation_id) id: vec3<u32>) {
+    params = params_block;
     let res = params.rsm_resolution;
     if id.x >= res || id.y >= res {
         return;
@@ -112,6 +117,7 @@ fn cs_inject(@builtin(global_invocation_id) id: vec3<u32>) {
 // With FALLBACK: the texels of the listed blocks, four per block, in a grid-stride loop.
 @compute @workgroup_size(64)
 fn cs_fallback(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) count: vec3<u32>) {
+    params = params_block;
     let res = params.rsm_resolution;
     let half = (res + 1u) / 2u;
     let texels = 4u * rest[3];

@@ -24,7 +24,11 @@ struct ReduceParams {
 @group(0) @binding(0) var rsm_position: texture_2d_array<f32>;
 @group(0) @binding(1) var rsm_normal: texture_2d_array<f32>;
 @group(0) @binding(2) var rsm_flux: texture_2d_array<f32>;
-@group(0) @binding(3) var<storage, read> params: ReduceParams;
+@group(0) @binding(3) var<storage, read> params_block: ReduceParams;
+// The parameters, copied at the top of every entry point: lavapipe loads a storage buffer at
+// a uniform offset once for all lanes only outside any branch or loop (an early return puts
+// the rest of the shader in one), else lane by lane (DEVELOPERS.md).
+var<private> params: ReduceParams;
 // The merged VPLs: world position and α in w, normal, flux (α·Σ Φ_i).
 @group(0) @binding(4) var out_position: texture_storage_2d_array<rgba32float, write>;
 @group(0) @binding(5) var out_normal: texture_storage_2d_array<rgba16float, write>;
@@ -40,6 +44,7 @@ const NO_COSINE: f32 = 0.95;
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_reduce(@builtin(global_invocation_id) id: vec3<u32>) {
+    params = params_block;
     let res = i32(params.rsm_resolution);
     let half_res = (res + 1) / 2;
     if i32(id.x) >= half_res || i32(id.y) >= half_res {

@@ -24,11 +24,16 @@ struct ResolveParams {
 
 @group(0) @binding(0) var<storage, read> acc: array<u32>;
 @group(0) @binding(1) var slices_out: texture_storage_2d_array<rgba16float, write>;
-@group(0) @binding(2) var<storage, read> params: ResolveParams;
+@group(0) @binding(2) var<storage, read> params_block: ResolveParams;
+// The parameters, copied at the top of every entry point: lavapipe loads a storage buffer at
+// a uniform offset once for all lanes only outside any branch or loop (an early return puts
+// the rest of the shader in one), else lane by lane (DEVELOPERS.md).
+var<private> params: ResolveParams;
 @group(0) @binding(3) var moments_out: texture_storage_2d_array<rgba16float, write>;
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_resolve(@builtin(global_invocation_id) id: vec3<u32>) {
+    params = params_block;
     let slices = params.slices;
     let r = params.resolution;
     if id.x >= r || id.y >= r || id.z >= slices {

@@ -68,7 +68,11 @@ struct Group {
 // The transfer lods: texel (k - 1, axis). Textures rather than storage buffers here and for
 // `groups`: lavapipe loads a storage buffer at a computed index lane by lane.
 @group(0) @binding(1) var lods: texture_2d<f32>;
-@group(0) @binding(2) var<storage, read> params: PropagateParams;
+@group(0) @binding(2) var<storage, read> params_block: PropagateParams;
+// The parameters, copied at the top of every entry point: lavapipe loads a storage buffer at
+// a uniform offset once for all lanes only outside any branch or loop (an early return puts
+// the rest of the shader in one), else lane by lane (DEVELOPERS.md).
+var<private> params: PropagateParams;
 @group(0) @binding(3) var volume: texture_storage_3d<rgba16float, write>;
 @group(0) @binding(4) var moment_slices: texture_2d_array<f32>;
 @group(0) @binding(5) var moment_volume: texture_storage_3d<rgba16float, write>;
@@ -205,6 +209,7 @@ fn component_weight(lod: f32, i: u32) -> f32 {
 // invocations shares a group and a slice).
 @compute @workgroup_size(64)
 fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) count: vec3<u32>) {
+    params = params_block;
     let index = id.x + id.y * count.x * 64u + params.sizes.w;
     if index >= params.images.z {
         return;
@@ -399,6 +404,7 @@ fn walk_entry(
 // workgroup walking the slices on one core while the other idled.
 @compute @workgroup_size(8, 1, 1)
 fn cs_walk(@builtin(global_invocation_id) id: vec3<u32>) {
+    params = params_block;
     let g = group(params.groups.y + WALK_INDEX);
     let n = g.v.x & 0xffffu;
     let nodes = (g.v.x >> 16u) == 1u;
@@ -527,6 +533,7 @@ override COLLECT_NODES: u32 = 0u;
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_collect(@builtin(global_invocation_id) id: vec3<u32>) {
+    params = params_block;
     let v = params.sizes.y;
     if id.x >= v || id.y >= v || id.z >= params.slices {
         return;
