@@ -1039,6 +1039,89 @@ mod tests {
         }
     }
 
+    /// Parameter blocks (storage-buffer structs) are read where lavapipe reads them once for all
+    /// lanes: never by a fragment stage (the vertex stage hands them on as flat varyings,
+    /// shaders/fullscreen.wgsl), and in a compute entry point only by its first statement, the
+    /// copy into a private variable, before any branch or loop (passes::FULLSCREEN_PARAMS;
+    /// DEVELOPERS.md). A read anywhere else cost 0.6 ms per float in BIRSM's collection stage.
+    #[test]
+    fn parameter_blocks_are_read_once_for_all_lanes() {
+        use naga::{Expression, Handle, Statement};
+        // The functions a body calls, transitively.
+        fn calls(module: &naga::Module, block: &naga::Block, out: &mut Vec<Handle<naga::Function>>) {
+            for s in block.iter() {
+                match s {
+                    Statement::Call { function, .. } if !out.contains(function) => {
+                        out.push(*function);
+                        calls(module, &module.functions[*function].body, out);
+                    }
+                    Statement::Block(b) => calls(module, b, out),
+                    Statement::If { accept, reject, .. } => {
+                        calls(module, accept, out);
+                        calls(module, reject, out);
+                    }
+                    Statement::Loop { body, continuing, .. } => {
+                        calls(module, body, out);
+                        calls(module, continuing, out);
+                    }
+                    Statement::Switch { cases, .. } => cases.iter().for_each(|c| calls(module, &c.body, out)),
+                    _ => {}
+                }
+            }
+        }
+        for (label, source) in super::shader_modules() {
+            let module = naga::front::wgsl::parse_str(&source).unwrap();
+            let blocks: Vec<Handle<naga::GlobalVariable>> = module
+                .global_variables
+                .iter()
+                .filter(|(_, v)| {
+                    matches!(v.space, naga::AddressSpace::Storage { .. })
+                        && matches!(module.types[v.ty].inner, naga::TypeInner::Struct { .. })
+                })
+                .map(|(h, _)| h)
+                .collect();
+            let reads = |f: &naga::Function| {
+                f.expressions
+                    .iter()
+                    .filter(|(_, e)| matches!(e, Expression::GlobalVariable(g) if blocks.contains(g)))
+                    .count()
+            };
+            for entry in &module.entry_points {
+                let mut called = Vec::new();
+                calls(&module, &entry.function.body, &mut called);
+                let name = format!("{label} `{}`", entry.name);
+                // Vertex stages run three to a few thousand times a draw: read as they like.
+                if entry.stage == naga::ShaderStage::Vertex {
+                    continue;
+                }
+                for f in &called {
+                    assert_eq!(
+                        reads(&module.functions[*f]),
+                        0,
+                        "{name} calls a function that reads a parameter block"
+                    );
+                }
+                let own = reads(&entry.function);
+                match entry.stage {
+                    naga::ShaderStage::Fragment => assert_eq!(own, 0, "{name} reads a parameter block"),
+                    naga::ShaderStage::Compute if own > 0 => {
+                        assert_eq!(own, 1, "{name} reads its parameter block more than once");
+                        let first = entry.function.body.iter().find(|s| !matches!(s, Statement::Emit(_)));
+                        let copied = match first {
+                            Some(Statement::Store { value, .. }) => matches!(
+                                entry.function.expressions[*value],
+                                Expression::Load { pointer } if matches!(entry.function.expressions[pointer], Expression::GlobalVariable(g) if blocks.contains(&g))
+                            ),
+                            _ => false,
+                        };
+                        assert!(copied, "{name}: the first statement must copy the parameter block");
+                    }
+                    _ => {}
+                }
+            }
+        }
+    }
+
     /// The shared pieces are not dead weight: each is used by some module.
     #[test]
     fn all_modules_cover_every_pass_file() {

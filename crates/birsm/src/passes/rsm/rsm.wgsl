@@ -12,7 +12,31 @@
 // alpha-masked texels are cut out. Prepended: shaders/light.wgsl, shaders/scene_vertex.wgsl,
 // shaders/material.wgsl.
 
-@group(0) @binding(0) var<storage, read> light: Light;
+@group(0) @binding(0) var<storage, read> light_block: Light;
+
+// What the fragments read of the light reaches them as flat varyings beside the scene's vertex
+// (the fields of scene_vertex.wgsl's `VertexOut`, then the light's), copied into `light` by
+// `fs_main` (shaders/fullscreen.wgsl says why: lavapipe's fragment loads of a storage buffer).
+struct RsmVertexOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) @interpolate(flat) material: u32,
+    @location(3) uv: vec2<f32>,
+    @location(4) @interpolate(flat) position: vec4<f32>,
+    @location(5) @interpolate(flat) direction: vec4<f32>,
+    @location(6) @interpolate(flat) color: vec4<f32>,
+    @location(7) @interpolate(flat) spot: vec4<f32>,
+    @location(8) @interpolate(flat) shadow: vec4<f32>,
+    @location(9) @interpolate(flat) shadow2: vec4<f32>,
+};
+
+var<private> light: Light;
+
+fn rsm_vertex(o: VertexOut) -> RsmVertexOut {
+    let l = light_block;
+    return RsmVertexOut(o.clip, o.world, o.normal, o.material, o.uv, l.position, l.direction, l.color, l.spot, l.shadow, l.shadow2);
+}
 
 struct RsmOut {
     // xyz: world position; w: 1 where geometry was drawn.
@@ -23,8 +47,8 @@ struct RsmOut {
 };
 
 @vertex
-fn vs_main(v: VertexIn) -> VertexOut {
-    return scene_vertex(v, light.view_proj);
+fn vs_main(v: VertexIn) -> RsmVertexOut {
+    return rsm_vertex(scene_vertex(v, light_block.view_proj));
 }
 
 // A host renderer's vertex (birsm::gi `HostGeometry`): position and normal only; the draw's
@@ -35,12 +59,13 @@ struct HostVertexIn {
 };
 
 @vertex
-fn vs_host(v: HostVertexIn, @builtin(instance_index) draw: u32) -> VertexOut {
-    return scene_vertex(VertexIn(v.position, v.normal, draw, vec2<f32>(0.0)), light.view_proj);
+fn vs_host(v: HostVertexIn, @builtin(instance_index) draw: u32) -> RsmVertexOut {
+    return rsm_vertex(scene_vertex(VertexIn(v.position, v.normal, draw, vec2<f32>(0.0)), light_block.view_proj));
 }
 
 @fragment
-fn fs_main(v: VertexOut, @builtin(front_facing) front: bool) -> RsmOut {
+fn fs_main(v: RsmVertexOut, @builtin(front_facing) front: bool) -> RsmOut {
+    light = Light(mat4x4<f32>(), v.position, v.direction, v.color, v.spot, v.shadow, v.shadow2, vec4<f32>(), array<vec4<f32>, 5>());
     let colour = material_colour(v.material, v.uv);
     if material_cut(v.material, colour.a) {
         discard;
