@@ -348,6 +348,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
             };
             let techniques = if sweep == Sweep::Lights { 4 } else { 3 };
             let bar = indicatif::ProgressBar::new(((frames + 2) * techniques) as u64 * values.len() as u64);
+            let mut batches = Vec::new();
             for (label, n, at) in values {
                 let mut swept = scene.clone();
                 let mut b = BirsmSettings::default();
@@ -385,12 +386,41 @@ pub fn run(args: BenchArgs) -> Result<()> {
                     let lpv = RenderSettings { technique: Technique::Lpv, ..Default::default() };
                     rows.push(("lpv".to_string(), lpv, true));
                 }
-                let (mut r, t) = measure(&gpu, &swept, &rows, at, frames, &bar)?;
+                batches.push((label, swept, rows, at));
+            }
+            // Slices and transfers change only BIRSM's settings: all their rows run interleaved
+            // in one measurement, so that every value sees the same phases of a machine whose
+            // speed drifts (by up to 2× within minutes on the 2-core development machine). The
+            // lights and sizes change the scene or the frame: one measurement per value.
+            if matches!(sweep, Sweep::Slices | Sweep::Transfers) {
+                let labels: Vec<String> =
+                    batches.iter().flat_map(|(l, _, rows, _)| rows.iter().map(move |_| l.clone())).collect();
+                let rows: Vec<_> = batches.iter().flat_map(|(_, _, rows, _)| rows.iter().cloned()).collect();
+                let (mut r, t) = measure(&gpu, &scene, &rows, size, frames, &bar)?;
                 timestamps &= t;
+                for (row, label) in r.iter_mut().zip(labels) {
+                    row.sweep_value = Some(label);
+                }
+                // Each value's ratios against its own rsm row.
+                let rsm: Vec<_> = r
+                    .iter()
+                    .filter(|x| x.name == "rsm")
+                    .map(|x| (x.sweep_value.clone(), x.median_ms))
+                    .collect();
                 for row in &mut r {
-                    row.sweep_value = Some(label.clone());
+                    let own = rsm.iter().find(|(v, _)| *v == row.sweep_value).map(|(_, ms)| *ms);
+                    row.ratio_vs_rsm = own.map(|ms| ms / row.median_ms).unwrap_or(f64::NAN);
                 }
                 rows_out.extend(r);
+            } else {
+                for (label, swept, rows, at) in batches {
+                    let (mut r, t) = measure(&gpu, &swept, &rows, at, frames, &bar)?;
+                    timestamps &= t;
+                    for row in &mut r {
+                        row.sweep_value = Some(label.clone());
+                    }
+                    rows_out.extend(r);
+                }
             }
             bar.finish_and_clear();
         }
