@@ -61,7 +61,8 @@ impl LightingPass {
                     ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
                     count: None,
                 },
-                super::texture_entry(5, fragment),
+                // Also read by the vertex stage: view 0 as flat varyings (lighting.wgsl).
+                super::texture_entry(5, fragment | wgpu::ShaderStages::VERTEX),
                 super::params_entry(6, super::FULLSCREEN_PARAMS),
             ],
         });
