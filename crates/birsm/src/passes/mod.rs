@@ -368,7 +368,8 @@ pub(crate) fn scene_layout(
         label: Some(label),
         entries: &[
             params_entry(0, uniform_stages),
-            storage_entry(1, f),
+            // The materials: read by the vertex stage, handed on flat (shaders/scene_vertex.wgsl).
+            storage_entry(1, wgpu::ShaderStages::VERTEX),
             texture_entry_dim(2, f, wgpu::TextureViewDimension::D2Array, true),
             sampler_entry(3, f),
         ],

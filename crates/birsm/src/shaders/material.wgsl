@@ -16,10 +16,14 @@ override MATERIAL_TEXTURES: bool = true;
 @group(0) @binding(2) var base_colour: texture_2d_array<f32>;
 @group(0) @binding(3) var base_sampler: sampler;
 
-// Albedo (rgb, linear) and opacity (a) of material `id` at `uv`. Samples with implicit
+// A fragment's material, as the vertex stage read it (scene_vertex.wgsl `VertexOut`).
+fn fragment_material(v: VertexOut) -> Material {
+    return Material(v.albedo, v.texture);
+}
+
+// Albedo (rgb, linear) and opacity (a) of material `m` at `uv`. Samples with implicit
 // derivatives: call it in uniform control flow (at the top of a fragment shader).
-fn material_colour(id: u32, uv: vec2<f32>) -> vec4<f32> {
-    let m = materials[id];
+fn material_colour(m: Material, uv: vec2<f32>) -> vec4<f32> {
     if !MATERIAL_TEXTURES {
         return m.albedo;
     }
@@ -31,8 +35,8 @@ fn material_colour(id: u32, uv: vec2<f32>) -> vec4<f32> {
     return m.albedo * texel;
 }
 
-// Whether a fragment of material `id` with opacity `alpha` is cut out.
-fn material_cut(id: u32, alpha: f32) -> bool {
-    let cutoff = materials[id].texture.y;
+// Whether a fragment of material `m` with opacity `alpha` is cut out.
+fn material_cut(m: Material, alpha: f32) -> bool {
+    let cutoff = m.texture.y;
     return cutoff > 0.0 && alpha < cutoff;
 }

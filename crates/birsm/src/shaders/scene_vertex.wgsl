@@ -14,6 +14,10 @@ struct VertexOut {
     @location(1) normal: vec3<f32>,
     @location(2) @interpolate(flat) material: u32,
     @location(3) uv: vec2<f32>,
+    // The material (material.wgsl `Material`), read here and handed on flat: a fragment stage
+    // loads a storage buffer lane by lane on lavapipe (shaders/fullscreen.wgsl).
+    @location(4) @interpolate(flat) albedo: vec4<f32>,
+    @location(5) @interpolate(flat) texture: vec4<f32>,
 };
 
 fn scene_vertex(v: VertexIn, view_proj: mat4x4<f32>) -> VertexOut {
@@ -23,5 +27,8 @@ fn scene_vertex(v: VertexIn, view_proj: mat4x4<f32>) -> VertexOut {
     out.normal = v.normal;
     out.material = v.material;
     out.uv = v.uv;
+    let m = materials[v.material];
+    out.albedo = m.albedo;
+    out.texture = m.texture;
     return out;
 }

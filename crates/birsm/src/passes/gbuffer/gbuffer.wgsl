@@ -22,8 +22,9 @@ fn vs_main(v: VertexIn) -> VertexOut {
 
 @fragment
 fn fs_main(v: VertexOut, @builtin(front_facing) front: bool) -> GBufferOut {
-    let colour = material_colour(v.material, v.uv);
-    if material_cut(v.material, colour.a) {
+    let material = fragment_material(v);
+    let colour = material_colour(material, v.uv);
+    if material_cut(material, colour.a) {
         discard;
     }
     var out: GBufferOut;

@@ -15,7 +15,7 @@
 @group(0) @binding(0) var<storage, read> light_block: Light;
 
 // What the fragments read of the light reaches them as flat varyings beside the scene's vertex
-// (the fields of scene_vertex.wgsl's `VertexOut`, then the light's), copied into `light` by
+// (the fields of scene_vertex.wgsl's `VertexOut`, the light's, then the material's), copied into `light` by
 // `fs_main` (shaders/fullscreen.wgsl says why: lavapipe's fragment loads of a storage buffer).
 struct RsmVertexOut {
     @builtin(position) clip: vec4<f32>,
@@ -29,13 +29,29 @@ struct RsmVertexOut {
     @location(7) @interpolate(flat) spot: vec4<f32>,
     @location(8) @interpolate(flat) shadow: vec4<f32>,
     @location(9) @interpolate(flat) shadow2: vec4<f32>,
+    @location(10) @interpolate(flat) albedo: vec4<f32>,
+    @location(11) @interpolate(flat) texture: vec4<f32>,
 };
 
 var<private> light: Light;
 
 fn rsm_vertex(o: VertexOut) -> RsmVertexOut {
     let l = light_block;
-    return RsmVertexOut(o.clip, o.world, o.normal, o.material, o.uv, l.position, l.direction, l.color, l.spot, l.shadow, l.shadow2);
+    return RsmVertexOut(
+        o.clip,
+        o.world,
+        o.normal,
+        o.material,
+        o.uv,
+        l.position,
+        l.direction,
+        l.color,
+        l.spot,
+        l.shadow,
+        l.shadow2,
+        o.albedo,
+        o.texture,
+    );
 }
 
 struct RsmOut {
@@ -66,8 +82,9 @@ fn vs_host(v: HostVertexIn, @builtin(instance_index) draw: u32) -> RsmVertexOut 
 @fragment
 fn fs_main(v: RsmVertexOut, @builtin(front_facing) front: bool) -> RsmOut {
     light = Light(mat4x4<f32>(), v.position, v.direction, v.color, v.spot, v.shadow, v.shadow2, vec4<f32>(), array<vec4<f32>, 5>());
-    let colour = material_colour(v.material, v.uv);
-    if material_cut(v.material, colour.a) {
+    let material = Material(v.albedo, v.texture);
+    let colour = material_colour(material, v.uv);
+    if material_cut(material, colour.a) {
         discard;
     }
     let n = normalize(v.normal);
