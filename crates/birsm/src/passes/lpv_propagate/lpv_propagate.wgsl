@@ -33,6 +33,42 @@ fn direction(i: u32) -> vec3<i32> {
     }
 }
 
+fn neighbour(i: u32, c: vec3<i32>, n: i32, occlusion: bool, gv_side: f32, sum_r: ptr<function, vec4<f32>>, sum_g: ptr<function, vec4<f32>>, sum_b: ptr<function, vec4<f32>>) {
+    let d = direction(i);
+    let s = c - d;
+    if any(s < vec3<i32>(0)) || any(s >= vec3<i32>(n)) {
+        return;
+    }
+    let ir = textureLoad(light_in, s, 0);
+    let ig = textureLoad(light_in, s + vec3<i32>(n, 0, 0), 0);
+    let ib = textureLoad(light_in, s + vec3<i32>(2 * n, 0, 0), 0);
+    let dv = vec3<f32>(d);
+    var t = 1.0;
+    if occlusion {
+        // The face between s and c: geometry-volume coordinates s + ½ + ½d (cell centres at
+        // integers), texture coordinates (g + ½) / (n + 1): the 4 corners' mean.
+        let g = vec3<f32>(s) + 0.5 + 0.5 * dv;
+        let b = textureSampleLevel(geometry, geometry_sampler, (g + 0.5) / gv_side, 0.0);
+        t = 1.0 - clamp(sh_eval(b, dv), 0.0, 1.0);
+    }
+    for (var j = 0u; j < 6u; j++) {
+        let f = direction(j);
+        if all(f == -d) {
+            continue;
+        }
+        let fv = vec3<f32>(f);
+        let w = normalize(dv + 0.5 * fv);
+        var solid_angle = SIDE_FACE;
+        if all(f == d) {
+            solid_angle = FRONT_FACE;
+        }
+        let lobe = sh_lobe(fv) * (LPV_INV_PI * solid_angle * t);
+        *sum_r += lobe * max(sh_eval(ir, w), 0.0);
+        *sum_g += lobe * max(sh_eval(ig, w), 0.0);
+        *sum_b += lobe * max(sh_eval(ib, w), 0.0);
+    }
+}
+
 @compute @workgroup_size(4, 4, 4)
 fn cs_propagate(@builtin(global_invocation_id) id: vec3<u32>) {
     params = params_block;
@@ -46,41 +82,12 @@ fn cs_propagate(@builtin(global_invocation_id) id: vec3<u32>) {
     var sum_r = vec4<f32>(0.0);
     var sum_g = vec4<f32>(0.0);
     var sum_b = vec4<f32>(0.0);
-    for (var i = 0u; i < 6u; i++) {
-        let d = direction(i);
-        let s = c - d;
-        if any(s < vec3<i32>(0)) || any(s >= vec3<i32>(n)) {
-            continue;
-        }
-        let ir = textureLoad(light_in, s, 0);
-        let ig = textureLoad(light_in, s + vec3<i32>(n, 0, 0), 0);
-        let ib = textureLoad(light_in, s + vec3<i32>(2 * n, 0, 0), 0);
-        let dv = vec3<f32>(d);
-        var t = 1.0;
-        if occlusion {
-            // The face between s and c: geometry-volume coordinates s + ½ + ½d (cell centres at
-            // integers), texture coordinates (g + ½) / (n + 1): the 4 corners' mean.
-            let g = vec3<f32>(s) + 0.5 + 0.5 * dv;
-            let b = textureSampleLevel(geometry, geometry_sampler, (g + 0.5) / gv_side, 0.0);
-            t = 1.0 - clamp(sh_eval(b, dv), 0.0, 1.0);
-        }
-        for (var j = 0u; j < 6u; j++) {
-            let f = direction(j);
-            if all(f == -d) {
-                continue;
-            }
-            let fv = vec3<f32>(f);
-            let w = normalize(dv + 0.5 * fv);
-            var solid_angle = SIDE_FACE;
-            if all(f == d) {
-                solid_angle = FRONT_FACE;
-            }
-            let lobe = sh_lobe(fv) * (LPV_INV_PI * solid_angle * t);
-            sum_r += lobe * max(sh_eval(ir, w), 0.0);
-            sum_g += lobe * max(sh_eval(ig, w), 0.0);
-            sum_b += lobe * max(sh_eval(ib, w), 0.0);
-        }
-    }
+    neighbour(0u, c, n, occlusion, gv_side, &sum_r, &sum_g, &sum_b);
+    neighbour(1u, c, n, occlusion, gv_side, &sum_r, &sum_g, &sum_b);
+    neighbour(2u, c, n, occlusion, gv_side, &sum_r, &sum_g, &sum_b);
+    neighbour(3u, c, n, occlusion, gv_side, &sum_r, &sum_g, &sum_b);
+    neighbour(4u, c, n, occlusion, gv_side, &sum_r, &sum_g, &sum_b);
+    neighbour(5u, c, n, occlusion, gv_side, &sum_r, &sum_g, &sum_b);
     let o = vec3<i32>(n, 0, 0);
     textureStore(light_out, c, sum_r);
     textureStore(light_out, c + o, sum_g);
