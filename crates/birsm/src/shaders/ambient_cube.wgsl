@@ -54,3 +54,28 @@ fn cube_irradiance(atlas: texture_3d<f32>, s: sampler, p: vec3<f32>, n: vec3<f32
     }
     return e;
 }
+
+// Where the dominant axis's tricubic correction fades out: over the last CUBE_FADE of the gap
+// between the largest and the second-largest n_a² (reference.rs `CUBE_FADE`).
+const CUBE_FADE: f32 = 0.25;
+
+// The tricubic irradiance of normal n at p, in a straight line (in a fragment shader lavapipe's
+// texture reads cost more inside a loop than outside one): every axis of weight n_a² ≥
+// CUBE_MIN_WEIGHT read trilinearly, plus the dominant axis d's tricubic correction
+// n_d² · (C_d − T_d) times γ = clamp((n_d² − n_m²) / CUBE_FADE, 0, 1), n_m² the second-largest
+// weight. A face-on or tilted surface (γ = 1) reads its dominant face tricubically, as
+// `cube_irradiance`; where two axes weigh nearly the same the correction fades, so that the
+// image stays continuous where the dominant axis changes.
+fn cube_irradiance_straight(atlas: texture_3d<f32>, s: sampler, p: vec3<f32>, n: vec3<f32>, cube_pad: u32) -> vec3<f32> {
+    let on = n * n >= vec3<f32>(CUBE_MIN_WEIGHT);
+    let w = select(vec3<f32>(0.0), n * n, on);
+    let tx = select(0.0, 1.0, on.x) * cube_axis(atlas, s, p, 0u, n.x, cube_pad, false);
+    let ty = select(0.0, 1.0, on.y) * cube_axis(atlas, s, p, 1u, n.y, cube_pad, false);
+    let tz = select(0.0, 1.0, on.z) * cube_axis(atlas, s, p, 2u, n.z, cube_pad, false);
+    let d = select(select(2u, 1u, w.y >= w.z), 0u, w.x >= w.y && w.x >= w.z);
+    let second = max(min(w.x, w.y), min(max(w.x, w.y), w.z));
+    let gamma = clamp((w[d] - second) / CUBE_FADE, 0.0, 1.0);
+    let td = select(select(tz, ty, d == 1u), tx, d == 0u);
+    let cd = cube_axis(atlas, s, p, d, n[d], cube_pad, true);
+    return tx + ty + tz + gamma * (cd - td);
+}

@@ -805,6 +805,11 @@ pub fn ambient_cube(
 /// read all three axes (birsm_gather.wgsl).
 pub const CUBE_MIN_WEIGHT: f32 = 1e-3;
 
+/// With the cubic filter, the dominant axis's tricubic correction fades out over the last
+/// `CUBE_FADE` of the gap between the largest and the second-largest n_a²
+/// (shaders/ambient_cube.wgsl `cube_irradiance_straight`).
+pub const CUBE_FADE: f32 = 0.25;
+
 /// Step 5: indirect irradiance at world point `x` with unit normal `n` (thesis eq. 3.6): the
 /// families weighted by the [`Receiver`] weight or, with directional transfer, the ambient
 /// `cube` ([`ambient_cube`], required then) weighted n_a² by the sign of each n_a.
@@ -821,12 +826,32 @@ pub fn gather(
     let p = volume.normalize(x) + n * (settings.lookup_offset / settings.slices as f32);
     if settings.directional {
         let cube = cube.expect("the ambient cube, with directional transfer");
-        let mut e = Vec3::ZERO;
-        for a in 0..3 {
+        let face = |a: usize| &cube[2 * a + (n[a] < 0.0) as usize];
+        let w = Vec3::from_array(std::array::from_fn(|a| {
             if n[a] * n[a] >= CUBE_MIN_WEIGHT {
-                let l = cube[2 * a + (n[a] < 0.0) as usize].read(settings.filter, p.x, p.y, p.z);
-                e += Vec3::new(l[0], l[1], l[2]) * (n[a] * n[a]);
+                n[a] * n[a]
+            } else {
+                0.0
             }
+        }));
+        let read =
+            |a: usize, filter| Vec3::from_slice(&face(a).read(filter, p.x, p.y, p.z)[..3]) * (n[a] * n[a]);
+        let trilinear: [Vec3; 3] =
+            std::array::from_fn(|a| if w[a] > 0.0 { read(a, VolumeFilter::Trilinear) } else { Vec3::ZERO });
+        let mut e = trilinear[0] + trilinear[1] + trilinear[2];
+        if settings.filter == VolumeFilter::Cubic {
+            // birsm_gather.wgsl `cube_irradiance_straight`: the dominant axis's tricubic
+            // correction, faded out where the second-largest weight comes near it.
+            let d = if w.x >= w.y && w.x >= w.z {
+                0
+            } else if w.y >= w.z {
+                1
+            } else {
+                2
+            };
+            let second = w.x.min(w.y).max(w.x.max(w.y).min(w.z));
+            let gamma = ((w[d] - second) / CUBE_FADE).clamp(0.0, 1.0);
+            e += gamma * (read(d, VolumeFilter::Cubic) - trilinear[d]);
         }
         return e;
     }

@@ -263,7 +263,12 @@ fn shade_cube(r: Receiver, cubic: bool) -> vec4<f32> {
         return vec4<f32>(0.0);
     }
     let p = in_front(r.p, r.n, params.lookup_offset, textureDimensions(cube_atlas).x);
-    let e = cube_irradiance(cube_atlas, volume_sampler, p, r.n, params.cube_pad, cubic);
+    var e: vec3<f32>;
+    if cubic {
+        e = cube_irradiance_straight(cube_atlas, volume_sampler, p, r.n, params.cube_pad);
+    } else {
+        e = cube_irradiance(cube_atlas, volume_sampler, p, r.n, params.cube_pad, false);
+    }
     return vec4<f32>(r.reflectance * e, 1.0);
 }
 
