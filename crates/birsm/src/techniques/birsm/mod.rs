@@ -95,7 +95,10 @@ pub enum VolumeFilter {
     /// Tricubic B-spline: continuous first and second derivatives, so no bands. It smooths as
     /// well as interpolates (a texel's value is spread over ±2 texels with weights 1/6, 2/3,
     /// 1/6 at the texel centres); read with eight trilinear fetches per volume (Sigg & Hadwiger,
-    /// "Fast third-order texture filtering", GPU Gems 2, ch. 20). The default.
+    /// "Fast third-order texture filtering", GPU Gems 2, ch. 20). With directional transfer the
+    /// ambient cube's dominant axis is read so, its other axes trilinearly (the tricubic part
+    /// fading out where two axes weigh nearly the same; shaders/ambient_cube.wgsl
+    /// `cube_irradiance_straight`). The default.
     #[default]
     Cubic,
 }

@@ -9,7 +9,9 @@
 //   volume converted to irradiance by the family's scale (1 / (texel area · RSM flux scale)).
 // - Ambient cube (`fs_cube_*`; with directional transfer): group 1 holds the irradiance of the
 //   six axis normals +X, -X, +Y, -Y, +Z, -Z (techniques/birsm/birsm_cube), and E = Σ_a n_a² · E_{sign(n_a)·a}(p):
-//   one to three reads of one atlas texture (shaders/ambient_cube.wgsl).
+//   reads of one atlas texture (shaders/ambient_cube.wgsl); with the cubic filter every axis
+//   trilinearly and the dominant one's tricubic correction, in a straight line
+//   (`cube_irradiance_straight`).
 // Golden model: techniques/birsm/reference.rs `gather`.
 // Prepended: shaders/fullscreen.wgsl, shaders/cubic.wgsl, shaders/ambient_cube.wgsl.
 
