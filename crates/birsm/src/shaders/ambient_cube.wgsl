@@ -39,18 +39,19 @@ fn cube_axis(atlas: texture_3d<f32>, s: sampler, p: vec3<f32>, a: u32, na: f32, 
     return na * na * textureSampleLevel(atlas, s, c, 0.0).rgb;
 }
 
-// The irradiance of normal n at normalized position p: the axes of weight n_a² ≥
+// The trilinear irradiance of normal n at normalized position p: the axes of weight n_a² ≥
 // CUBE_MIN_WEIGHT, read in a loop that runs as many times as a pixel has such axes. (Lavapipe
 // runs both sides of every branch, so a branch per axis would read all three; it leaves a loop
-// when no lane is left in it, so pixels on axis-aligned faces read one.)
-fn cube_irradiance(atlas: texture_3d<f32>, s: sampler, p: vec3<f32>, n: vec3<f32>, cube_pad: u32, cubic: bool) -> vec3<f32> {
+// when no lane is left in it, so pixels on axis-aligned faces read one.) The cubic filter reads
+// in `cube_irradiance_straight`.
+fn cube_irradiance(atlas: texture_3d<f32>, s: sampler, p: vec3<f32>, n: vec3<f32>, cube_pad: u32) -> vec3<f32> {
     var left = n * n >= vec3<f32>(CUBE_MIN_WEIGHT);
     let count = u32(left.x) + u32(left.y) + u32(left.z);
     var e = vec3<f32>(0.0);
     for (var i = 0u; i < count; i++) {
         let a = select(select(2u, 1u, left.y), 0u, left.x);
         left[a] = false;
-        e += cube_axis(atlas, s, p, a, n[a], cube_pad, cubic);
+        e += cube_axis(atlas, s, p, a, n[a], cube_pad, false);
     }
     return e;
 }
@@ -63,9 +64,9 @@ const CUBE_FADE: f32 = 0.25;
 // texture reads cost more inside a loop than outside one): every axis of weight n_a² ≥
 // CUBE_MIN_WEIGHT read trilinearly, plus the dominant axis d's tricubic correction
 // n_d² · (C_d − T_d) times γ = clamp((n_d² − n_m²) / CUBE_FADE, 0, 1), n_m² the second-largest
-// weight. A face-on or tilted surface (γ = 1) reads its dominant face tricubically, as
-// `cube_irradiance`; where two axes weigh nearly the same the correction fades, so that the
-// image stays continuous where the dominant axis changes.
+// weight. A face-on surface reads its dominant face tricubically, and a tilted one too (γ = 1)
+// with its other faces trilinear; where two axes weigh nearly the same the correction fades, so
+// that the image stays continuous where the dominant axis changes.
 fn cube_irradiance_straight(atlas: texture_3d<f32>, s: sampler, p: vec3<f32>, n: vec3<f32>, cube_pad: u32) -> vec3<f32> {
     let on = n * n >= vec3<f32>(CUBE_MIN_WEIGHT);
     let w = select(vec3<f32>(0.0), n * n, on);

@@ -12,7 +12,6 @@ struct VertexOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) world: vec3<f32>,
     @location(1) normal: vec3<f32>,
-    @location(2) @interpolate(flat) material: u32,
     @location(3) uv: vec2<f32>,
     // The material (material.wgsl `Material`), read here and handed on flat: a fragment stage
     // loads a storage buffer lane by lane on lavapipe (shaders/fullscreen.wgsl).
@@ -25,7 +24,6 @@ fn scene_vertex(v: VertexIn, view_proj: mat4x4<f32>) -> VertexOut {
     out.clip = view_proj * vec4<f32>(v.position, 1.0);
     out.world = v.position;
     out.normal = v.normal;
-    out.material = v.material;
     out.uv = v.uv;
     let m = materials[v.material];
     out.albedo = m.albedo;

@@ -840,7 +840,7 @@ pub fn gather(
             std::array::from_fn(|a| if w[a] > 0.0 { read(a, VolumeFilter::Trilinear) } else { Vec3::ZERO });
         let mut e = trilinear[0] + trilinear[1] + trilinear[2];
         if settings.filter == VolumeFilter::Cubic {
-            // birsm_gather.wgsl `cube_irradiance_straight`: the dominant axis's tricubic
+            // shaders/ambient_cube.wgsl `cube_irradiance_straight`: the dominant axis's tricubic
             // correction, faded out where the second-largest weight comes near it.
             let d = if w.x >= w.y && w.x >= w.z {
                 0

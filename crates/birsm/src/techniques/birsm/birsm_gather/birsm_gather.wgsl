@@ -269,7 +269,7 @@ fn shade_cube(r: Receiver, cubic: bool) -> vec4<f32> {
     if cubic {
         e = cube_irradiance_straight(cube_atlas, volume_sampler, p, r.n, params.cube_pad);
     } else {
-        e = cube_irradiance(cube_atlas, volume_sampler, p, r.n, params.cube_pad, false);
+        e = cube_irradiance(cube_atlas, volume_sampler, p, r.n, params.cube_pad);
     }
     return vec4<f32>(r.reflectance * e, 1.0);
 }

@@ -50,7 +50,7 @@ fn cs_reflect(@builtin(global_invocation_id) id: vec3<u32>) {
         let p = (position.xyz - params.volume_min.xyz) * params.volume_inv_size.xyz;
         let n = textureLoad(surfel_normal, texel, 0, 0).xyz;
         let at = in_front(p, n, params.lookup_offset, textureDimensions(cube_atlas).x);
-        let e = cube_irradiance(cube_atlas, cube_sampler, at, n, params.cube_pad, false);
+        let e = cube_irradiance(cube_atlas, cube_sampler, at, n, params.cube_pad);
         flux = textureLoad(surfel_reflectance, texel, 0, 0).rgb * e * params.scale.x;
     }
     textureStore(surfel_flux, texel, 0, vec4<f32>(flux, 0.0));
