@@ -335,27 +335,33 @@ fn fs_upsample(in: GatherIn) -> @location(0) vec4<f32> {
     let inv_footprint = 1.0 / max(params.camera.w * distance(params.camera.xyz, x), 1e-6);
     let low = vec2<i32>(textureDimensions(half_irradiance));
     // Per axis: pixel 2i takes samples i - 1 and i (weights 1/4, 3/4), pixel 2i + 1 samples i
-    // and i + 1 (3/4, 1/4).
+    // and i + 1 (3/4, 1/4). The four samples are read in a straight line and weighed as one
+    // vector (lanes: samples (0, 0), (1, 0), (0, 1), (1, 1)): 3–5 ms less than a loop over them
+    // here (docs/birsm.md "What the light costs", item 27), the same sums.
     let odd = (pixel & vec2<i32>(1)) == vec2<i32>(1);
     let first = (pixel - 1) >> vec2<u32>(1u);
     let w0 = select(vec2<f32>(0.25), vec2<f32>(0.75), odd);
-    var sum = vec3<f32>(0.0);
-    var weight = 0.0;
-    for (var k = 0; k < 4; k++) {
-        let o = vec2<i32>(k & 1, k >> 1u);
-        let s = clamp(first + o, vec2<i32>(0), low - 1);
-        let wx = select(w0.x, 1.0 - w0.x, o.x == 1);
-        let wy = select(w0.y, 1.0 - w0.y, o.y == 1);
-        let e = textureLoad(half_irradiance, s, 0);
-        let plane = textureLoad(half_plane, s, 0);
-        let d = (dot(plane.xyz, x) - plane.w) * inv_footprint;
-        let c = max(dot(n, plane.xyz), 0.0);
-        let c2 = c * c;
-        let c4 = c2 * c2;
-        let w = wx * wy * e.a * (exp(-d * d) * c4 * c4 + UPSAMPLE_FLOOR);
-        sum += w * e.rgb;
-        weight += w;
-    }
+    let s0 = clamp(first, vec2<i32>(0), low - 1);
+    let s1 = clamp(first + 1, vec2<i32>(0), low - 1);
+    let e0 = textureLoad(half_irradiance, s0, 0);
+    let e1 = textureLoad(half_irradiance, vec2<i32>(s1.x, s0.y), 0);
+    let e2 = textureLoad(half_irradiance, vec2<i32>(s0.x, s1.y), 0);
+    let e3 = textureLoad(half_irradiance, s1, 0);
+    let p0 = textureLoad(half_plane, s0, 0);
+    let p1 = textureLoad(half_plane, vec2<i32>(s1.x, s0.y), 0);
+    let p2 = textureLoad(half_plane, vec2<i32>(s0.x, s1.y), 0);
+    let p3 = textureLoad(half_plane, s1, 0);
+    let wx = vec4<f32>(w0.x, 1.0 - w0.x, w0.x, 1.0 - w0.x);
+    let wy = vec4<f32>(w0.y, w0.y, 1.0 - w0.y, 1.0 - w0.y);
+    let on_geometry = vec4<f32>(e0.a, e1.a, e2.a, e3.a);
+    let d = (vec4<f32>(dot(p0.xyz, x), dot(p1.xyz, x), dot(p2.xyz, x), dot(p3.xyz, x))
+        - vec4<f32>(p0.w, p1.w, p2.w, p3.w)) * inv_footprint;
+    let c = max(vec4<f32>(dot(n, p0.xyz), dot(n, p1.xyz), dot(n, p2.xyz), dot(n, p3.xyz)), vec4<f32>(0.0));
+    let c2 = c * c;
+    let c4 = c2 * c2;
+    let w = wx * wy * on_geometry * (exp(-d * d) * c4 * c4 + UPSAMPLE_FLOOR);
+    let sum = w.x * e0.rgb + w.y * e1.rgb + w.z * e2.rgb + w.w * e3.rgb;
+    let weight = w.x + w.y + w.z + w.w;
     let albedo = textureLoad(gbuffer_albedo, pixel, 0).rgb;
     return vec4<f32>(albedo * INV_PI * mask * sum / max(weight, 1e-20), 1.0);
 }
