@@ -28,13 +28,14 @@ fn in_front(p: vec3<f32>, n: vec3<f32>, offset: f32, cells: u32) -> vec3<f32> {
     return p + n * (offset / f32(cells));
 }
 
-// The ambient cube's irradiance along axis a: normal component na, squared weight; tricubic
-// (`cubic`) or trilinear, through the trilinear sampler `s`.
-fn cube_axis(atlas: texture_3d<f32>, s: sampler, p: vec3<f32>, a: u32, na: f32, cube_pad: u32, cubic: bool) -> vec3<f32> {
+// The ambient cube's irradiance along axis a: normal component na, squared weight; trilinear,
+// through the trilinear sampler `s`, or (`across`) the B-spline across a and linear along it
+// (`sample_cubic_across`, for the dominant axis of `cube_irradiance_straight`).
+fn cube_axis(atlas: texture_3d<f32>, s: sampler, p: vec3<f32>, a: u32, na: f32, cube_pad: u32, across: bool) -> vec3<f32> {
     let dims = vec3<f32>(textureDimensions(atlas));
     let c = cube_coord(p, 2u * a + select(0u, 1u, na < 0.0), dims, cube_pad);
-    if cubic {
-        return na * na * sample_tricubic(atlas, s, cubic_taps(c, dims));
+    if across {
+        return na * na * sample_cubic_across(atlas, s, c, cubic_taps(c, dims), a);
     }
     return na * na * textureSampleLevel(atlas, s, c, 0.0).rgb;
 }
@@ -60,13 +61,18 @@ fn cube_irradiance(atlas: texture_3d<f32>, s: sampler, p: vec3<f32>, n: vec3<f32
 // between the largest and the second-largest n_a² (reference.rs `CUBE_FADE`).
 const CUBE_FADE: f32 = 0.25;
 
-// The tricubic irradiance of normal n at p, in a straight line (in a fragment shader lavapipe's
-// texture reads cost more inside a loop than outside one): every axis of weight n_a² ≥
-// CUBE_MIN_WEIGHT read trilinearly, plus the dominant axis d's tricubic correction
+// The cubic filter's irradiance of normal n at p, in a straight line (in a fragment shader
+// lavapipe's texture reads cost more inside a loop than outside one): every axis of weight
+// n_a² ≥ CUBE_MIN_WEIGHT read trilinearly, plus the dominant axis d's correction
 // n_d² · (C_d − T_d) times γ = clamp((n_d² − n_m²) / CUBE_FADE, 0, 1), n_m² the second-largest
-// weight. A face-on surface reads its dominant face tricubically, and a tilted one too (γ = 1)
-// with its other faces trilinear; where two axes weigh nearly the same the correction fades, so
-// that the image stays continuous where the dominant axis changes.
+// weight. C_d is the B-spline across d and linear along it: a surface facing d lies in the
+// plane of the other two axes, where the B-spline leaves no bands, and along its normal the
+// linear read reaches one cell, not two: one cell in front of the surface
+// (`BirsmSettings::lookup_offset`) it takes nothing from the cells wholly behind it, where the
+// B-spline took up to 1/24. And it costs four fetches, not eight (docs/birsm.md "What the light costs", item 28). A face-on surface reads its
+// dominant face so, and a tilted one too (γ = 1) with its other faces trilinear; where two
+// axes weigh nearly the same the correction fades, so that the image stays continuous where
+// the dominant axis changes.
 fn cube_irradiance_straight(atlas: texture_3d<f32>, s: sampler, p: vec3<f32>, n: vec3<f32>, cube_pad: u32) -> vec3<f32> {
     let on = n * n >= vec3<f32>(CUBE_MIN_WEIGHT);
     let w = select(vec3<f32>(0.0), n * n, on);

@@ -53,3 +53,27 @@ fn sample_tricubic(volume: texture_3d<f32>, s: sampler, t: CubicTaps) -> vec3<f3
     }
     return sum;
 }
+
+// The B-spline of `volume`'s rgb across axis `a` and linear along it, at volume coordinate c
+// with the taps `t` of c: four trilinear fetches, each at c's own coordinate along a (the
+// sampler interpolates linearly there) and at the taps along the two other axes. Golden model:
+// techniques/birsm/reference.rs `FamilyVolume::cubic_across`.
+fn sample_cubic_across(volume: texture_3d<f32>, s: sampler, c: vec3<f32>, t: CubicTaps, a: u32) -> vec3<f32> {
+    let along = vec3<bool>(a == 0u, a == 1u, a == 2u);
+    let at0 = select(t.at0, c, along);
+    let at1 = select(t.at1, c, along);
+    let g0 = select(t.g0, vec3<f32>(1.0), along);
+    let g1 = select(t.g1, vec3<f32>(0.0), along);
+    // u, v: the two axes other than a.
+    let u = select(0u, 1u, a == 0u);
+    let v = select(2u, 1u, a == 2u);
+    var sum = vec3<f32>(0.0);
+    for (var i = 0u; i < 4u; i++) {
+        var at = c;
+        at[u] = select(at0[u], at1[u], (i & 1u) != 0u);
+        at[v] = select(at0[v], at1[v], (i & 2u) != 0u);
+        let w = select(g0[u], g1[u], (i & 1u) != 0u) * select(g0[v], g1[v], (i & 2u) != 0u);
+        sum += w * textureSampleLevel(volume, s, at, 0.0).rgb;
+    }
+    return sum;
+}

@@ -432,6 +432,13 @@ impl FamilyVolume {
         tricubic(&self.texels, self.dims(), [u, v, w])
     }
 
+    /// The B-spline across axis `along` (0, 1, 2 for u, v, w) and linear along it, at (u, v, w)
+    /// with clamp-to-edge: the ambient cube's dominant-axis read (shaders/cubic.wgsl
+    /// `sample_cubic_across`, four trilinear fetches; this is the exact sum).
+    pub fn cubic_across(&self, along: usize, u: f32, v: f32, w: f32) -> [f32; 4] {
+        cubic_across(&self.texels, self.dims(), [u, v, w], along)
+    }
+
     /// A read with `filter`.
     pub fn read(&self, filter: VolumeFilter, u: f32, v: f32, w: f32) -> [f32; 4] {
         match filter {
@@ -450,6 +457,35 @@ fn tricubic(texels: &[[f32; 4]], dims: [i32; 3], c: [f32; 3]) -> [f32; 4] {
         let t = texels[(idx[2] * dims[1] as usize + idx[1]) * dims[0] as usize + idx[0]];
         for i in 0..4 {
             out[i] += weight * t[i];
+        }
+    }
+    out
+}
+
+/// B-spline across axis `along`, linear along it: per axis other than `along` the texels
+/// i−1..i+2 with [`bspline_weights`], along it i and i+1 with 1 − f and f; clamp-to-edge.
+fn cubic_across(texels: &[[f32; 4]], dims: [i32; 3], c: [f32; 3], along: usize) -> [f32; 4] {
+    let pos: [f32; 3] = std::array::from_fn(|i| c[i] * dims[i] as f32 - 0.5);
+    let base: [i32; 3] = pos.map(|p| p.floor() as i32);
+    let taps: [Vec<(i32, f32)>; 3] = std::array::from_fn(|i| {
+        let f = pos[i] - base[i] as f32;
+        if i == along {
+            vec![(base[i], 1.0 - f), (base[i] + 1, f)]
+        } else {
+            (0..4).map(|k| (base[i] - 1 + k, bspline_weights(f)[k as usize])).collect()
+        }
+    });
+    let mut out = [0.0; 4];
+    for &(x, wx) in &taps[0] {
+        for &(y, wy) in &taps[1] {
+            for &(z, wz) in &taps[2] {
+                let idx = [x, y, z].map(|t| t.max(0) as usize);
+                let idx: [usize; 3] = std::array::from_fn(|i| idx[i].min(dims[i] as usize - 1));
+                let t = texels[(idx[2] * dims[1] as usize + idx[1]) * dims[0] as usize + idx[0]];
+                for i in 0..4 {
+                    out[i] += wx * wy * wz * t[i];
+                }
+            }
         }
     }
     out
@@ -805,7 +841,7 @@ pub fn ambient_cube(
 /// read all three axes (birsm_gather.wgsl).
 pub const CUBE_MIN_WEIGHT: f32 = 1e-3;
 
-/// With the cubic filter, the dominant axis's tricubic correction fades out over the last
+/// With the cubic filter, the dominant axis's cubic correction fades out over the last
 /// `CUBE_FADE` of the gap between the largest and the second-largest n_a²
 /// (shaders/ambient_cube.wgsl `cube_irradiance_straight`).
 pub const CUBE_FADE: f32 = 0.25;
@@ -834,14 +870,13 @@ pub fn gather(
                 0.0
             }
         }));
-        let read =
-            |a: usize, filter| Vec3::from_slice(&face(a).read(filter, p.x, p.y, p.z)[..3]) * (n[a] * n[a]);
-        let trilinear: [Vec3; 3] =
-            std::array::from_fn(|a| if w[a] > 0.0 { read(a, VolumeFilter::Trilinear) } else { Vec3::ZERO });
+        let read = |a: usize| Vec3::from_slice(&face(a).trilinear(p.x, p.y, p.z)[..3]) * (n[a] * n[a]);
+        let trilinear: [Vec3; 3] = std::array::from_fn(|a| if w[a] > 0.0 { read(a) } else { Vec3::ZERO });
         let mut e = trilinear[0] + trilinear[1] + trilinear[2];
         if settings.filter == VolumeFilter::Cubic {
-            // shaders/ambient_cube.wgsl `cube_irradiance_straight`: the dominant axis's tricubic
-            // correction, faded out where the second-largest weight comes near it.
+            // shaders/ambient_cube.wgsl `cube_irradiance_straight`: the dominant axis's correction
+            // (the B-spline across it, linear along it), faded out where the second-largest
+            // weight comes near it.
             let d = if w.x >= w.y && w.x >= w.z {
                 0
             } else if w.y >= w.z {
@@ -851,7 +886,8 @@ pub fn gather(
             };
             let second = w.x.min(w.y).max(w.x.max(w.y).min(w.z));
             let gamma = ((w[d] - second) / CUBE_FADE).clamp(0.0, 1.0);
-            e += gamma * (read(d, VolumeFilter::Cubic) - trilinear[d]);
+            let across = Vec3::from_slice(&face(d).cubic_across(d, p.x, p.y, p.z)[..3]) * (n[d] * n[d]);
+            e += gamma * (across - trilinear[d]);
         }
         return e;
     }
@@ -962,6 +998,43 @@ mod tests {
         let cub = kink(&|u| spike.tricubic(u, v, v)[0]);
         assert!(tri > 100.0, "trilinear kinks at the texel centre ({tri})");
         assert!(cub < 1.5, "the cubic bends smoothly there ({cub})");
+    }
+
+    /// The ambient cube's dominant-axis read: the B-spline across the axis (smooth there, a
+    /// constant along the axis gives the tricubic read), linear along it (a kink at the texel
+    /// centres, and nothing from beyond the two nearest texels).
+    #[test]
+    fn the_read_across_an_axis_is_cubic_across_and_linear_along_it() {
+        let res = 8usize;
+        let volume = |f: &dyn Fn(usize, usize, usize) -> f32| FamilyVolume {
+            resolution: res,
+            slices: res,
+            texels: (0..res * res * res)
+                .map(|i| [f(i % res, (i / res) % res, i / (res * res)), 1.0, 0.0, 0.0])
+                .collect(),
+            moments: Vec::new(),
+        };
+        // Varying across z only (x and y): the same as the tricubic read for along = 2.
+        let bumpy = volume(&|x, y, _| ((x * 7 + y * 3) % 5) as f32);
+        for (u, v, w) in [(0.3, 0.41, 0.5), (0.66, 0.2, 0.9), (0.05, 0.95, 0.5)] {
+            let (a, b) = (bumpy.cubic_across(2, u, v, w), bumpy.tricubic(u, v, w));
+            assert!((a[0] - b[0]).abs() < 1e-4 && (a[1] - 1.0).abs() < 1e-5, "{a:?} vs {b:?}");
+        }
+        // One bright texel at (4, 4, 4): across the axis (x, along = 2) smooth, along it (z)
+        // linear: a kink at the texel centre, and zero two texels away.
+        let mut spike = volume(&|_, _, _| 0.0);
+        spike.texels[(4 * res + 4) * res + 4] = [1.0; 4];
+        let c = 4.5 / res as f32;
+        let h = 0.02 / res as f32;
+        let kink = |read: &dyn Fn(f32) -> f32| {
+            let d2 = |t: f32| (read(t + h) - 2.0 * read(t) + read(t - h)) / (h * h);
+            d2(c).abs() / d2(c + 0.1 / res as f32).abs().max(1e-6)
+        };
+        assert!(kink(&|t| spike.cubic_across(2, t, c, c)[0]) < 1.5, "smooth across the axis");
+        let along = |t: f32| spike.cubic_across(2, c, c, t)[0];
+        assert!(kink(&along) > 100.0, "linear along the axis");
+        assert_eq!(along(5.5 / res as f32), 0.0, "nothing from beyond the nearest texels");
+        assert!(spike.tricubic(c, c, 5.5 / res as f32)[0] > 0.0, "where the B-spline reaches");
     }
 
     /// Injecting at [`super::super::injection_level`] gives the slice levels and the light
