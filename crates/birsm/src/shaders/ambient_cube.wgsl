@@ -57,7 +57,7 @@ fn cube_irradiance(atlas: texture_3d<f32>, s: sampler, p: vec3<f32>, n: vec3<f32
     return e;
 }
 
-// Where the dominant axis's tricubic correction fades out: over the last CUBE_FADE of the gap
+// Where the dominant axis's cubic correction fades out: over the last CUBE_FADE of the gap
 // between the largest and the second-largest n_a² (reference.rs `CUBE_FADE`).
 const CUBE_FADE: f32 = 0.25;
 

@@ -96,9 +96,10 @@ pub enum VolumeFilter {
     /// well as interpolates (a texel's value is spread over ±2 texels with weights 1/6, 2/3,
     /// 1/6 at the texel centres); read with eight trilinear fetches per volume (Sigg & Hadwiger,
     /// "Fast third-order texture filtering", GPU Gems 2, ch. 20). With directional transfer the
-    /// ambient cube's dominant axis is read so, its other axes trilinearly (the tricubic part
-    /// fading out where two axes weigh nearly the same; shaders/ambient_cube.wgsl
-    /// `cube_irradiance_straight`). The default.
+    /// ambient cube's dominant axis is read with the B-spline across the axis and linearly along
+    /// it (four fetches; along a surface's normal nothing from behind it), its other axes
+    /// trilinearly (the cubic part fading out where two axes weigh nearly the same;
+    /// shaders/ambient_cube.wgsl `cube_irradiance_straight`). The default.
     #[default]
     Cubic,
 }

@@ -10,8 +10,8 @@
 // - Ambient cube (`fs_cube_*`; with directional transfer): group 1 holds the irradiance of the
 //   six axis normals +X, -X, +Y, -Y, +Z, -Z (techniques/birsm/birsm_cube), and E = Σ_a n_a² · E_{sign(n_a)·a}(p):
 //   reads of one atlas texture (shaders/ambient_cube.wgsl); with the cubic filter every axis
-//   trilinearly and the dominant one's tricubic correction, in a straight line
-//   (`cube_irradiance_straight`).
+//   trilinearly and the dominant one's correction to the B-spline across it (linear along it),
+//   in a straight line (`cube_irradiance_straight`).
 // Golden model: techniques/birsm/reference.rs `gather`.
 // Prepended: shaders/fullscreen.wgsl, shaders/cubic.wgsl, shaders/ambient_cube.wgsl.
 
