@@ -69,10 +69,10 @@ const CUBE_FADE: f32 = 0.25;
 // plane of the other two axes, where the B-spline leaves no bands, and along its normal the
 // linear read reaches one cell, not two: one cell in front of the surface
 // (`BirsmSettings::lookup_offset`) it takes nothing from the cells wholly behind it, where the
-// B-spline took up to 1/24. And it costs four fetches, not eight (docs/birsm.md "What the light costs", item 28). A face-on surface reads its
-// dominant face so, and a tilted one too (γ = 1) with its other faces trilinear; where two
-// axes weigh nearly the same the correction fades, so that the image stays continuous where
-// the dominant axis changes.
+// B-spline took up to 1/24. And it costs four fetches, not eight (docs/birsm.md "What the
+// light costs", item 28). A face-on surface reads its dominant face so, and a tilted one too
+// (γ = 1) with its other faces trilinear; where two axes weigh nearly the same the correction
+// fades, so that the image stays continuous where the dominant axis changes.
 fn cube_irradiance_straight(atlas: texture_3d<f32>, s: sampler, p: vec3<f32>, n: vec3<f32>, cube_pad: u32) -> vec3<f32> {
     let on = n * n >= vec3<f32>(CUBE_MIN_WEIGHT);
     let w = select(vec3<f32>(0.0), n * n, on);

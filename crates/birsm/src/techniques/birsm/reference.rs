@@ -1014,7 +1014,7 @@ mod tests {
                 .collect(),
             moments: Vec::new(),
         };
-        // Varying across z only (x and y): the same as the tricubic read for along = 2.
+        // Constant along z (varying in x and y): the same as the tricubic read for along = 2.
         let bumpy = volume(&|x, y, _| ((x * 7 + y * 3) % 5) as f32);
         for (u, v, w) in [(0.3, 0.41, 0.5), (0.66, 0.2, 0.9), (0.05, 0.95, 0.5)] {
             let (a, b) = (bumpy.cubic_across(2, u, v, w), bumpy.tricubic(u, v, w));
