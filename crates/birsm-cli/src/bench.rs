@@ -112,6 +112,9 @@ struct Row {
     p95_ms: f64,
     fps: f64,
     ratio_vs_rsm: f64,
+    /// Median over the frames of the technique's own passes' sum (every pass but
+    /// [`SHARED_PASSES`]), ms; `None` without per-pass times.
+    gi_ms: Option<f64>,
     /// Median GPU ms per pass (empty without timestamps); passes a row skips are absent.
     passes_ms: BTreeMap<String, f64>,
     /// Sweep parameter value, when sweeping.
@@ -223,6 +226,8 @@ fn table_rows() -> Vec<(&'static str, RenderSettings, bool)> {
 
 struct Measured {
     wall: Vec<f64>,
+    /// Per frame, the sum of the passes not in [`SHARED_PASSES`].
+    gi: Vec<f64>,
     passes: BTreeMap<&'static str, Vec<f64>>,
 }
 
@@ -244,7 +249,7 @@ fn measure(
         let mode = birsm::timing::TimingMode::best_for(&gpu.device, &gpu.info);
         timestamps &= o.renderer.set_timing(Some(mode)) && mode == birsm::timing::TimingMode::Gpu;
         cpu_passes |= mode == birsm::timing::TimingMode::CpuPerPass;
-        state.push((o, Measured { wall: vec![], passes: BTreeMap::new() }));
+        state.push((o, Measured { wall: vec![], gi: vec![], passes: BTreeMap::new() }));
     }
     for i in 0..frames + 2 {
         for ((_, _, moving), (frame, m)) in rows.iter().zip(state.iter_mut()) {
@@ -259,6 +264,7 @@ fn measure(
             if i >= 2 {
                 m.wall.push(ms);
                 if let Some(times) = frame.renderer.last_frame_pass_times()? {
+                    m.gi.push(times.iter().filter(|(p, _)| !SHARED_PASSES.contains(p)).map(|(_, t)| t).sum());
                     for (pass, t) in times {
                         m.passes.entry(pass).or_default().push(t);
                     }
@@ -271,6 +277,8 @@ fn measure(
     for ((name, settings, _), (_, mut m)) in rows.iter().zip(state) {
         m.wall.sort_by(f64::total_cmp);
         let median = percentile(&m.wall, 0.5);
+        m.gi.sort_by(f64::total_cmp);
+        let gi_ms = (!m.gi.is_empty()).then(|| percentile(&m.gi, 0.5));
         let passes_ms = m
             .passes
             .iter_mut()
@@ -287,6 +295,7 @@ fn measure(
             p95_ms: percentile(&m.wall, 0.95),
             fps: 1000.0 / median,
             ratio_vs_rsm: 0.0,
+            gi_ms,
             passes_ms,
             sweep_value: None,
         });
@@ -465,6 +474,12 @@ pub fn run(args: BenchArgs) -> Result<()> {
 
 const PASSES: [&str; 16] = birsm::renderer::PASS_NAMES;
 
+/// The passes every technique's frame has alike (the light views' shadow map or RSM, the
+/// G-buffer, direct lighting, the composite): the rest are the GI technique's own, summed per
+/// frame as a row's "GI ms", which compares techniques without the noise of the passes they
+/// share.
+const SHARED_PASSES: [&str; 5] = ["shadow", "rsm", "gbuffer", "lighting", "composite"];
+
 fn markdown(r: &Report) -> String {
     let mut s = format!(
         "# birsm bench\n\n`{}`\n\nAdapter: {} ({}, {}). Scene `{}`, {}×{}, {} measured frames per row after 2 \
@@ -487,12 +502,12 @@ fn markdown(r: &Report) -> String {
     if r.sweep.is_some() {
         s += "value | ";
     }
-    s += "median ms | p95 ms | FPS | × RSM |";
+    s += "median ms | p95 ms | FPS | × RSM | GI ms |";
     for p in &passes {
         s += &format!(" {p} |");
     }
     s += "\n|---|";
-    s += &"---|".repeat(4 + passes.len() + r.sweep.is_some() as usize);
+    s += &"---|".repeat(5 + passes.len() + r.sweep.is_some() as usize);
     s += "\n";
     for row in &r.rows {
         s += &format!("| {} | ", row.name);
@@ -502,7 +517,8 @@ fn markdown(r: &Report) -> String {
         // No rsm row (`--rows` without it): no ratio.
         let ratio =
             if row.ratio_vs_rsm.is_finite() { format!("{:.2}", row.ratio_vs_rsm) } else { "–".into() };
-        s += &format!("{:.1} | {:.1} | {:.2} | {ratio} |", row.median_ms, row.p95_ms, row.fps);
+        let gi = row.gi_ms.map(|t| format!("{t:.1}")).unwrap_or("–".into());
+        s += &format!("{:.1} | {:.1} | {:.2} | {ratio} | {gi} |", row.median_ms, row.p95_ms, row.fps);
         for p in &passes {
             s += &row.passes_ms.get(*p).map(|t| format!(" {t:.1} |")).unwrap_or(" – |".into());
         }
@@ -512,21 +528,22 @@ fn markdown(r: &Report) -> String {
 }
 
 fn csv(r: &Report) -> String {
-    let mut s = String::from("name,technique,sweep_value,median_ms,p95_ms,fps,ratio_vs_rsm");
+    let mut s = String::from("name,technique,sweep_value,median_ms,p95_ms,fps,ratio_vs_rsm,gi_ms");
     for p in PASSES {
         s += &format!(",{p}_ms");
     }
     s += "\n";
     for row in &r.rows {
         s += &format!(
-            "{},{},{},{:.4},{:.4},{:.4},{:.4}",
+            "{},{},{},{:.4},{:.4},{:.4},{:.4},{}",
             row.name,
             row.technique,
             row.sweep_value.clone().unwrap_or_default(),
             row.median_ms,
             row.p95_ms,
             row.fps,
-            row.ratio_vs_rsm
+            row.ratio_vs_rsm,
+            row.gi_ms.map(|t| format!("{t:.4}")).unwrap_or_default()
         );
         for p in PASSES {
             s += &row.passes_ms.get(p).map(|t| format!(",{t:.4}")).unwrap_or(",".into());

@@ -315,11 +315,24 @@ fn bench_quick_writes_json_csv_and_png() {
             assert!(r[key].as_f64().is_some_and(|x| x.is_finite() && x > 0.0), "{key} of {}", r["name"]);
         }
         assert!(r["passes_ms"]["gbuffer"].as_f64().is_some(), "no per-pass times in {}", r["name"]);
+        // GI ms: the technique's own passes, none of those every frame has (median of the
+        // per-frame sums; one frame here, so their sum).
+        let own: f64 = r["passes_ms"]
+            .as_object()
+            .unwrap()
+            .iter()
+            .filter(|(p, _)| !["shadow", "rsm", "gbuffer", "lighting", "composite"].contains(&p.as_str()))
+            .map(|(_, t)| t.as_f64().unwrap())
+            .sum();
+        let gi = r["gi_ms"].as_f64().unwrap();
+        assert!((gi - own).abs() <= 1e-6 * own.max(1.0), "gi_ms {gi} against {own} in {}", r["name"]);
+        assert_eq!(gi == 0.0, r["name"] == "direct", "gi_ms {gi} of {}", r["name"]);
     }
     let static_row = rows.iter().find(|r| r["name"] == "birsm-static").unwrap();
     assert!(static_row["passes_ms"].get("propagate").is_none(), "the static row propagated");
     let text = std::fs::read_to_string(&csv).unwrap();
     assert!(text.starts_with("name,technique,") && text.lines().count() == rows.len() + 1);
+    assert!(text.lines().next().unwrap().contains(",ratio_vs_rsm,gi_ms,"), "csv header");
     assert!(image::open(&png).unwrap().width() > 100);
     let out = birsm(&["bench", "--sweep", "sideways"]);
     assert_one_line_error(&out, &["--sweep"]);
