@@ -264,7 +264,10 @@ fn measure(
             if i >= 2 {
                 m.wall.push(ms);
                 if let Some(times) = frame.renderer.last_frame_pass_times()? {
-                    m.gi.push(times.iter().filter(|(p, _)| !SHARED_PASSES.contains(p)).map(|(_, t)| t).sum());
+                    // + 0.0: an empty sum is -0.0.
+                    let own: f64 =
+                        times.iter().filter(|(p, _)| !SHARED_PASSES.contains(p)).map(|(_, t)| t).sum();
+                    m.gi.push(own + 0.0);
                     for (pass, t) in times {
                         m.passes.entry(pass).or_default().push(t);
                     }

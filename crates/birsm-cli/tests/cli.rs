@@ -327,6 +327,7 @@ fn bench_quick_writes_json_csv_and_png() {
         let gi = r["gi_ms"].as_f64().unwrap();
         assert!((gi - own).abs() <= 1e-6 * own.max(1.0), "gi_ms {gi} against {own} in {}", r["name"]);
         assert_eq!(gi == 0.0, r["name"] == "direct", "gi_ms {gi} of {}", r["name"]);
+        assert!(gi.is_sign_positive(), "gi_ms {gi} of {}", r["name"]);
     }
     let static_row = rows.iter().find(|r| r["name"] == "birsm-static").unwrap();
     assert!(static_row["passes_ms"].get("propagate").is_none(), "the static row propagated");
