@@ -1007,7 +1007,9 @@ pub fn shader_modules() -> Vec<(&'static str, String)> {
 mod tests {
     use crate::shaders::*;
 
-    /// Every module parses and validates with naga, no GPU needed.
+    /// Every module parses and validates with naga, no GPU needed, with the capabilities
+    /// every adapter birsm accepts has: WebGPU-compliant ones (`gpu.rs`), whose downlevel
+    /// flags include `SHADER_F16_IN_F32` (`pack2x16float`, the half-resolution gather's samples).
     #[test]
     fn every_wgsl_module_validates() {
         for (label, source) in super::shader_modules() {
@@ -1015,7 +1017,7 @@ mod tests {
                 .unwrap_or_else(|e| panic!("{label}: {}", e.emit_to_string(&source)));
             naga::valid::Validator::new(
                 naga::valid::ValidationFlags::all(),
-                naga::valid::Capabilities::default(),
+                naga::valid::Capabilities::default() | naga::valid::Capabilities::SHADER_FLOAT16_IN_FLOAT32,
             )
             .validate(&module)
             .unwrap_or_else(|e| panic!("{label}: {e:?}"));

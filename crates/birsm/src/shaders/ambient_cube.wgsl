@@ -30,7 +30,7 @@ fn in_front(p: vec3<f32>, n: vec3<f32>, offset: f32, cells: u32) -> vec3<f32> {
 
 // The ambient cube's irradiance along axis a: normal component na, squared weight; trilinear,
 // through the trilinear sampler `s`, or (`across`) the B-spline across a and linear along it
-// (`sample_cubic_across`, for the dominant axis of `cube_irradiance_straight`).
+// (`sample_cubic_across`, for the dominant axis of `cube_irradiance_cubic`).
 fn cube_axis(atlas: texture_3d<f32>, s: sampler, p: vec3<f32>, a: u32, na: f32, cube_pad: u32, across: bool) -> vec3<f32> {
     let dims = vec3<f32>(textureDimensions(atlas));
     let c = cube_coord(p, 2u * a + select(0u, 1u, na < 0.0), dims, cube_pad);
@@ -44,7 +44,7 @@ fn cube_axis(atlas: texture_3d<f32>, s: sampler, p: vec3<f32>, a: u32, na: f32, 
 // CUBE_MIN_WEIGHT, read in a loop that runs as many times as a pixel has such axes. (Lavapipe
 // runs both sides of every branch, so a branch per axis would read all three; it leaves a loop
 // when no lane is left in it, so pixels on axis-aligned faces read one.) The cubic filter reads
-// in `cube_irradiance_straight`.
+// in `cube_irradiance_cubic`.
 fn cube_irradiance(atlas: texture_3d<f32>, s: sampler, p: vec3<f32>, n: vec3<f32>, cube_pad: u32) -> vec3<f32> {
     var left = n * n >= vec3<f32>(CUBE_MIN_WEIGHT);
     let count = u32(left.x) + u32(left.y) + u32(left.z);
@@ -61,28 +61,35 @@ fn cube_irradiance(atlas: texture_3d<f32>, s: sampler, p: vec3<f32>, n: vec3<f32
 // between the largest and the second-largest n_a² (reference.rs `CUBE_FADE`).
 const CUBE_FADE: f32 = 0.25;
 
-// The cubic filter's irradiance of normal n at p, in a straight line (in a fragment shader
-// lavapipe's texture reads cost more inside a loop than outside one): every axis of weight
-// n_a² ≥ CUBE_MIN_WEIGHT read trilinearly, plus the dominant axis d's correction
-// n_d² · (C_d − T_d) times γ = clamp((n_d² − n_m²) / CUBE_FADE, 0, 1), n_m² the second-largest
-// weight. C_d is the B-spline across d and linear along it: a surface facing d lies in the
-// plane of the other two axes, where the B-spline leaves no bands, and along its normal the
-// linear read reaches one cell, not two: one cell in front of the surface
+// The cubic filter's irradiance of normal n at p: γ · n_d² · C_d for the dominant axis d, plus
+// every other axis of weight n_a² ≥ CUBE_MIN_WEIGHT read trilinearly, and the dominant one
+// trilinearly too with weight 1 − γ, γ = clamp((n_d² − n_m²) / CUBE_FADE, 0, 1), n_m² the
+// second-largest weight. C_d is the B-spline across d and linear along it: a surface facing d
+// lies in the plane of the other two axes, where the B-spline leaves no bands, and along its
+// normal the linear read reaches one cell, not two: one cell in front of the surface
 // (`BirsmSettings::lookup_offset`) it takes nothing from the cells wholly behind it, where the
 // B-spline took up to 1/24. And it costs four fetches, not eight (docs/birsm.md "What the
 // light costs", item 28). A face-on surface reads its dominant face so, and a tilted one too
-// (γ = 1) with its other faces trilinear; where two axes weigh nearly the same the correction
-// fades, so that the image stays continuous where the dominant axis changes.
-fn cube_irradiance_straight(atlas: texture_3d<f32>, s: sampler, p: vec3<f32>, n: vec3<f32>, cube_pad: u32) -> vec3<f32> {
+// (γ = 1) with its other faces trilinear; where two axes weigh nearly the same the B-spline
+// fades, so that the image stays continuous where the dominant axis changes. The trilinear
+// reads run in a loop as many times as the pixel has them (`cube_irradiance`): none on a
+// face-on surface, where reading all three axes in a straight line and subtracting the
+// dominant one's again had cost three fetches of seven (item 29).
+fn cube_irradiance_cubic(atlas: texture_3d<f32>, s: sampler, p: vec3<f32>, n: vec3<f32>, cube_pad: u32) -> vec3<f32> {
     let on = n * n >= vec3<f32>(CUBE_MIN_WEIGHT);
     let w = select(vec3<f32>(0.0), n * n, on);
-    let tx = select(0.0, 1.0, on.x) * cube_axis(atlas, s, p, 0u, n.x, cube_pad, false);
-    let ty = select(0.0, 1.0, on.y) * cube_axis(atlas, s, p, 1u, n.y, cube_pad, false);
-    let tz = select(0.0, 1.0, on.z) * cube_axis(atlas, s, p, 2u, n.z, cube_pad, false);
     let d = select(select(2u, 1u, w.y >= w.z), 0u, w.x >= w.y && w.x >= w.z);
     let second = max(min(w.x, w.y), min(max(w.x, w.y), w.z));
     let gamma = clamp((w[d] - second) / CUBE_FADE, 0.0, 1.0);
-    let td = select(select(tz, ty, d == 1u), tx, d == 0u);
     let cd = cube_axis(atlas, s, p, d, n[d], cube_pad, true);
-    return tx + ty + tz + gamma * (cd - td);
+    var left = on;
+    left[d] = gamma < 1.0;
+    let count = u32(left.x) + u32(left.y) + u32(left.z);
+    var e = gamma * cd;
+    for (var i = 0u; i < count; i++) {
+        let a = select(select(2u, 1u, left.y), 0u, left.x);
+        left[a] = false;
+        e += select(1.0, 1.0 - gamma, a == d) * cube_axis(atlas, s, p, a, n[a], cube_pad, false);
+    }
+    return e;
 }

@@ -99,7 +99,7 @@ pub enum VolumeFilter {
     /// ambient cube's dominant axis is read with the B-spline across the axis and linearly along
     /// it (four fetches; along a surface's normal nothing from behind it), its other axes
     /// trilinearly (the cubic part fading out where two axes weigh nearly the same;
-    /// shaders/ambient_cube.wgsl `cube_irradiance_straight`). The default.
+    /// shaders/ambient_cube.wgsl `cube_irradiance_cubic`). The default.
     #[default]
     Cubic,
 }

@@ -843,7 +843,7 @@ pub const CUBE_MIN_WEIGHT: f32 = 1e-3;
 
 /// With the cubic filter, the dominant axis's cubic correction fades out over the last
 /// `CUBE_FADE` of the gap between the largest and the second-largest n_a²
-/// (shaders/ambient_cube.wgsl `cube_irradiance_straight`).
+/// (shaders/ambient_cube.wgsl `cube_irradiance_cubic`).
 pub const CUBE_FADE: f32 = 0.25;
 
 /// Step 5: indirect irradiance at world point `x` with unit normal `n` (thesis eq. 3.6): the
@@ -874,7 +874,7 @@ pub fn gather(
         let trilinear: [Vec3; 3] = std::array::from_fn(|a| if w[a] > 0.0 { read(a) } else { Vec3::ZERO });
         let mut e = trilinear[0] + trilinear[1] + trilinear[2];
         if settings.filter == VolumeFilter::Cubic {
-            // shaders/ambient_cube.wgsl `cube_irradiance_straight`: the dominant axis's correction
+            // shaders/ambient_cube.wgsl `cube_irradiance_cubic`: the dominant axis's correction
             // (the B-spline across it, linear along it), faded out where the second-largest
             // weight comes near it.
             let d = if w.x >= w.y && w.x >= w.z {

@@ -11,7 +11,7 @@
 //   six axis normals +X, -X, +Y, -Y, +Z, -Z (techniques/birsm/birsm_cube), and E = Σ_a n_a² · E_{sign(n_a)·a}(p):
 //   reads of one atlas texture (shaders/ambient_cube.wgsl); with the cubic filter every axis
 //   trilinearly and the dominant one's correction to the B-spline across it (linear along it),
-//   in a straight line (`cube_irradiance_straight`).
+//   the axes of non-zero weight in a loop (`cube_irradiance_cubic`).
 // Golden model: techniques/birsm/reference.rs `gather`.
 // Prepended: shaders/fullscreen.wgsl, shaders/cubic.wgsl, shaders/ambient_cube.wgsl.
 
@@ -152,39 +152,54 @@ fn fs_cube_cubic(in: GatherIn) -> @location(0) vec4<f32> {
 }
 
 @fragment
-fn fs_half_trilinear(in: GatherIn) -> HalfOut {
+fn fs_half_trilinear(in: GatherIn) -> @location(0) vec4<u32> {
     frame_params(in);
     let b = block_sample(in);
-    return HalfOut(shade_families(b.receiver, false), b.plane);
+    return pack_sample(shade_families(b.receiver, false), b.plane);
 }
 
 @fragment
-fn fs_half_cubic(in: GatherIn) -> HalfOut {
+fn fs_half_cubic(in: GatherIn) -> @location(0) vec4<u32> {
     frame_params(in);
     let b = block_sample(in);
-    return HalfOut(shade_families(b.receiver, true), b.plane);
+    return pack_sample(shade_families(b.receiver, true), b.plane);
 }
 
 @fragment
-fn fs_cube_half_trilinear(in: GatherIn) -> HalfOut {
+fn fs_cube_half_trilinear(in: GatherIn) -> @location(0) vec4<u32> {
     frame_params(in);
     let b = block_sample(in);
-    return HalfOut(shade_cube(b.receiver, false), b.plane);
+    return pack_sample(shade_cube(b.receiver, false), b.plane);
 }
 
 @fragment
-fn fs_cube_half_cubic(in: GatherIn) -> HalfOut {
+fn fs_cube_half_cubic(in: GatherIn) -> @location(0) vec4<u32> {
     frame_params(in);
     let b = block_sample(in);
-    return HalfOut(shade_cube(b.receiver, true), b.plane);
+    return pack_sample(shade_cube(b.receiver, true), b.plane);
 }
 
-// What a half-resolution sample writes: irradiance E (alpha 1 on geometry) and the plane of its
-// surface, unit normal n_s and n_s·x_s, which the upsample tests every pixel against.
-struct HalfOut {
-    @location(0) irradiance: vec4<f32>,
-    @location(1) plane: vec4<f32>,
+// What a half-resolution sample writes, one texel of four 32-bit words (the upsample reads
+// four texels a pixel, not eight): irradiance E and the plane of its surface, unit normal n_s
+// and n_s·x_s, which the upsample tests every pixel against — E and n_s as half floats
+// (pack2x16float: E.rg, (E.b, n_s.x), n_s.yz), n_s·x_s as a float. Off geometry n_s is 0.
+fn pack_sample(e: vec4<f32>, plane: vec4<f32>) -> vec4<u32> {
+    let n = select(vec3<f32>(0.0), plane.xyz, e.a > 0.0);
+    return vec4<u32>(pack2x16float(e.rg), pack2x16float(vec2<f32>(e.b, n.x)), pack2x16float(n.yz), bitcast<u32>(plane.w));
+}
+
+// A sample unpacked: irradiance E, plane (n_s, n_s·x_s).
+struct HalfSample {
+    e: vec3<f32>,
+    plane: vec4<f32>,
 };
+
+fn unpack_sample(t: vec4<u32>) -> HalfSample {
+    let rg = unpack2x16float(t.x);
+    let bx = unpack2x16float(t.y);
+    let yz = unpack2x16float(t.z);
+    return HalfSample(vec3<f32>(rg, bx.x), vec4<f32>(bx.y, yz, bitcast<f32>(t.w)));
+}
 
 // A receiver: normalized volume position p, normal n, and albedo/π times the shadow mask (1 for
 // a half-resolution sample: the upsample applies both at every pixel); `lit` false where nothing
@@ -219,9 +234,12 @@ fn receiver(in: GatherIn) -> Receiver {
     return r;
 }
 
-// A half-resolution sample: block (i, j)'s pixels 2i..2i+1 × 2j..2j+1 that lie on the surface
-// of its top-left one (within a pixel footprint of that pixel's plane, normals within 25°),
-// averaged — on one surface the block's centre, 2i + ½, where the upsample puts the sample.
+// A half-resolution sample: block (i, j)'s pixels 2i..2i+1 × 2j..2j+1, taken at the middle of
+// its top-left pixel and the diagonal one (2i + 1, 2j + 1) where that lies on the top-left's
+// plane (within a pixel footprint), else at the top-left pixel; with the top-left's normal. On
+// one surface that is the block's centre, 2i + ½, where the upsample puts the sample: three
+// G-buffer reads, where the mean of the block's pixels on that surface took eight for the same
+// point (docs/birsm.md "What the light costs", item 29).
 struct BlockSample {
     receiver: Receiver,
     plane: vec4<f32>,
@@ -238,21 +256,12 @@ fn block_sample(in: GatherIn) -> BlockSample {
     }
     let n0 = textureLoad(gbuffer_normal, corner, 0).xyz;
     let tolerance = params.camera.w * distance(params.camera.xyz, p0.xyz);
+    let p3 = textureLoad(gbuffer_position, min(corner + 1, size - 1), 0);
     var x = p0.xyz;
-    var n = n0;
-    var count = 1.0;
-    for (var k = 1; k < 4; k++) {
-        let q = min(corner + vec2<i32>(k & 1, k >> 1u), size - 1);
-        let pq = textureLoad(gbuffer_position, q, 0);
-        let nq = textureLoad(gbuffer_normal, q, 0).xyz;
-        if pq.w != 0.0 && abs(dot(n0, pq.xyz - p0.xyz)) <= tolerance && dot(nq, n0) >= 0.9 {
-            x += pq.xyz;
-            n += nq;
-            count += 1.0;
-        }
+    if p3.w != 0.0 && abs(dot(n0, p3.xyz - p0.xyz)) <= tolerance {
+        x = 0.5 * (x + p3.xyz);
     }
-    x /= count;
-    n = normalize(n);
+    let n = n0;
     b.receiver.p = volume_position(x);
     b.receiver.n = n;
     b.receiver.reflectance = vec3<f32>(1.0);
@@ -267,7 +276,7 @@ fn shade_cube(r: Receiver, cubic: bool) -> vec4<f32> {
     let p = in_front(r.p, r.n, params.lookup_offset, textureDimensions(cube_atlas).x);
     var e: vec3<f32>;
     if cubic {
-        e = cube_irradiance_straight(cube_atlas, volume_sampler, p, r.n, params.cube_pad);
+        e = cube_irradiance_cubic(cube_atlas, volume_sampler, p, r.n, params.cube_pad);
     } else {
         e = cube_irradiance(cube_atlas, volume_sampler, p, r.n, params.cube_pad);
     }
@@ -298,9 +307,8 @@ fn shade_families(r: Receiver, cubic: bool) -> vec4<f32> {
     return vec4<f32>(r.reflectance * e, 1.0);
 }
 
-// The half-resolution samples (`fs_*_half`): texel (i, j) was shaded at pixel (2i, 2j).
-@group(1) @binding(8) var half_irradiance: texture_2d<f32>;
-@group(1) @binding(9) var half_plane: texture_2d<f32>;
+// The half-resolution samples (`fs_*_half`, `pack_sample`): texel (i, j) was shaded at pixel (2i, 2j).
+@group(1) @binding(8) var half_samples: texture_2d<u32>;
 
 // Half-resolution upsample: each pixel takes the 2 × 2 half-resolution samples nearest to it,
 // treating sample i as the centre of its 2 × 2 block of pixels (2i + ½), with weights 3/4 on
@@ -333,7 +341,7 @@ fn fs_upsample(in: GatherIn) -> @location(0) vec4<f32> {
     let x = position.xyz;
     let n = textureLoad(gbuffer_normal, pixel, 0).xyz;
     let inv_footprint = 1.0 / max(params.camera.w * distance(params.camera.xyz, x), 1e-6);
-    let low = vec2<i32>(textureDimensions(half_irradiance));
+    let low = vec2<i32>(textureDimensions(half_samples));
     // Per axis: pixel 2i takes samples i - 1 and i (weights 1/4, 3/4), pixel 2i + 1 samples i
     // and i + 1 (3/4, 1/4). The four samples are read in a straight line and weighed as one
     // vector (lanes: samples (0, 0), (1, 0), (0, 1), (1, 1)): 3–5 ms less than a loop over them
@@ -343,24 +351,29 @@ fn fs_upsample(in: GatherIn) -> @location(0) vec4<f32> {
     let w0 = select(vec2<f32>(0.25), vec2<f32>(0.75), odd);
     let s0 = clamp(first, vec2<i32>(0), low - 1);
     let s1 = clamp(first + 1, vec2<i32>(0), low - 1);
-    let e0 = textureLoad(half_irradiance, s0, 0);
-    let e1 = textureLoad(half_irradiance, vec2<i32>(s1.x, s0.y), 0);
-    let e2 = textureLoad(half_irradiance, vec2<i32>(s0.x, s1.y), 0);
-    let e3 = textureLoad(half_irradiance, s1, 0);
-    let p0 = textureLoad(half_plane, s0, 0);
-    let p1 = textureLoad(half_plane, vec2<i32>(s1.x, s0.y), 0);
-    let p2 = textureLoad(half_plane, vec2<i32>(s0.x, s1.y), 0);
-    let p3 = textureLoad(half_plane, s1, 0);
+    let h0 = unpack_sample(textureLoad(half_samples, s0, 0));
+    let h1 = unpack_sample(textureLoad(half_samples, vec2<i32>(s1.x, s0.y), 0));
+    let h2 = unpack_sample(textureLoad(half_samples, vec2<i32>(s0.x, s1.y), 0));
+    let h3 = unpack_sample(textureLoad(half_samples, s1, 0));
+    let e0 = h0.e;
+    let e1 = h1.e;
+    let e2 = h2.e;
+    let e3 = h3.e;
+    let p0 = h0.plane;
+    let p1 = h1.plane;
+    let p2 = h2.plane;
+    let p3 = h3.plane;
     let wx = vec4<f32>(w0.x, 1.0 - w0.x, w0.x, 1.0 - w0.x);
     let wy = vec4<f32>(w0.y, w0.y, 1.0 - w0.y, 1.0 - w0.y);
-    let on_geometry = vec4<f32>(e0.a, e1.a, e2.a, e3.a);
+    let n2 = vec4<f32>(dot(p0.xyz, p0.xyz), dot(p1.xyz, p1.xyz), dot(p2.xyz, p2.xyz), dot(p3.xyz, p3.xyz));
+    let on_geometry = select(vec4<f32>(0.0), vec4<f32>(1.0), n2 > vec4<f32>(0.25));
     let d = (vec4<f32>(dot(p0.xyz, x), dot(p1.xyz, x), dot(p2.xyz, x), dot(p3.xyz, x))
         - vec4<f32>(p0.w, p1.w, p2.w, p3.w)) * inv_footprint;
     let c = max(vec4<f32>(dot(n, p0.xyz), dot(n, p1.xyz), dot(n, p2.xyz), dot(n, p3.xyz)), vec4<f32>(0.0));
     let c2 = c * c;
     let c4 = c2 * c2;
     let w = wx * wy * on_geometry * (exp(-d * d) * c4 * c4 + UPSAMPLE_FLOOR);
-    let sum = w.x * e0.rgb + w.y * e1.rgb + w.z * e2.rgb + w.w * e3.rgb;
+    let sum = w.x * e0 + w.y * e1 + w.z * e2 + w.w * e3;
     let weight = w.x + w.y + w.z + w.w;
     let albedo = textureLoad(gbuffer_albedo, pixel, 0).rgb;
     return vec4<f32>(albedo * INV_PI * mask * sum / max(weight, 1e-20), 1.0);

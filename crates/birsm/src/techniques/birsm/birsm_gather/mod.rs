@@ -33,30 +33,31 @@ pub struct BirsmGatherParams {
     pub camera: [f32; 4],
 }
 
-/// Format of the half-resolution samples' planes (normal, n·x).
-pub const HALF_PLANE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+/// Format of the half-resolution samples: irradiance and surface plane packed into four 32-bit
+/// words (`birsm_gather.wgsl` `pack_sample`).
+pub const HALF_SAMPLE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
 
-/// The half-resolution samples ([`super::GatherResolution::Half`]): irradiance and surface plane
-/// at ⌈size/2⌉.
+/// The half-resolution samples ([`super::GatherResolution::Half`]) at ⌈size/2⌉: irradiance E
+/// and the unit normal and n·x of the sample's surface, packed (`birsm_gather.wgsl`
+/// `pack_sample`).
 #[derive(Debug)]
 pub struct HalfTargets {
-    /// Irradiance E (rgb), alpha 1 on geometry.
-    pub irradiance: crate::passes::Target,
-    /// Unit normal (xyz) and n·x (w) of the sample's surface.
-    pub plane: crate::passes::Target,
+    /// The packed samples.
+    pub samples: crate::passes::Target,
 }
 
 impl HalfTargets {
-    /// Allocates the targets for a `size` frame.
+    /// Allocates the target for a `size` frame.
     pub fn new(device: &wgpu::Device, size: (u32, u32)) -> Self {
         let low = (size.0.div_ceil(2), size.1.div_ceil(2));
-        let t = |label, format| {
-            crate::passes::Target::new(device, label, low, format, crate::passes::READABLE_TARGET)
-        };
-        Self {
-            irradiance: t("birsm_gather_half_irradiance", crate::passes::rsm_gather::INDIRECT_FORMAT),
-            plane: t("birsm_gather_half_plane", HALF_PLANE_FORMAT),
-        }
+        let samples = crate::passes::Target::new(
+            device,
+            "birsm_gather_half_samples",
+            low,
+            HALF_SAMPLE_FORMAT,
+            crate::passes::READABLE_TARGET,
+        );
+        Self { samples }
     }
 }
 
@@ -70,7 +71,7 @@ pub struct BirsmGatherPass {
     pipelines: [[[wgpu::RenderPipeline; 2]; 2]; 2],
     /// The half-resolution upsample (`fs_upsample`).
     upsample: wgpu::RenderPipeline,
-    /// Group 1 of the upsample: the half-resolution irradiance.
+    /// Group 1 of the upsample: the half-resolution samples.
     pub half_layout: wgpu::BindGroupLayout,
     /// Group 0: the frame.
     pub frame_layout: wgpu::BindGroupLayout,
@@ -125,7 +126,7 @@ impl BirsmGatherPass {
                     &module,
                     &format!("{prefix}_{filter}"),
                     layouts,
-                    &[crate::passes::rsm_gather::INDIRECT_FORMAT, HALF_PLANE_FORMAT],
+                    &[HALF_SAMPLE_FORMAT],
                     &[],
                 )
             })
@@ -139,7 +140,16 @@ impl BirsmGatherPass {
         ];
         let half_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("birsm_gather_half_layout"),
-            entries: &[crate::passes::texture_entry(8, fragment), crate::passes::texture_entry(9, fragment)],
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 8,
+                visibility: fragment,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Uint,
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+                count: None,
+            }],
         });
         let upsample = crate::passes::fullscreen_pipeline(
             device,
@@ -198,12 +208,12 @@ impl BirsmGatherPass {
         })
     }
 
-    /// Group 1 of the upsample over the half-resolution irradiance.
+    /// Group 1 of the upsample over the half-resolution samples.
     pub fn bind_half(&self, device: &wgpu::Device, half: &HalfTargets) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("birsm_gather_half_bind_group"),
             layout: &self.half_layout,
-            entries: &[view_entry(8, &half.irradiance.view), view_entry(9, &half.plane.view)],
+            entries: &[view_entry(8, &half.samples.view)],
         })
     }
 
@@ -224,7 +234,7 @@ impl BirsmGatherPass {
         let pipeline = &self.pipelines[half.is_some() as usize][cube as usize][cubic as usize];
         let (label, views) = match half {
             None => ("birsm_gather_pass", vec![out]),
-            Some(t) => ("birsm_gather_half_pass", vec![&t.irradiance.view, &t.plane.view]),
+            Some(t) => ("birsm_gather_half_pass", vec![&t.samples.view]),
         };
         crate::passes::draw_fullscreen(encoder, label, pipeline, &[frame, volume], &views);
     }
