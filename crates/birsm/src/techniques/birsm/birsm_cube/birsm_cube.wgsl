@@ -5,7 +5,8 @@
 // w = techniques/birsm/mod.rs `directional_weight`: the mean source point p̄ = M1 / L (moment
 // volume) and the sources' in-plane variance σ² (the flux volume's alpha over its L) give
 //     w = κ · max(0, -n·r̂) / max(dir·r̂, 0.17) + (1 - κ) · w_receiver · front,
-// r = x - p̄ in moment space, κ = 1 / (1 + 0.53·√s + 0.76·s), s = σ² / |r|².
+// r = x - p̄ in moment space, κ = 1 / (1 + 0.53·√s + 0.76·s), s = σ² / |r|², front the share
+// of the sources in front of the receiver's plane (mod.rs `front_share`); `family_faces`.
 // With occlusion each family's light is also attenuated by the surfaces parallel to its axis
 // between the cell and its mean source, which the propagation's occlusion cannot see
 // (`lateral_depth`; techniques/birsm/opacity.rs `Opacity::lateral_depth`). That attenuation is
@@ -69,27 +70,6 @@ const CONE_DIAMETER_PER_SIGMA: f32 = 2.828427;
 // techniques/birsm/mod.rs `NORMAL_CDF_LOGISTIC`.
 const NORMAL_CDF_LOGISTIC: f32 = 1.702;
 
-// The share of the sources in front of the receiver's plane, min(1, 2Φ(h / σ_n)), h = n·(p̄ − x),
-// σ_n the sources' spread along n (techniques/birsm/mod.rs `front_share`).
-fn front_share(n: vec3<f32>, dir: vec3<f32>, to_receiver: vec3<f32>, spread: f32) -> f32 {
-    let c = dot(n, dir);
-    let across = sqrt(max(1.0 - c * c, 0.0)) * sqrt(0.5 * max(spread, 0.0));
-    let ahead = -dot(n, to_receiver) / max(across, 1e-6);
-    return min(1.0, 2.0 / (1.0 + exp(-NORMAL_CDF_LOGISTIC * ahead)));
-}
-
-fn directional_weight(n: vec3<f32>, dir: vec3<f32>, to_receiver: vec3<f32>, spread: f32, fallback: f32) -> f32 {
-    let len2 = dot(to_receiver, to_receiver);
-    if len2 <= 0.0 {
-        return fallback;
-    }
-    let r = to_receiver / sqrt(len2);
-    let s = max(spread, 0.0) / len2;
-    let kappa = 1.0 / (1.0 + SPREAD_SQRT * sqrt(s) + SPREAD_LINEAR * s);
-    let point = max(-dot(n, r), 0.0) / max(dot(dir, r), MIN_AXIS_COSINE);
-    return kappa * point + (1.0 - kappa) * fallback * front_share(n, dir, to_receiver, spread);
-}
-
 // One family's light at a cell: flux (rgb) and L·σ², first moments and L.
 struct Source {
     light: vec4<f32>,
@@ -101,20 +81,73 @@ fn source(volume: texture_3d<f32>, moments: texture_3d<f32>, c: vec3<f32>) -> So
     return Source(textureSampleLevel(volume, volume_sampler, c, 0.0), textureSampleLevel(moments, volume_sampler, c, 0.0));
 }
 
-// That family's irradiance (volume units) at moment-space position q on normal n.
-fn irradiance(s: Source, q: vec3<f32>, n: vec3<f32>, dir: vec3<f32>) -> vec3<f32> {
-    var fallback = max(-dot(n, dir), 0.0);
+// The irradiance (volume units) one family's light `s` gives the six axis normals at
+// moment-space position q, travelling along `axis` with sign `sign` (±1): `irradiance` for
+// n = ±X, ±Y, ±Z at once, as the columns of two matrices (normals +a, column a; normals −a),
+// each column that normal's rgb. With the axis and sign literals every dot product with an
+// axis normal is a component: one square root, division and κ for the family, not one per
+// normal, and no loop for Mesa's unroller to leave rolled (docs/birsm.md "What the light
+// costs", item 30).
+struct Faces {
+    p: mat3x3<f32>,
+    n: mat3x3<f32>,
+};
+
+fn family_faces(s: Source, q: vec3<f32>, axis: u32, sign: f32) -> Faces {
+    var along = vec3<f32>(0.0);
+    along[axis] = sign;
+    // n·dir for the normals +a (−a: its negative).
+    var fallback_p = max(-along, vec3<f32>(0.0));
+    var fallback_n = max(along, vec3<f32>(0.0));
     if params.hemisphere == 1u {
-        fallback = 0.5 * (1.0 - dot(n, dir));
+        fallback_p = 0.5 * (vec3<f32>(1.0) - along);
+        fallback_n = 0.5 * (vec3<f32>(1.0) + along);
     }
+    var w_p = fallback_p;
+    var w_n = fallback_n;
     let l = s.light;
     let m = s.moments;
-    var w = fallback;
     let lum = l.r + l.g + l.b;
     if m.w > 0.0 && lum > 0.0 {
-        w = directional_weight(n, dir, q - m.xyz / m.w, l.a / lum, fallback);
+        let t = q - m.xyz / m.w;
+        let len2 = dot(t, t);
+        if len2 > 0.0 {
+            let spread = l.a / lum;
+            let r = t / sqrt(len2);
+            let sr = max(spread, 0.0) / len2;
+            let kappa = 1.0 / (1.0 + SPREAD_SQRT * sqrt(sr) + SPREAD_LINEAR * sr);
+            let den = max(sign * r[axis], MIN_AXIS_COSINE);
+            // front_share: across the axis the sources' spread along the normal; along it 0.
+            var off_axis = vec3<f32>(1.0);
+            off_axis[axis] = 0.0;
+            let across = max(off_axis * sqrt(0.5 * max(spread, 0.0)), vec3<f32>(1e-6));
+            let front_p = min(vec3<f32>(1.0), 2.0 / (1.0 + exp(NORMAL_CDF_LOGISTIC * t / across)));
+            let front_n = min(vec3<f32>(1.0), 2.0 / (1.0 + exp(-NORMAL_CDF_LOGISTIC * t / across)));
+            w_p = kappa * max(-r, vec3<f32>(0.0)) / den + (1.0 - kappa) * fallback_p * front_p;
+            w_n = kappa * max(r, vec3<f32>(0.0)) / den + (1.0 - kappa) * fallback_n * front_n;
+        }
     }
-    return w * l.rgb;
+    let c = l.rgb;
+    return Faces(mat3x3<f32>(c * w_p.x, c * w_p.y, c * w_p.z), mat3x3<f32>(c * w_n.x, c * w_n.y, c * w_n.z));
+}
+
+// Face b's value e of `cell` into the atlas: cell z is atlas depth P + z of each face's block;
+// the edge cells are also written to the P depths beyond them.
+fn store_face(b: u32, cell: vec3<u32>, e: vec3<f32>) {
+    let size = params.cells;
+    let pad = params.cube_pad;
+    let block = b * (size + 2u * pad);
+    var lo = block + pad + cell.z;
+    var hi = lo;
+    if cell.z == 0u {
+        lo = block;
+    }
+    if cell.z == size - 1u {
+        hi = block + size + 2u * pad - 1u;
+    }
+    for (var depth = lo; depth <= hi; depth++) {
+        textureStore(cube, vec3<i32>(vec3<u32>(cell.xy, depth)), vec4<f32>(e, 0.0));
+    }
 }
 
 // τ of slice `layer` of the opacity of axis c at normalized position p (its plane coordinates:
@@ -220,7 +253,6 @@ fn sources_at(p: vec3<f32>) -> array<Source, 6> {
 fn cs_cube(@builtin(global_invocation_id) id: vec3<u32>) {
     params = params_block;
     let size = params.cells;
-    let pad = params.cube_pad;
     let blocks = (size + LATERAL_BLOCK - 1u) / LATERAL_BLOCK;
     if any(id >= vec3<u32>(blocks, blocks, blocks)) {
         return;
@@ -242,30 +274,25 @@ fn cs_cube(@builtin(global_invocation_id) id: vec3<u32>) {
         }
         let p = (vec3<f32>(cell) + 0.5) / f32(size);
         let q = (p - vec3<f32>(0.5)) * params.aspect.xyz;
-        var sources = sources_at(p);
-        // Cell z is atlas depth P + z of each face's block; the edge cells are also written to
-        // the P depths beyond them.
-        for (var b = 0u; b < 6u; b++) {
-            var n = vec3<f32>(0.0);
-            n[b / 2u] = select(1.0, -1.0, b % 2u == 1u);
-            var e = vec3<f32>(0.0);
-            for (var f = 0u; f < 6u; f++) {
-                var dir = vec3<f32>(0.0);
-                dir[f / 2u] = select(1.0, -1.0, f % 2u == 1u);
-                e += visible[f] * params.family_scale[f / 2u] * irradiance(sources[f], q, n, dir);
-            }
-            let block = b * (size + 2u * pad);
-            var lo = block + pad + cell.z;
-            var hi = lo;
-            if cell.z == 0u {
-                lo = block;
-            }
-            if cell.z == size - 1u {
-                hi = block + size + 2u * pad - 1u;
-            }
-            for (var depth = lo; depth <= hi; depth++) {
-                textureStore(cube, vec3<i32>(vec3<u32>(cell.xy, depth)), vec4<f32>(e, 0.0));
-            }
-        }
+        let sources = sources_at(p);
+        let scale = params.family_scale;
+        var e: Faces;
+        let f0 = family_faces(sources[0], q, 0u, 1.0);
+        let f1 = family_faces(sources[1], q, 0u, -1.0);
+        let f2 = family_faces(sources[2], q, 1u, 1.0);
+        let f3 = family_faces(sources[3], q, 1u, -1.0);
+        let f4 = family_faces(sources[4], q, 2u, 1.0);
+        let f5 = family_faces(sources[5], q, 2u, -1.0);
+        let kp = vec3<f32>(visible[0], visible[2], visible[4]) * scale.xyz;
+        let kn = vec3<f32>(visible[1], visible[3], visible[5]) * scale.xyz;
+        e.p = kp.x * f0.p + kn.x * f1.p + kp.y * f2.p + kn.y * f3.p + kp.z * f4.p + kn.z * f5.p;
+        e.n = kp.x * f0.n + kn.x * f1.n + kp.y * f2.n + kn.y * f3.n + kp.z * f4.n + kn.z * f5.n;
+        // Faces 2a (normal +a) and 2a + 1 (−a).
+        store_face(0u, cell, e.p[0]);
+        store_face(1u, cell, e.n[0]);
+        store_face(2u, cell, e.p[1]);
+        store_face(3u, cell, e.n[1]);
+        store_face(4u, cell, e.p[2]);
+        store_face(5u, cell, e.n[2]);
     }
 }
