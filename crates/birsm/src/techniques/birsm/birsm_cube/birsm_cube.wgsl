@@ -261,10 +261,17 @@ fn cs_cube(@builtin(global_invocation_id) id: vec3<u32>) {
     if params.occlusion == 1u {
         let pb = block_centre(id, size);
         let qb = (pb - vec3<f32>(0.5)) * params.aspect.xyz;
-        var mean = sources_at(pb);
-        for (var f = 0u; f < 6u; f++) {
-            visible[f] = lateral_transmittance(mean[f], qb, f / 2u);
-        }
+        let mean = sources_at(pb);
+        // Written out, the axis a literal: each family's segment reads the opacity of the two
+        // other axes only.
+        visible = array<f32, 6>(
+            lateral_transmittance(mean[0], qb, 0u),
+            lateral_transmittance(mean[1], qb, 0u),
+            lateral_transmittance(mean[2], qb, 1u),
+            lateral_transmittance(mean[3], qb, 1u),
+            lateral_transmittance(mean[4], qb, 2u),
+            lateral_transmittance(mean[5], qb, 2u),
+        );
     }
     for (var k = 0u; k < LATERAL_BLOCK * LATERAL_BLOCK * LATERAL_BLOCK; k++) {
         let local = vec3<u32>(k % LATERAL_BLOCK, (k / LATERAL_BLOCK) % LATERAL_BLOCK, k / (LATERAL_BLOCK * LATERAL_BLOCK));
