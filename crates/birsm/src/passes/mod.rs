@@ -435,6 +435,21 @@ pub(crate) fn storage_texture_entry(
     }
 }
 
+/// Bind-group-layout entry of an unsigned-integer 2D texture (`texture_2d<u32>`, read with
+/// `textureLoad`).
+pub(crate) fn uint_texture_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Uint,
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
 /// Bind-group-layout entry of a float texture of any dimension, `filterable` when a filtering
 /// sampler reads it (else it is read with `textureLoad`).
 pub(crate) fn texture_entry_dim(

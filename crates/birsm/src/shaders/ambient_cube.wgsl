@@ -83,7 +83,7 @@ fn cube_irradiance_cubic(atlas: texture_3d<f32>, s: sampler, p: vec3<f32>, n: ve
     let gamma = clamp((w[d] - second) / CUBE_FADE, 0.0, 1.0);
     let cd = cube_axis(atlas, s, p, d, n[d], cube_pad, true);
     var left = on;
-    left[d] = gamma < 1.0;
+    left[d] = on[d] && gamma < 1.0;
     let count = u32(left.x) + u32(left.y) + u32(left.z);
     var e = gamma * cd;
     for (var i = 0u; i < count; i++) {

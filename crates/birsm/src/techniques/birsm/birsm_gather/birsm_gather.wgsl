@@ -355,10 +355,6 @@ fn fs_upsample(in: GatherIn) -> @location(0) vec4<f32> {
     let h1 = unpack_sample(textureLoad(half_samples, vec2<i32>(s1.x, s0.y), 0));
     let h2 = unpack_sample(textureLoad(half_samples, vec2<i32>(s0.x, s1.y), 0));
     let h3 = unpack_sample(textureLoad(half_samples, s1, 0));
-    let e0 = h0.e;
-    let e1 = h1.e;
-    let e2 = h2.e;
-    let e3 = h3.e;
     let p0 = h0.plane;
     let p1 = h1.plane;
     let p2 = h2.plane;
@@ -373,7 +369,7 @@ fn fs_upsample(in: GatherIn) -> @location(0) vec4<f32> {
     let c2 = c * c;
     let c4 = c2 * c2;
     let w = wx * wy * on_geometry * (exp(-d * d) * c4 * c4 + UPSAMPLE_FLOOR);
-    let sum = w.x * e0 + w.y * e1 + w.z * e2 + w.w * e3;
+    let sum = w.x * h0.e + w.y * h1.e + w.z * h2.e + w.w * h3.e;
     let weight = w.x + w.y + w.z + w.w;
     let albedo = textureLoad(gbuffer_albedo, pixel, 0).rgb;
     return vec4<f32>(albedo * INV_PI * mask * sum / max(weight, 1e-20), 1.0);

@@ -140,16 +140,7 @@ impl BirsmGatherPass {
         ];
         let half_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("birsm_gather_half_layout"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 8,
-                visibility: fragment,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Uint,
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                    multisampled: false,
-                },
-                count: None,
-            }],
+            entries: &[crate::passes::uint_texture_entry(8, fragment)],
         });
         let upsample = crate::passes::fullscreen_pipeline(
             device,

@@ -495,16 +495,7 @@ impl PropagatePass {
                 crate::passes::texture_entry_dim(4, compute, wgpu::TextureViewDimension::D2Array, true),
                 crate::passes::storage_texture_entry(5, wgpu::TextureViewDimension::D3),
                 crate::passes::texture_entry_dim(6, compute, wgpu::TextureViewDimension::D2Array, true),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 7,
-                    visibility: compute,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Uint,
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
+                crate::passes::uint_texture_entry(7, compute),
                 wgpu::BindGroupLayoutEntry {
                     binding: 8,
                     visibility: compute,
