@@ -51,9 +51,10 @@ pub struct BenchArgs {
     /// turned about the scene's vertical axis, all moving).
     #[arg(long, value_enum)]
     sweep: Option<Sweep>,
-    /// Only these rows of the table (comma-separated names, e.g. `rsm,birsm-default`)
-    /// [default: all].
-    #[arg(long, value_delimiter = ',', conflicts_with = "sweep")]
+    /// Only these rows of the table (comma-separated names, e.g. `rsm,birsm-default`), or with
+    /// --sweep only these of its techniques (`direct`, `rsm`, `birsm`, with lights `lpv`; the
+    /// × RSM column needs `rsm`) [default: all].
+    #[arg(long, value_delimiter = ',')]
     rows: Vec<String>,
 }
 
@@ -358,7 +359,15 @@ pub fn run(args: BenchArgs) -> Result<()> {
                     sizes.iter().map(|s| (format!("{}x{}", s.0, s.1), None, *s)).collect()
                 }
             };
-            let techniques = if sweep == Sweep::Lights { 4 } else { 3 };
+            let swept: &[&str] = if sweep == Sweep::Lights {
+                &["direct", "rsm", "birsm", "lpv"]
+            } else {
+                &["direct", "rsm", "birsm"]
+            };
+            if let Some(unknown) = args.rows.iter().find(|r| !swept.contains(&r.as_str())) {
+                anyhow::bail!("unknown row '{unknown}' for this sweep (its rows are {})", swept.join(", "));
+            }
+            let techniques = if args.rows.is_empty() { swept.len() } else { args.rows.len() } as u32;
             let bar = indicatif::ProgressBar::new(((frames + 2) * techniques) as u64 * values.len() as u64);
             let mut batches = Vec::new();
             for (label, n, at) in values {
@@ -398,6 +407,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
                     let lpv = RenderSettings { technique: Technique::Lpv, ..Default::default() };
                     rows.push(("lpv".to_string(), lpv, true));
                 }
+                rows.retain(|(name, _, _)| args.rows.is_empty() || args.rows.contains(name));
                 batches.push((label, swept, rows, at));
             }
             // Slices and transfers change only BIRSM's settings: all their rows run interleaved

@@ -689,7 +689,7 @@ impl PropagatePass {
             for (f, (pipeline, side)) in work {
                 pass.set_pipeline(pipeline);
                 pass.set_bind_group(0, &groups[f][0], &[]);
-                pass.dispatch_workgroups(side.div_ceil(8), *side, 1);
+                pass.dispatch_workgroups((side * side).div_ceil(8), 1, 1);
             }
         }
         let v = out.resolution.div_ceil(8);

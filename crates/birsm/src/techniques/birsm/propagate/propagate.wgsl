@@ -409,12 +409,16 @@ fn cs_walk(@builtin(global_invocation_id) id: vec3<u32>) {
     let n = g.v.x & 0xffffu;
     let nodes = (g.v.x >> 16u) == 1u;
     let side = n + select(0u, 1u, nodes);
-    if id.x >= side || id.y >= side {
+    // The grid's samples in rows of 8 invocations, row-major over the whole grid (not a
+    // workgroup row per grid row, which left 7 of 24 lanes idle on a 17-node side, 37 of 72
+    // on a 9-node one).
+    if id.x >= side * side {
         return;
     }
-    var uv = (vec2<f32>(id.xy) + 0.5) / f32(n);
+    let c = vec2<u32>(id.x % side, id.x / side);
+    var uv = (vec2<f32>(c) + 0.5) / f32(n);
     if nodes {
-        uv = vec2<f32>(id.xy) / f32(n);
+        uv = vec2<f32>(c) / f32(n);
     }
     let layers = i32(params.slices);
     // Direction of travel: receiver j = s + step · k.
@@ -436,7 +440,7 @@ fn cs_walk(@builtin(global_invocation_id) id: vec3<u32>) {
     if WALK_OWN {
         own_weights = level_weights(lod_of(1u) - 1.0, 0.5);
     }
-    let at = vec2<u32>(g.v.w + id.x, id.y);
+    let at = vec2<u32>(g.v.w + c.x, c.y);
     // Receivers before a − 1, which no slice reaches: zero.
     for (var i = 0; i + 1 < i32(WALK_FIRST) && i < layers; i++) {
         let j = select(i, layers - 1 - i, params.negative == 1u);
@@ -455,9 +459,9 @@ fn cs_walk(@builtin(global_invocation_id) id: vec3<u32>) {
             if WALK_EXACT && m == 0u {
                 // At the texel centres of a mip of the volume's resolution the bilinear read
                 // is the texel: a load.
-                cache[0].flux = textureLoad(slices, id.xy, s, 0).rgb;
+                cache[0].flux = textureLoad(slices, c, s, 0).rgb;
                 if DIRECTIONAL {
-                    cache[0].moments = textureLoad(moment_slices, id.xy, s, 0);
+                    cache[0].moments = textureLoad(moment_slices, c, s, 0);
                 }
             } else {
                 cache[m] = bilinear_mip(m, s, uv);
