@@ -55,9 +55,10 @@ fn gpu_matches_the_golden_model() {
     let gpu = gpu();
     let scene = Scene::builtin("cornell").unwrap();
     // All 16 transfers at R = 64: two coarse transfer groups, every group summed by walkers
-    // (`cs_walk`), group 0 (transfers 1–4) leaving its coarse mips to group 1's. Then 40 slices
-    // and transfers at R = 32, whose group 0 has optical depth and whose last group of 19
-    // transfers `cs_groups` sums. The model gathers at every pixel (the half-resolution upsample
+    // (`cs_walk`) and chained, group 0 (transfers 1–4) leaving its coarse mips to group 1's and
+    // writing the volume. Then 40 slices and transfers at R = 32, whose group 0 has optical
+    // depth and whose last group of 19 transfers `cs_groups` sums (the collection reads it and
+    // the chained group 0). The model gathers at every pixel (the half-resolution upsample
     // is held to this full gather by `the_half_resolution_gather_matches_the_full_one`).
     let full = BirsmSettings { gather: GatherResolution::Full, ..small() };
     let walked = BirsmSettings { transfers: 16, slice_resolution: 64, ..full.clone() };
@@ -75,6 +76,11 @@ fn gpu_matches_the_golden_model() {
         let first = birsm::techniques::birsm::injection_level(&volume, b);
         let walks = walk_keys(&groups, &lods, first, b);
         assert_eq!(walks.len() == groups.len(), all_walked, "{walks:?} of {groups:?} walked");
+        // The walkers are chained (each adds the next group's sums); with every group walked,
+        // group 0's writes the volume and there is no collection, else the collection reads
+        // group 0 and the groups `cs_groups` summed.
+        assert!(walks.len() >= 2 && walks[..walks.len() - 1].iter().all(|k| k.chain), "{walks:?}");
+        assert_eq!(walks[0].volume, all_walked, "{walks:?}");
         // Group 0 (transfers 1–4, no optical depth) leaves its coarse mips to group 1's walker.
         let moved = walks[1].first == 1 && walks[1].transfers == groups[1].last;
         assert_eq!(moved, all_walked, "{walks:?}");

@@ -88,7 +88,7 @@ pub struct LightStages {
     resolve_groups: [wgpu::BindGroup; 6],
     mip_groups: [Vec<wgpu::BindGroup>; 6],
     moment_mip_groups: Option<[Vec<wgpu::BindGroup>; 6]>,
-    propagate_groups: [[wgpu::BindGroup; 2]; 6],
+    propagate_groups: [[wgpu::BindGroup; 3]; 6],
     special: Specialised,
     // Kept alive for the bind groups.
     _buffers: Vec<wgpu::Buffer>,

@@ -643,30 +643,68 @@ pub fn group_plane<const C: usize>(
         .collect()
 }
 
-/// The propagation's second stage at uv: the sum over groups of their planes ([`group_plane`])
-/// read bilinearly between their samples (nodes, or the volume's texel centres, zero outside),
-/// each attenuated by exp(−Σ Δ) of the groups before it.
+/// Group `g`'s plane ([`group_plane`]) read bilinearly at uv between its samples (nodes, or
+/// the volume's texel centres, zero outside): its sum and its optical depth Δ.
+fn plane_read<const C: usize>(
+    g: &TransferGroup,
+    plane: &[([f32; C], f32)],
+    u: f32,
+    v: f32,
+) -> ([f32; C], f32) {
+    let s = g.side() as usize;
+    // Sample coordinates: nodes at i / n, texel centres at (i + ½) / n (zero outside, as the
+    // slices are read); nodes cover the plane.
+    let offset = if g.nodes { 0.0 } else { 0.5 };
+    let n = g.resolution as f32;
+    let (x, y) = (u * n - offset, v * n - offset);
+    (
+        bilinear_grid(s, x, y, |i, j| plane[j * s + i].0),
+        bilinear_grid(s, x, y, |i, j| [plane[j * s + i].1])[0],
+    )
+}
+
+/// The chained walkers (techniques/birsm/propagate `walk_keys`): from group `chained` − 1 down
+/// to 1, group g's plane read at group g − 1's samples, attenuated by exp(−Δ_{g−1}) there, is
+/// added to group g − 1's, and its Δ to Δ_{g−1}. Group 0's plane then holds the first `chained`
+/// groups, and [`collect`] skips groups 1 … `chained` − 1.
+pub fn chain<const C: usize>(groups: &[TransferGroup], planes: &mut [Vec<([f32; C], f32)>], chained: usize) {
+    for g in (1..chained).rev() {
+        let (to, from) = planes.split_at_mut(g);
+        let s = groups[g - 1].side() as usize;
+        for (i, (sum, depth)) in to[g - 1].iter_mut().enumerate() {
+            let (u, v) = (groups[g - 1].sample(i % s), groups[g - 1].sample(i / s));
+            let (next, next_depth) = plane_read(&groups[g], &from[0], u, v);
+            let t = (-*depth).exp();
+            for (out, r) in sum.iter_mut().zip(next) {
+                *out += t * r;
+            }
+            *depth += next_depth;
+        }
+    }
+}
+
+/// The propagation's second stage at uv: the sum over groups of their planes read bilinearly
+/// between their samples ([`plane_read`]), each attenuated by exp(−Σ Δ) of the groups before
+/// it; groups 1 … `chained` − 1 are in group 0's plane ([`chain`]) and not read.
 pub fn collect<const C: usize>(
     groups: &[TransferGroup],
     planes: &[Vec<([f32; C], f32)>],
+    chained: usize,
     u: f32,
     v: f32,
 ) -> [f32; C] {
     let mut sum = [0.0f32; C];
     let mut depth = 0.0f32;
-    for (g, plane) in groups.iter().zip(planes) {
-        let s = g.side() as usize;
-        // Sample coordinates: nodes at i / n, texel centres at (i + ½) / n (zero outside, as the
-        // slices are read); nodes cover the plane.
-        let offset = if g.nodes { 0.0 } else { 0.5 };
-        let n = g.resolution as f32;
-        let (x, y) = (u * n - offset, v * n - offset);
-        let read = bilinear_grid(s, x, y, |i, j| plane[j * s + i].0);
+    for (i, (g, plane)) in groups.iter().zip(planes).enumerate() {
+        if i > 0 && i < chained {
+            continue;
+        }
+        let (read, read_depth) = plane_read(g, plane, u, v);
         let t = (-depth).exp();
         for (out, r) in sum.iter_mut().zip(read) {
             *out += t * r;
         }
-        depth += bilinear_grid(s, x, y, |i, j| [plane[j * s + i].1])[0];
+        depth += read_depth;
     }
     sum
 }
@@ -677,8 +715,8 @@ pub const OWN_SLICE_WEIGHT: f32 = 0.5;
 
 /// Step 4: the propagation transfer into each family's V × V × N volume (f16), attenuated by
 /// `opacity` when given (with [`BirsmSettings::occlusion`]), with the moments when injected:
-/// each [`TransferGroup`] summed at its own resolution ([`group_plane`]), then upsampled and
-/// added ([`collect`]).
+/// each [`TransferGroup`] summed at its own resolution ([`group_plane`]), the walked ones
+/// chained into the first ([`chain`]), then upsampled and added ([`collect`]).
 pub fn propagate(
     slices: &Slices,
     opacity: Option<&Opacity>,
@@ -692,6 +730,8 @@ pub fn propagate(
         let (pu, pv) = plane_axes(axis);
         let lods = transfer_lods(volume, settings, axis);
         let groups = transfer_groups(&lods, settings);
+        let first_level = super::injection_level(volume, settings);
+        let chained = super::propagate::chained_groups(&groups, &lods, first_level, settings);
         let mut texels = vec![[0.0; 4]; res * res * n];
         let mut moments = vec![[0.0; 4]; if slices.moments.is_some() { res * res * n } else { 0 }];
         for j in 0..n {
@@ -702,21 +742,25 @@ pub fn propagate(
             let own = settings.own_slice.then(|| {
                 (OWN_SLICE_WEIGHT, lods[0] - 1.0, super::injection_level(volume, settings) as usize)
             });
-            let flux_planes: Vec<_> = groups
+            let mut flux_planes: Vec<_> = groups
                 .iter()
                 .map(|g| group_plane(&slices.flux[f], &lods, g, j, negative, term, own))
                 .collect();
+            chain(&groups, &mut flux_planes, chained);
             let moment_planes: Option<Vec<_>> = slices.moments.as_ref().map(|m| {
-                groups.iter().map(|g| group_plane(&m[f], &lods, g, j, negative, term, own)).collect()
+                let mut planes: Vec<_> =
+                    groups.iter().map(|g| group_plane(&m[f], &lods, g, j, negative, term, own)).collect();
+                chain(&groups, &mut planes, chained);
+                planes
             });
             for y in 0..res {
                 for x in 0..res {
                     let (u, v) = ((x as f32 + 0.5) / res as f32, (y as f32 + 0.5) / res as f32);
-                    let flux = collect(&groups, &flux_planes, u, v);
+                    let flux = collect(&groups, &flux_planes, chained, u, v);
                     let i = (j * res + y) * res + x;
                     let mut spread = 0.0;
                     if let Some(planes) = &moment_planes {
-                        let m = collect(&groups, planes, u, v);
+                        let m = collect(&groups, planes, chained, u, v);
                         let lum = flux[0] + flux[1] + flux[2];
                         if lum > 0.0 {
                             spread = (m[3] - (m[pu] * m[pu] + m[pv] * m[pv]) / lum).max(0.0);
@@ -1377,7 +1421,7 @@ mod tests {
                 // As the propagation computes it: each group at its resolution, upsampled.
                 let planes: Vec<_> =
                     groups.iter().map(|g| group_plane(stack, &lods, g, k, false, None, None)).collect();
-                let birsm = |u: f32, v: f32| collect(&groups, &planes, u, v)[0] * scale;
+                let birsm = |u: f32, v: f32| collect(&groups, &planes, 1, u, v)[0] * scale;
                 let exact = |u: f32, v: f32| {
                     vpls.iter()
                         .map(|e| {

@@ -7,7 +7,8 @@
 //! summed by walkers ([`walk_key`], `cs_walk`), one per sample of its grid: each walks the
 //! slices, reads each slice's levels once and adds them to the receivers downstream, instead of
 //! once per receiver and transfer; where group 0 has no optical depth, group 1's walker also
-//! sums group 0's coarse mips, which are exact on its grid ([`walk_keys`]). The walkers, and
+//! sums group 0's coarse mips, which are exact on its grid, and each walker adds the next
+//! group's sums to its own, so that group 0's hold all of them ([`walk_keys`]). The walkers, and
 //! the collection of each axis' groups, are pipelines specialised by override constants to one
 //! light volume's groups ([`PropagatePass::pipelines`]): lavapipe runs both sides of every branch, samples a computed
 //! mip level lane by lane and keeps arrays read at computed indices in memory (DEVELOPERS.md).
@@ -173,15 +174,19 @@ pub struct TransferPlanes {
     pub table: wgpu::TextureView,
     /// The transfer lods of every k, a row per axis.
     pub lods: wgpu::TextureView,
-    /// The group sums, one 2D array texture per family: the groups' sample grids side by
+    /// The group sums, two 2D array textures per family: the groups' sample grids side by
     /// side, layer j the flux and Δ of receiving slice j, layer N + j its moments (with
-    /// moments); within [`BirsmSettings::propagation_atlas_size`]. A texture, not a storage
-    /// buffer: lavapipe loads a storage buffer at a per-invocation index lane by lane.
-    pub atlases: [wgpu::Texture; 6],
+    /// moments); together within [`BirsmSettings::propagation_atlas_size`]. Atlas 1 holds the
+    /// odd walked groups, atlas 0 the others: a chained walker ([`walk_keys`]) reads the next
+    /// group's sums from the one it does not write. Textures, not storage buffers: lavapipe
+    /// loads a storage buffer at a per-invocation index lane by lane.
+    pub atlases: [[wgpu::Texture; 2]; 6],
     /// Their views, written by the first stage.
-    pub views: [wgpu::TextureView; 6],
-    /// Per family: [groups, first table entry, atlas width, atlas height].
+    pub views: [[wgpu::TextureView; 2]; 6],
+    /// Per family: [groups, first table entry, atlas 0's width, its height].
     pub families: [[u32; 4]; 6],
+    /// Per axis: the groups chained into group 0's sums ([`chained_groups`]).
+    pub chained: [u32; 3],
     /// Per family: its group samples P = Σ side² · N, an invocation each in the first stage.
     pub samples: [u32; 6],
     /// Per axis: the walker of each group `cs_walk` sums (the first ones), and its grid side.
@@ -222,6 +227,12 @@ pub struct WalkKey {
     pub ring: [u32; 2],
     /// The opacity levels it reads, first and last (first > last: none).
     pub depths: [u32; 2],
+    /// Whether the next group is walked too: its walker runs first, and this one adds its sums
+    /// to its own ([`walk_keys`]).
+    pub chain: bool,
+    /// Whether its sums are the light volume (group 0 at the volume's texels, every group
+    /// chained into it): it writes the volume, and `cs_collect` does not run.
+    pub volume: bool,
 }
 
 /// The walker of group `index` of an axis' groups (of the transfer lods `lods`, slice images
@@ -269,6 +280,8 @@ pub fn walk_key(
         mips: [lo, hi],
         ring: [lo, hi],
         depths,
+        chain: false,
+        volume: false,
     })
 }
 
@@ -280,7 +293,21 @@ fn slice_mip(lod: f32, plus: u32, first_level: u32, max_level: u32) -> u32 {
 
 /// The walkers of an axis' groups (of the transfer lods `lods`, slice images from level
 /// `first_level` on): [`walk_key`] of the first groups, as long as each has one (`cs_groups`
-/// sums the rest), and where it is exact, group 0's coarse mips summed by group 1's walker.
+/// sums the rest), chained, and where it is exact, group 0's coarse mips summed by group 1's
+/// walker.
+///
+/// Chained: the walkers run from the last to the first, and each adds the next group's sums,
+/// read bilinearly at its own samples and attenuated by its own optical depth Δ, to its sums
+/// (propagate.wgsl `walk_store`; model: reference.rs `chain`). Group g + 1's grid is coarser by a
+/// power of two, so its nodes are nodes of g's grid and its bilinear sum is reproduced exactly
+/// between g's; `cs_collect` then reads group 0 only, instead of every group at every volume
+/// texel (on `cornell`'s 32 transfers, four groups: the collection took about 5 ms, 1.5 for
+/// group 0 alone, in a throwaway build), and where group 0 lies at the volume's texels and every
+/// group is walked, group 0's walker writes the volume itself and there is no collection
+/// ([`WalkKey::volume`]). What moves is where the
+/// transmittance of the groups from 1 on is taken: exp(−Δ_g) at group g's samples, then
+/// interpolated, where the collection interpolated Δ_g and took the exponential at each volume
+/// texel. Group 0's, the nearest slices', is still taken at the volume's texels.
 ///
 /// Group 1's walker reads mips m₁ … of every slice at the nodes of its grid, 2R >> ⌊lod(a₁)⌋
 /// cells. Every level from ⌊lod(a₁)⌋ on is piecewise bilinear between nodes of that grid (its
@@ -316,7 +343,25 @@ pub fn walk_keys(
             *one = WalkKey { first: 1, transfers: last, ..*one };
         }
     }
+    let chained = keys.len();
+    for key in &mut keys[..chained.saturating_sub(1)] {
+        key.chain = true;
+    }
+    if let Some(zero) = keys.first_mut() {
+        zero.volume = chained == groups.len() && !groups[0].nodes;
+    }
     keys
+}
+
+/// The groups of an axis that `cs_collect` finds in group 0's sums ([`walk_keys`]): the walked
+/// ones, at least 1.
+pub fn chained_groups(
+    groups: &[TransferGroup],
+    lods: &[f32],
+    first_level: u32,
+    settings: &BirsmSettings,
+) -> usize {
+    walk_keys(groups, lods, first_level, settings).len().max(1)
 }
 
 /// A `width × height × layers` atlas of group sums ([`PLANES_FORMAT`]) and its 2D-array view.
@@ -352,27 +397,37 @@ impl TransferPlanes {
         let mut samples = [0u32; 6];
         let mut walks: [Vec<(WalkKey, u32)>; 3] = Default::default();
         let mut walked = [0u32; 6];
+        let mut chained = [1u32; 3];
+        // Per family, the two atlases' width and height.
+        let mut sizes = [[[1u32; 2]; 2]; 6];
         for (a, axis) in groups.iter().enumerate() {
             let first_entry = table.len() as u32;
-            let (mut width, mut height, mut sample) = (0u32, 0u32, 0u32);
+            let mut size = [[0u32; 2]; 2];
+            let mut sample = 0u32;
             // The walked groups are the first ones (`cs_groups` starts after their samples).
             let keys = walk_keys(axis, &lods[a], first_level, settings);
+            chained[a] = keys.len().max(1) as u32;
             for (i, g) in axis.iter().enumerate() {
                 if let Some(key) = keys.get(i) {
                     walks[a].push((*key, g.side()));
                     walked[2 * a] += g.side() * g.side() * settings.slices;
                 }
-                // x: cells, and 1 << 16 for a node grid.
+                let atlas = &mut size[if i < keys.len() { i % 2 } else { 0 }];
+                // x: cells, and 1 << 16 for a node grid; w: its column in its atlas.
                 table.push([
-                    [g.resolution | (g.nodes as u32) << 16, g.first, g.last, width],
+                    [g.resolution | (g.nodes as u32) << 16, g.first, g.last, atlas[0]],
                     [sample, 0, 0, 0],
                 ]);
-                width += g.side();
-                height = height.max(g.side());
+                atlas[0] += g.side();
+                atlas[1] = atlas[1].max(g.side());
                 sample += g.side() * g.side() * settings.slices;
             }
+            let size = size.map(|s| s.map(|x| x.max(1)));
+            sizes[2 * a] = size;
+            sizes[2 * a + 1] = size;
+            let [width, height] = size[0];
             // Both families of an axis share its table entries.
-            families[2 * a] = [axis.len() as u32, first_entry, width.max(1), height.max(1)];
+            families[2 * a] = [axis.len() as u32, first_entry, width, height];
             families[2 * a + 1] = families[2 * a];
             samples[2 * a] = sample;
             samples[2 * a + 1] = sample;
@@ -396,16 +451,16 @@ impl TransferPlanes {
             [settings.transfers, 3],
             bytemuck::cast_slice(&lods),
         );
-        let (atlases, views) = (0..6)
-            .map(|f| {
-                let label = format!("birsm_propagate_planes_{}", FAMILY_NAMES[f]);
-                planes_texture(device, &label, [families[f][2], families[f][3], layers])
-            })
-            .unzip::<_, _, Vec<_>, Vec<_>>();
-        let (atlases, views) = (atlases.try_into().unwrap(), views.try_into().unwrap());
+        let atlas = |f: usize, i: usize| {
+            let label = format!("birsm_propagate_planes_{}_{i}", FAMILY_NAMES[f]);
+            planes_texture(device, &label, [sizes[f][i][0], sizes[f][i][1], layers])
+        };
+        let made: [[_; 2]; 6] = std::array::from_fn(|f| [atlas(f, 0), atlas(f, 1)]);
+        let views = std::array::from_fn(|f| [made[f][0].1.clone(), made[f][1].1.clone()]);
+        let atlases = made.map(|[(a, _), (b, _)]| [a, b]);
         let nodes =
             std::array::from_fn(|a| groups[a].iter().enumerate().map(|(i, g)| (g.nodes as u32) << i).sum());
-        Self { table, lods, atlases, views, families, samples, walks, walked, nodes }
+        Self { table, lods, atlases, views, families, chained, samples, walks, walked, nodes }
     }
 }
 
@@ -453,7 +508,8 @@ pub struct Specialised {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 enum SpecialKey {
     Walk(WalkKey),
-    Collect(u32, u32),
+    /// Groups, the mask of those on nodes, the chained ones.
+    Collect(u32, u32, u32),
 }
 
 /// The propagation pipelines.
@@ -471,7 +527,6 @@ pub struct PropagatePass {
     /// What a stage does not use in place of the planes: the other binding must hold a texture,
     /// and one texture cannot be bound for writing and reading at once.
     unused_write: wgpu::TextureView,
-    unused_read: wgpu::TextureView,
     /// Bilinear within a level (the level is chosen exactly), clamp-to-edge.
     sampler: wgpu::Sampler,
 }
@@ -510,9 +565,7 @@ impl PropagatePass {
                 crate::passes::sampler_entry(10, compute),
             ],
         });
-        let unused = |label: &str| planes_texture(device, label, [1, 1, 1]).1;
-        let (unused_write, unused_read) =
-            (unused("birsm_propagate_planes_unused_write"), unused("birsm_propagate_planes_unused_read"));
+        let unused_write = planes_texture(device, "birsm_propagate_planes_unused_write", [1, 1, 1]).1;
         let module = shaders::module(device, "birsm_propagate_shader", Self::source());
         let pipelines = |module: &wgpu::ShaderModule, entry: &str| -> [wgpu::ComputePipeline; 4] {
             std::array::from_fn(|i| {
@@ -530,7 +583,6 @@ impl PropagatePass {
             module,
             layout,
             unused_write,
-            unused_read,
             sampler: device.create_sampler(&wgpu::SamplerDescriptor {
                 label: Some("birsm_propagate_slice_sampler"),
                 mag_filter: wgpu::FilterMode::Linear,
@@ -541,8 +593,9 @@ impl PropagatePass {
         }
     }
 
-    /// Bind groups of family `f`: for the first stage (writing the planes) and the second
-    /// (reading them).
+    /// Bind groups of family `f`: for the first stage writing atlas 0 (reading atlas 1, the
+    /// chained walkers' next group) and writing atlas 1 (reading atlas 0), and for the second
+    /// (reading atlas 0).
     #[allow(clippy::too_many_arguments)]
     pub fn bind(
         &self,
@@ -553,7 +606,7 @@ impl PropagatePass {
         opacity: &OpacityTextures,
         planes: &TransferPlanes,
         f: usize,
-    ) -> [wgpu::BindGroup; 2] {
+    ) -> [wgpu::BindGroup; 3] {
         let stage = |stage: usize, write: &wgpu::TextureView, read: &wgpu::TextureView| {
             device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some(&format!("birsm_propagate_bind_group_{}_stage_{stage}", FAMILY_NAMES[f])),
@@ -576,7 +629,8 @@ impl PropagatePass {
                 ],
             })
         };
-        [stage(1, &planes.views[f], &self.unused_read), stage(2, &self.unused_write, &planes.views[f])]
+        let [even, odd] = &planes.views[f];
+        [stage(1, even, odd), stage(1, odd, even), stage(2, &self.unused_write, even)]
     }
 
     /// The pipelines specialised to `planes` for the variant `directional`, `occlusion`, each
@@ -616,13 +670,20 @@ impl PropagatePass {
                                 ("WALK_DEPTH_HI", k.depths[1] as f64),
                                 ("WALK_RING_LO", k.ring[0] as f64),
                                 ("WALK_RING_HI", k.ring[1] as f64),
+                                ("WALK_CHAIN", flag(k.chain)),
+                                ("WALK_VOLUME", flag(k.volume)),
                             ]);
                             ("cs_walk", format!("birsm_propagate_walk_{}_{}_{variant}", k.first, k.transfers))
                         }
-                        SpecialKey::Collect(groups, nodes) => {
-                            constants
-                                .extend([("COLLECT_GROUPS", groups as f64), ("COLLECT_NODES", nodes as f64)]);
-                            ("cs_collect", format!("birsm_propagate_collect_{groups}_{nodes}_{variant}"))
+                        SpecialKey::Collect(groups, nodes, chained) => {
+                            constants.extend([
+                                ("COLLECT_GROUPS", groups as f64),
+                                ("COLLECT_NODES", nodes as f64),
+                                ("COLLECT_CHAINED", chained as f64),
+                            ]);
+                            let label =
+                                format!("birsm_propagate_collect_{groups}_{nodes}_{chained}_{variant}");
+                            ("cs_collect", label)
                         }
                     };
                     let layouts = [&self.layout];
@@ -640,8 +701,9 @@ impl PropagatePass {
         let walks = std::array::from_fn(|a| {
             planes.walks[a].iter().map(|(key, side)| (get(SpecialKey::Walk(*key)), *side)).collect()
         });
-        let collect =
-            std::array::from_fn(|a| get(SpecialKey::Collect(planes.families[2 * a][0], planes.nodes[a])));
+        let collect = std::array::from_fn(|a| {
+            get(SpecialKey::Collect(planes.families[2 * a][0], planes.nodes[a], planes.chained[a]))
+        });
         Specialised { walks, collect }
     }
 
@@ -653,7 +715,7 @@ impl PropagatePass {
         encoder: &mut wgpu::CommandEncoder,
         out: &LightVolume,
         planes: &TransferPlanes,
-        groups: &[[wgpu::BindGroup; 2]; 6],
+        groups: &[[wgpu::BindGroup; 3]; 6],
         special: &Specialised,
         directional: bool,
         occlusion: bool,
@@ -674,33 +736,48 @@ impl PropagatePass {
         if !work.is_empty() {
             dispatch(encoder, "birsm_propagate_groups_pass", &self.groups[variant], &work);
         }
-        // Each walker over both families of its axis.
+        // Each walker over both families of its axis, the last group first (a chained walker
+        // reads the next group's sums), group i writing atlas i mod 2.
         let work: Vec<_> = special
             .walks
             .iter()
             .enumerate()
-            .flat_map(|(a, axis)| axis.iter().flat_map(move |w| [(2 * a, w), (2 * a + 1, w)]))
+            .flat_map(|(a, axis)| {
+                axis.iter()
+                    .enumerate()
+                    .rev()
+                    .flat_map(move |(i, w)| [(2 * a, i % 2, w), (2 * a + 1, i % 2, w)])
+            })
             .collect();
         if !work.is_empty() {
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("birsm_propagate_walk_pass"),
                 timestamp_writes: None,
             });
-            for (f, (pipeline, side)) in work {
+            for (f, atlas, (pipeline, side)) in work {
                 pass.set_pipeline(pipeline);
-                pass.set_bind_group(0, &groups[f][0], &[]);
+                pass.set_bind_group(0, &groups[f][atlas], &[]);
                 pass.dispatch_workgroups((side * side).div_ceil(8), 1, 1);
             }
         }
         let v = out.resolution.div_ceil(8);
         let n = out.slices;
+        // The axes whose walker 0 wrote the volume need no collection.
+        let collected: Vec<_> = groups
+            .iter()
+            .enumerate()
+            .filter(|(f, _)| !planes.walks[f / 2].first().is_some_and(|(key, _)| key.volume))
+            .collect();
+        if collected.is_empty() {
+            return;
+        }
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("birsm_propagate_collect_pass"),
             timestamp_writes: None,
         });
-        for (f, g) in groups.iter().enumerate() {
+        for (f, g) in collected {
             pass.set_pipeline(&special.collect[f / 2]);
-            pass.set_bind_group(0, &g[1], &[]);
+            pass.set_bind_group(0, &g[2], &[]);
             pass.dispatch_workgroups(v, v, n);
         }
     }

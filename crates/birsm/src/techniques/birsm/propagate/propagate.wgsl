@@ -19,7 +19,10 @@
 // instead, a pipeline per group specialised to it: one invocation per sample of the group's grid
 // walks the slices, reads each slice's levels once and adds them to the receivers downstream of
 // it, where `cs_groups` read every source once per receiver and transfer. The same sums in
-// another order.
+// another order. The walkers are chained, the last group first: each adds the next group's
+// sums, attenuated by its own optical depth, to its own (WALK_CHAIN), so `cs_collect` reads
+// group 0 only, and where every group is walked group 0's walker writes the volume
+// (WALK_VOLUME) and `cs_collect` does not run.
 // With DIRECTIONAL the moment slices are spread by the same kernel, and the volume's alpha gets
 // the sources' in-plane variance times luminance, L·σ² = M2 − (M1_u² + M1_v²)/L, a second
 // volume the first moments and L. With OCCLUSION transfer k is attenuated by exp(-Σ τ) over the
@@ -301,6 +304,16 @@ override WALK_DEPTH_HI: u32 = 0u;
 // (techniques/birsm/propagate `walk_keys`).
 override WALK_RING_LO: u32 = 0u;
 override WALK_RING_HI: u32 = 0u;
+// Whether the next group is walked too and was summed before this one: then each receiver's
+// sum adds the next group's (which already holds the groups after it) read bilinearly at this
+// group's sample, attenuated by this group's optical depth Δ, and Δ becomes the chain's
+// (techniques/birsm/propagate `walk_keys`). `cs_collect` then reads this group's sums only.
+override WALK_CHAIN: bool = false;
+// With WALK_CHAIN: this sample's place in the next group's sums, for the sampler (`cs_walk`).
+var<private> chain_at: vec2<f32>;
+// Whether this walker's sums are the light volume: group 0 at the volume's texels with every
+// group chained into it. It writes the volume (`store_volume`) and `cs_collect` does not run.
+override WALK_VOLUME: bool = false;
 
 fn add_texels(a: Texels, b: Texels, w: f32) -> Texels {
     var t: Texels;
@@ -346,12 +359,8 @@ struct Ring {
 // `entering` its new first entry.
 fn walk_shift(ring: ptr<function, Ring>, entering: Texels, at: vec2<u32>, j: i32) {
     let last = WALK_TRANSFERS - 1u;
-    let layers = i32(params.slices);
-    if j >= 0 && j < layers {
-        textureStore(planes_out, at, j, vec4<f32>((*ring).texels[last].flux, (*ring).depth[last]));
-        if DIRECTIONAL {
-            textureStore(planes_out, at, j + layers, (*ring).texels[last].moments);
-        }
+    if j >= 0 && j < i32(params.slices) {
+        walk_store(at, j, (*ring).texels[last], (*ring).depth[last]);
     }
     // (Counting up: a loop lavapipe unrolls.)
     for (var i = 1u; i < WALK_TRANSFERS; i++) {
@@ -360,6 +369,31 @@ fn walk_shift(ring: ptr<function, Ring>, entering: Texels, at: vec2<u32>, j: i32
     }
     (*ring).texels[0] = entering;
     (*ring).depth[0] = 0.0;
+}
+
+// Stores receiver j's sum `t` and optical depth Δ at `at`: with WALK_CHAIN plus the next
+// group's sums, read at `chain_at` and attenuated by exp(−Δ), and Δ plus the next group's.
+fn walk_store(at: vec2<u32>, j: i32, t: Texels, depth: f32) {
+    let layers = i32(params.slices);
+    var sum = t;
+    var chain_depth = depth;
+    if WALK_CHAIN {
+        let next = textureSampleLevel(planes_in, slice_sampler, chain_at, j, 0.0);
+        let transmittance = exp(-depth);
+        sum.flux += transmittance * next.rgb;
+        chain_depth += next.w;
+        if DIRECTIONAL {
+            sum.moments += transmittance * textureSampleLevel(planes_in, slice_sampler, chain_at, j + layers, 0.0);
+        }
+    }
+    if WALK_VOLUME {
+        store_volume(vec3<i32>(vec2<i32>(at), j), sum);
+        return;
+    }
+    textureStore(planes_out, at, j, vec4<f32>(sum.flux, chain_depth));
+    if DIRECTIONAL {
+        textureStore(planes_out, at, j + layers, sum.moments);
+    }
 }
 
 // Ring entry m's step at one slice: its receiver's optical depth grows by its transfer's term
@@ -420,6 +454,13 @@ fn cs_walk(@builtin(global_invocation_id) id: vec3<u32>) {
     if nodes {
         uv = vec2<f32>(c) / f32(n);
     }
+    if WALK_CHAIN {
+        // The next group lies on nodes (only the first group can be at the volume's texels):
+        // node i at column w + i, and uv · n lies in [0, n], so both taps are its own nodes.
+        let next = group(params.groups.y + WALK_INDEX + 1u).v;
+        let size = vec2<f32>(textureDimensions(planes_in));
+        chain_at = (vec2<f32>(f32(next.w), 0.0) + uv * f32(next.x & 0xffffu) + 0.5) / size;
+    }
     let layers = i32(params.slices);
     // Direction of travel: receiver j = s + step · k.
     let step = select(1, -1, params.negative == 1u);
@@ -441,13 +482,10 @@ fn cs_walk(@builtin(global_invocation_id) id: vec3<u32>) {
         own_weights = level_weights(lod_of(1u) - 1.0, 0.5);
     }
     let at = vec2<u32>(g.v.w + c.x, c.y);
-    // Receivers before a − 1, which no slice reaches: zero.
+    // Receivers before a − 1, which no slice reaches: zero (and the chain's).
     for (var i = 0; i + 1 < i32(WALK_FIRST) && i < layers; i++) {
         let j = select(i, layers - 1 - i, params.negative == 1u);
-        textureStore(planes_out, at, j, vec4<f32>(0.0));
-        if DIRECTIONAL {
-            textureStore(planes_out, at, j + layers, vec4<f32>(0.0));
-        }
+        walk_store(at, j, Texels(), 0.0);
     }
     var ring: Ring;
     // Receiver s ± (a + K − 1) is complete after slice s: the walk, then K positions beyond it.
@@ -528,12 +566,16 @@ fn plane_sample(g: vec4<u32>, c: vec2<u32>, j: u32) -> Sample {
 
 // Stage 2: the sum of every group's bilinear read between its samples at a volume texel, each
 // attenuated by the optical depth Δ of the groups before it. The volume's own texel centres
-// (fine groups) are read directly; nodes (coarse groups) cover the plane.
+// (fine groups) are read directly; nodes (coarse groups) cover the plane. The first
+// COLLECT_CHAINED groups are chained by their walkers (WALK_CHAIN): group 0's sums hold them all,
+// its Δ theirs, and groups 1 … COLLECT_CHAINED − 1 are not read.
 // One pipeline per axis, specialised by its groups (techniques/birsm/propagate
-// `PropagatePass::pipelines`): their count and which of them lie on nodes (bit i for group i), so
-// that the loop runs each group's own read only (lavapipe runs both sides of a branch).
+// `PropagatePass::pipelines`): their count, which of them lie on nodes (bit i for group i) and
+// the chained ones, so that the loop runs each group's own read only (lavapipe runs both sides
+// of a branch).
 override COLLECT_GROUPS: u32 = 1u;
 override COLLECT_NODES: u32 = 0u;
+override COLLECT_CHAINED: u32 = 1u;
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_collect(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -547,6 +589,9 @@ fn cs_collect(@builtin(global_invocation_id) id: vec3<u32>) {
     // Σ Δ of the groups before: the optical depth of the slices their transfers crossed.
     var optical_depth = 0.0;
     for (var i = 0u; i < COLLECT_GROUPS; i++) {
+        if i > 0u && i < COLLECT_CHAINED {
+            continue;
+        }
         let g = textureLoad(groups, vec2<u32>(params.groups.y + i, 0u), 0);
         let n = g.x & 0xffffu;
         var c: Sample;
@@ -573,6 +618,12 @@ fn cs_collect(@builtin(global_invocation_id) id: vec3<u32>) {
             optical_depth += c.depth;
         }
     }
+    store_volume(vec3<i32>(id), sum);
+}
+
+// Writes the light arriving at volume texel `at`: flux and, with DIRECTIONAL, the sources'
+// in-plane variance times luminance (alpha) and the first moments and luminance.
+fn store_volume(at: vec3<i32>, sum: Texels) {
     var spread = 0.0;
     if DIRECTIONAL {
         let lum = sum.flux.x + sum.flux.y + sum.flux.z;
@@ -582,7 +633,7 @@ fn cs_collect(@builtin(global_invocation_id) id: vec3<u32>) {
         if lum > 0.0 {
             spread = max(sum.moments.w - (mu * mu + mv * mv) / lum, 0.0);
         }
-        textureStore(moment_volume, vec3<i32>(id), vec4<f32>(sum.moments.xyz, lum));
+        textureStore(moment_volume, at, vec4<f32>(sum.moments.xyz, lum));
     }
-    textureStore(volume, vec3<i32>(id), vec4<f32>(sum.flux, spread));
+    textureStore(volume, at, vec4<f32>(sum.flux, spread));
 }
