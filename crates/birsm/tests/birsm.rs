@@ -179,7 +179,28 @@ fn gpu_matches_the_golden_model() {
             |v: &[FamilyVolume; 6]| v.iter().flat_map(|f| &f.texels).map(|t| t[0] as f64).sum::<f64>();
         assert!(total(&volumes) < 0.98 * total(&open), "{} vs {}", total(&volumes), total(&open));
         let gpu_volume = frame.read_birsm_volume().unwrap().unwrap();
-        compare("volume", &gpu_volume, &|f| volumes[f].texels.clone(), 4, 3);
+        compare("volume", &gpu_volume, &|f| volumes[f].texels.clone(), 3, 3);
+        // The spread L·σ² (alpha) is M2 − |M1|²/L, the difference of two sums that each carry
+        // the f16 rounding of the moment slices, their mips, the group sums and the volume: its
+        // error is a share of those terms, not of itself (where the sources are compact it is a
+        // small difference of large ones). Bound: 16 f16 steps of M2 + |M1|²/L = L·σ² + 2|M1|²/L,
+        // from the model's moments: 2^-11 of it each, or 2^-24 below f16's normal range.
+        for (f, gpu) in gpu_volume.iter().enumerate() {
+            let (pu, pv) = birsm::techniques::birsm::plane_axes(f / 2);
+            let cpu = &volumes[f];
+            let max = cpu.texels.iter().map(|t| t[3].abs()).fold(0.0, f32::max);
+            for (t, (g, c)) in gpu.iter().zip(&cpu.texels).enumerate() {
+                let m = cpu.moments[t];
+                let squares = if m[3] > 0.0 { (m[pu] * m[pu] + m[pv] * m[pv]) / m[3] } else { 0.0 };
+                let terms = c[3].abs() + 2.0 * squares;
+                assert!(
+                    close(g[3], c[3], max) || (g[3] - c[3]).abs() <= 16.0 * (terms / 2048.0 + 2f32.powi(-24)),
+                    "volume family {f} texel {t} spread: GPU {} vs CPU {} (terms {terms})",
+                    g[3],
+                    c[3]
+                );
+            }
+        }
         let gpu_volume_moments = frame.read_birsm_volume_moments().unwrap().unwrap();
         compare("volume moments", &gpu_volume_moments, &|f| volumes[f].moments.clone(), 4, 4);
         // The gather at every geometry pixel, with each volume filter, from the GPU's own volume

@@ -191,7 +191,7 @@ pub struct BirsmSettings {
     /// preset has it off.
     pub occlusion: bool,
     /// RSM texels merged per side before injection, B: with 2, each 2 × 2 block of RSM texels
-    /// that lies on one surface (within half a texel of the finest slice level the propagation
+    /// that lies on one surface (within two texels of the finest slice level the propagation
     /// tells apart, [`merge_cells`]; normals within 8°) is injected as
     /// one VPL, its flux at the luminance-weighted mean position and normal, and blocks across
     /// an edge texel by texel, blended between so that a moving light does not make them jump
@@ -525,16 +525,19 @@ pub fn transfer_groups(lods: &[f32], settings: &BirsmSettings) -> Vec<TransferGr
     groups
 }
 
-/// The RSM reduction's cell count per unit of the normalized box: the texels per side of the
-/// finest slice level the propagation tells apart, R >> [`injection_level`] (32 at the
-/// default: level 1, which transfer 1 reads, is read only where it equals level 2). Merging a
-/// block's texels into their luminance-weighted mean moves no light (first moments are kept);
-/// what it loses is the block's spread, second order in its extent — nothing the propagation
-/// can see while the block is within half a texel of the levels it reads. (Measured against
-/// R >> ⌊lod(1)⌋, 64, which it replaced: indirect rel. RMSE the same to four digits on
-/// `cornell`, `room` and `partition`.)
+/// The RSM reduction's cell count per unit of the normalized box: a quarter of the texels per
+/// side of the finest slice level the propagation tells apart, R >> [`injection_level`] (32 at
+/// the default: level 1, which transfer 1 reads, is read only where it equals level 2), so a
+/// block merges wholly while it lies within two of those texels, and not at all beyond four.
+/// Merging a block's texels into their luminance-weighted mean moves no light (first moments
+/// are kept); what it loses is the block's spread, second order in its extent. Measured
+/// (docs/birsm.md "What the light costs", item 33): against a merge within half a texel (R >>
+/// L), the default's indirect light deviates from texel-by-texel injection by 0.0029 / 0.0079
+/// / 0.0134 rel. RMSE on `cornell` / `room` / Sponza instead of 0.0026 / 0.0072 / 0.0066, its
+/// error against Mitsuba moves in the fourth digit on five scenes, and injection on Sponza,
+/// whose high sun grazes long RSM texels across its walls, takes about a quarter less time.
 pub fn merge_cells(volume: &SceneVolume, settings: &BirsmSettings) -> u32 {
-    settings.slice_resolution >> injection_level(volume, settings)
+    ((settings.slice_resolution >> injection_level(volume, settings)) / 4).max(1)
 }
 
 /// The finest mip level any transfer reads: min over the axes of ⌊lod_a(1)⌋.

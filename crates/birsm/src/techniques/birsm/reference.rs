@@ -156,8 +156,8 @@ pub const MERGE_COSINES: [f32; 2] = [0.99, 0.95];
 /// Step 2a, one level of [`BirsmSettings::rsm_block`]'s reduction, as reduce.wgsl: an RSM of
 /// `side`² texels (row-major), or the merged VPLs of the level below, reduced to one VPL per 2 × 2 block — flux α·Σ Φ_i at the luminance-weighted mean
 /// position and normal — and each texel's weight 1 − α for the rest of its flux. α is
-/// min(1, max(0, 2 − 2e)) for the block's extent e in texels of the finest slice level the
-/// propagation tells apart ([`merge_cells`]) times the normals' agreement between [`MERGE_COSINES`].
+/// min(1, max(0, 2 − 2e)) for the block's extent e in cells of [`merge_cells`] (four texels of
+/// the finest slice level the propagation tells apart) times the normals' agreement between [`MERGE_COSINES`].
 pub fn reduce_rsm(
     rsm: &[Vpl],
     side: usize,

@@ -1,9 +1,9 @@
 // BIRSM injection, first half with B > 1 (techniques/birsm/mod.rs `BirsmSettings::rsm_block`), one
 // of the log2 B levels of the reduction: each 2 × 2 block of RSM texels (or, from the second
 // level on, of the level below's merged VPLs, read the same way) becomes one VPL — flux Σ Φ_i, the luminance-weighted mean
-// position and normal — where its lit texels lie on one surface: within half a texel of the
+// position and normal — where its lit texels lie on one surface: within two texels of the
 // finest slice level the propagation tells apart (techniques/birsm/mod.rs `merge_cells`) of each other and with normals within ~8° (cosine 0.99) of the mean. Its weight α falls
-// linearly to 0 at one texel and at ~18° (cosine 0.95), so that a moving light fades a block
+// linearly to 0 at four texels and at ~18° (cosine 0.95), so that a moving light fades a block
 // from one VPL to four instead of jumping; the VPL carries α·Σ Φ_i and each texel is injected
 // again with (1 − α) of its own flux (inject.wgsl with FALLBACK). Injection then scatters about
 // 1/B² as many VPLs, for the same light: exact for a flat block inside one splat cell,
