@@ -232,6 +232,18 @@ struct Measured {
     passes: BTreeMap<&'static str, Vec<f64>>,
 }
 
+/// Fisher–Yates shuffle of `items` by a xorshift generator seeded with `seed`: the same order
+/// for the same seed in every run.
+fn shuffle<T>(items: &mut [T], seed: u32) {
+    let mut x = 0x9e37_79b9u32 ^ seed.wrapping_mul(0x85eb_ca6b);
+    for i in (1..items.len()).rev() {
+        x ^= x << 13;
+        x ^= x >> 17;
+        x ^= x << 5;
+        items.swap(i, x as usize % (i + 1));
+    }
+}
+
 /// Measures `rows` interleaved at `size`; returns rows in order.
 fn measure(
     gpu: &GpuContext,
@@ -253,7 +265,13 @@ fn measure(
         state.push((o, Measured { wall: vec![], gi: vec![], passes: BTreeMap::new() }));
     }
     for i in 0..frames + 2 {
-        for ((_, _, moving), (frame, m)) in rows.iter().zip(state.iter_mut()) {
+        // Each frame runs the rows in another order (a fixed shuffle per frame), so that no
+        // row is always last or always follows the same one: the machine's speed after a long
+        // row such as RSM's is not that after a short one, and runs on this machine have shown
+        // one row slower in all its passes, passes that do not depend on its settings included.
+        let mut order: Vec<_> = rows.iter().zip(state.iter_mut()).collect();
+        shuffle(&mut order, i);
+        for ((_, _, moving), (frame, m)) in order {
             if *moving {
                 // Every light moves: the worst case for the per-light RSM cache.
                 let (bounds, degrees) = (frame.scene.bounds(), if i % 2 == 0 { 0.1 } else { -0.1 });
@@ -496,7 +514,7 @@ const SHARED_PASSES: [&str; 5] = ["shadow", "rsm", "gbuffer", "lighting", "compo
 fn markdown(r: &Report) -> String {
     let mut s = format!(
         "# birsm bench\n\n`{}`\n\nAdapter: {} ({}, {}). Scene `{}`, {}×{}, {} measured frames per row after 2 \
-         warm-up, rows interleaved, light turning ±0.1° per frame except the `-static` rows. Timing: {}. Mesa \
+         warm-up, rows interleaved (in a shuffled order each frame), light turning ±0.1° per frame except the `-static` rows. Timing: {}. Mesa \
          shader cache warm: {}.\n\n",
         r.command,
         r.adapter.name,
@@ -676,4 +694,25 @@ fn plot(r: &Report, path: &std::path::Path) -> Result<()> {
     }
     root.present()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::shuffle;
+
+    #[test]
+    fn every_frame_shuffles_the_rows_alike_in_every_run() {
+        let order = |seed| {
+            let mut rows: Vec<u32> = (0..12).collect();
+            shuffle(&mut rows, seed);
+            rows
+        };
+        let mut sorted = order(3);
+        sorted.sort();
+        assert_eq!(sorted, (0..12).collect::<Vec<_>>(), "a permutation");
+        assert_eq!(order(3), order(3), "the same order for the same frame");
+        // The last row differs between frames.
+        let last: std::collections::HashSet<u32> = (0..7).map(|i| *order(i).last().unwrap()).collect();
+        assert!(last.len() >= 4, "{last:?}");
+    }
 }
