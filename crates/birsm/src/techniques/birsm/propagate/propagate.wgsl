@@ -387,6 +387,7 @@ fn walk_store(at: vec2<u32>, j: i32, t: Texels, depth: f32) {
         }
     }
     if WALK_VOLUME {
+        // Group 0 is atlas 0's first group (column 0) at the volume's texels: `at` is the texel.
         store_volume(vec3<i32>(vec2<i32>(at), j), sum);
         return;
     }
