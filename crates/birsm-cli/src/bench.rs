@@ -385,7 +385,9 @@ pub fn run(args: BenchArgs) -> Result<()> {
             if let Some(unknown) = args.rows.iter().find(|r| !swept.contains(&r.as_str())) {
                 anyhow::bail!("unknown row '{unknown}' for this sweep (its rows are {})", swept.join(", "));
             }
-            let techniques = if args.rows.is_empty() { swept.len() } else { args.rows.len() } as u32;
+            let techniques =
+                swept.iter().filter(|n| args.rows.is_empty() || args.rows.iter().any(|r| r == *n)).count()
+                    as u32;
             let bar = indicatif::ProgressBar::new(((frames + 2) * techniques) as u64 * values.len() as u64);
             let mut batches = Vec::new();
             for (label, n, at) in values {

@@ -117,30 +117,25 @@ fn gpu_matches_the_golden_model() {
         let close = |gpu: f32, cpu: f32, scale: f32| {
             (gpu - cpu).abs() <= (2e-3 + extra_rounding.get()) * cpu.abs() + 1e-3 * scale + 1.8e-7
         };
-        // `loose` channels are differences of nearly equal sums (the variance L·σ² = M2 − |M1|²/L),
-        // which amplify the f16 rounding of their inputs: up to 3 % of their largest value.
-        let compare = |what: &str,
-                       gpu: &[Vec<[f32; 4]>; 6],
-                       cpu: &dyn Fn(usize) -> Vec<[f32; 4]>,
-                       channels: usize,
-                       loose: usize| {
-            for (f, gpu) in gpu.iter().enumerate() {
-                let cpu = cpu(f);
-                assert_eq!(gpu.len(), cpu.len(), "{what} family {f}");
-                for i in 0..channels {
-                    let max = cpu.iter().map(|t| t[i].abs()).fold(0.0, f32::max);
-                    let scale = if i >= loose { 30.0 * max } else { max };
-                    for (t, (g, c)) in gpu.iter().zip(&cpu).enumerate() {
-                        assert!(
-                            close(g[i], c[i], scale),
-                            "{what} family {f} texel {t} channel {i}: GPU {} vs CPU {} (max {scale})",
-                            g[i],
-                            c[i]
-                        );
+        // The volume's spread, a difference of nearly equal sums, has its own bound below.
+        let compare =
+            |what: &str, gpu: &[Vec<[f32; 4]>; 6], cpu: &dyn Fn(usize) -> Vec<[f32; 4]>, channels: usize| {
+                for (f, gpu) in gpu.iter().enumerate() {
+                    let cpu = cpu(f);
+                    assert_eq!(gpu.len(), cpu.len(), "{what} family {f}");
+                    for i in 0..channels {
+                        let max = cpu.iter().map(|t| t[i].abs()).fold(0.0, f32::max);
+                        for (t, (g, c)) in gpu.iter().zip(&cpu).enumerate() {
+                            assert!(
+                                close(g[i], c[i], max),
+                                "{what} family {f} texel {t} channel {i}: GPU {} vs CPU {} (max {max})",
+                                g[i],
+                                c[i]
+                            );
+                        }
                     }
                 }
-            }
-        };
+            };
         let widen = |t: &[f32; 3]| [t[0], t[1], t[2], 0.0];
         let moments = stacks.moments.as_ref().expect("moments are injected by default");
         // From the first level the images hold (level 1 here: `injection_level`) to the last.
@@ -160,10 +155,9 @@ fn gpu_matches_the_golden_model() {
                 &gpu_slices,
                 &|f| stacks.flux[f].levels[l].iter().map(widen).collect(),
                 3,
-                4,
             );
             let gpu_moments = frame.read_birsm_slice_moments(level).unwrap().unwrap();
-            compare(&format!("moments level {level}"), &gpu_moments, &|f| moments[f].levels[l].clone(), 4, 4);
+            compare(&format!("moments level {level}"), &gpu_moments, &|f| moments[f].levels[l].clone(), 4);
         }
         // The propagation's group sums are stored in f16 once more (techniques/birsm/propagate
         // `PLANES_FORMAT`) before they are added up: one more step of f16 rounding.
@@ -179,7 +173,7 @@ fn gpu_matches_the_golden_model() {
             |v: &[FamilyVolume; 6]| v.iter().flat_map(|f| &f.texels).map(|t| t[0] as f64).sum::<f64>();
         assert!(total(&volumes) < 0.98 * total(&open), "{} vs {}", total(&volumes), total(&open));
         let gpu_volume = frame.read_birsm_volume().unwrap().unwrap();
-        compare("volume", &gpu_volume, &|f| volumes[f].texels.clone(), 3, 3);
+        compare("volume", &gpu_volume, &|f| volumes[f].texels.clone(), 3);
         // The spread L·σ² (alpha) is M2 − |M1|²/L, the difference of two sums that each carry
         // the f16 rounding of the moment slices, their mips, the group sums and the volume: its
         // error is a share of those terms, not of itself (where the sources are compact it is a
@@ -202,7 +196,7 @@ fn gpu_matches_the_golden_model() {
             }
         }
         let gpu_volume_moments = frame.read_birsm_volume_moments().unwrap().unwrap();
-        compare("volume moments", &gpu_volume_moments, &|f| volumes[f].moments.clone(), 4, 4);
+        compare("volume moments", &gpu_volume_moments, &|f| volumes[f].moments.clone(), 4);
         // The gather at every geometry pixel, with each volume filter, from the GPU's own volume
         // (the variance amplifies f16 rounding; the propagation's match is checked above).
         let volumes: [FamilyVolume; 6] = std::array::from_fn(|f| FamilyVolume {

@@ -185,8 +185,6 @@ pub struct TransferPlanes {
     pub views: [[wgpu::TextureView; 2]; 6],
     /// Per family: [groups, first table entry, atlas 0's width, its height].
     pub families: [[u32; 4]; 6],
-    /// Per axis: the groups chained into group 0's sums ([`chained_groups`]).
-    pub chained: [u32; 3],
     /// Per family: its group samples P = Σ side² · N, an invocation each in the first stage.
     pub samples: [u32; 6],
     /// Per axis: the walker of each group `cs_walk` sums (the first ones), and its grid side.
@@ -397,7 +395,6 @@ impl TransferPlanes {
         let mut samples = [0u32; 6];
         let mut walks: [Vec<(WalkKey, u32)>; 3] = Default::default();
         let mut walked = [0u32; 6];
-        let mut chained = [1u32; 3];
         // Per family, the two atlases' width and height.
         let mut sizes = [[[1u32; 2]; 2]; 6];
         for (a, axis) in groups.iter().enumerate() {
@@ -406,7 +403,6 @@ impl TransferPlanes {
             let mut sample = 0u32;
             // The walked groups are the first ones (`cs_groups` starts after their samples).
             let keys = walk_keys(axis, &lods[a], first_level, settings);
-            chained[a] = keys.len().max(1) as u32;
             for (i, g) in axis.iter().enumerate() {
                 if let Some(key) = keys.get(i) {
                     walks[a].push((*key, g.side()));
@@ -460,7 +456,7 @@ impl TransferPlanes {
         let atlases = made.map(|[(a, _), (b, _)]| [a, b]);
         let nodes =
             std::array::from_fn(|a| groups[a].iter().enumerate().map(|(i, g)| (g.nodes as u32) << i).sum());
-        Self { table, lods, atlases, views, families, chained, samples, walks, walked, nodes }
+        Self { table, lods, atlases, views, families, samples, walks, walked, nodes }
     }
 }
 
@@ -702,7 +698,9 @@ impl PropagatePass {
             planes.walks[a].iter().map(|(key, side)| (get(SpecialKey::Walk(*key)), *side)).collect()
         });
         let collect = std::array::from_fn(|a| {
-            get(SpecialKey::Collect(planes.families[2 * a][0], planes.nodes[a], planes.chained[a]))
+            // The walked groups are chained into group 0 (`chained_groups`).
+            let chained = planes.walks[a].len().max(1) as u32;
+            get(SpecialKey::Collect(planes.families[2 * a][0], planes.nodes[a], chained))
         });
         Specialised { walks, collect }
     }
