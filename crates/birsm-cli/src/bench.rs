@@ -193,6 +193,8 @@ fn table_rows() -> Vec<(&'static str, RenderSettings, bool)> {
         ("birsm-occlusion", birsm(BirsmSettings { directional: false, ..Default::default() }), true),
         ("birsm-default", with(Technique::Birsm), true),
         ("birsm-default-static", with(Technique::Birsm), false),
+        ("birsm-near", birsm(BirsmSettings { near_field: 1, ..Default::default() }), true),
+        ("birsm-near-static", birsm(BirsmSettings { near_field: 1, ..Default::default() }), false),
         ("birsm-bounces2", birsm(BirsmSettings { bounces: 2, ..Default::default() }), true),
         ("birsm-bounces2-static", birsm(BirsmSettings { bounces: 2, ..Default::default() }), false),
         ("birsm-bounces3", birsm(BirsmSettings { bounces: 3, ..Default::default() }), true),

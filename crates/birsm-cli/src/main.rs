@@ -192,6 +192,14 @@ struct SettingsArgs {
     /// k = 0): on or off [default: on; thesis: off].
     #[arg(long, value_name = "on|off", value_parser = parse_on_off)]
     birsm_own_slice: Option<bool>,
+    /// BIRSM near field from the RSM, K (0..=8, at most T): the own slice and transfers k < K
+    /// are left out of the light volume and gathered from the RSM's VPLs instead, exact but for
+    /// visibility (needs directional transfer, one bounce) [default: 0, off; 2 measured best].
+    #[arg(long, value_name = "K")]
+    birsm_near_field: Option<u32>,
+    /// BIRSM near field: VPLs sampled per pixel and light view (1..=1024) [default: 64].
+    #[arg(long)]
+    birsm_near_samples: Option<u32>,
     /// BIRSM bounces of indirect light, 1..=4: each bounce's light is reflected by the scene's
     /// surfaces and propagated again as the next one's source (needs directional transfer)
     /// [default: 1].
@@ -420,6 +428,8 @@ impl SettingsArgs {
         set(&mut b.rsm_block, args.birsm_rsm_block);
         set(&mut b.lookup_offset, args.birsm_lookup_offset);
         set(&mut b.own_slice, args.birsm_own_slice);
+        set(&mut b.near_field, args.birsm_near_field);
+        set(&mut b.near_samples, args.birsm_near_samples);
         set(&mut b.bounces, args.bounces);
         set(&mut b.intensity, args.birsm_intensity);
         let l = &mut s.lpv;

@@ -374,6 +374,22 @@ impl PanelState {
             b.directional,
             Slider::new(&mut b.bounces, ranges::BIRSM_BOUNCES).text("bounces (needs directional)"),
         );
+        // The near field is added to the ambient cube of one bounce.
+        if !b.directional || b.bounces > 1 {
+            b.near_field = 0;
+        }
+        b.near_field = b.near_field.min(b.transfers);
+        ui.add_enabled(
+            b.directional && b.bounces == 1,
+            Slider::new(&mut b.near_field, ranges::BIRSM_NEAR_FIELD)
+                .text("near field from the RSM, K (0 = off; directional, one bounce)"),
+        );
+        ui.add_enabled(
+            b.near_field > 0,
+            Slider::new(&mut b.near_samples, ranges::BIRSM_NEAR_SAMPLES)
+                .logarithmic(true)
+                .text("near-field samples per light view"),
+        );
         power_of_two_combo(ui, "RSM block (4 = merge 4×4 texels)", &mut b.rsm_block, ranges::BIRSM_RSM_BLOCK);
         ui.add(Slider::new(&mut b.intensity, ranges::INTENSITY).logarithmic(true).text("intensity"));
     }

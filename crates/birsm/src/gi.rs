@@ -709,6 +709,7 @@ impl Gi {
                     (self.light_view.triangles(), self.light_view.triangle_albedo()),
                     g,
                     mask,
+                    &self.light_table.view,
                 ))
             }
             Technique::Lpv => Resources::Lpv(LpvResources::new(

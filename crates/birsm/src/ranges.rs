@@ -29,6 +29,10 @@ pub const BIRSM_SLICE_RESOLUTION: RangeInclusive<u32> = 16..=512;
 pub const BIRSM_RSM_BLOCK: RangeInclusive<u32> = 1..=4;
 /// `BirsmSettings::bounces`: 1 (one bounce) to 4.
 pub const BIRSM_BOUNCES: RangeInclusive<u32> = 1..=4;
+/// BIRSM near field K (0 = off; at most the transfers T).
+pub const BIRSM_NEAR_FIELD: RangeInclusive<u32> = 0..=8;
+/// BIRSM near-field samples per pixel and light view.
+pub const BIRSM_NEAR_SAMPLES: RangeInclusive<u32> = 1..=1024;
 /// `BirsmSettings::lookup_offset`, cells along the receiver's normal.
 pub const BIRSM_LOOKUP_OFFSET: RangeInclusive<f32> = 0.0..=2.0;
 /// `BirsmSettings::intensity` and `LpvSettings::intensity`.

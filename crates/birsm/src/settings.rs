@@ -185,6 +185,8 @@ impl RenderSettings {
                     lookup_offset: 0.0,
                     own_slice: false,
                     bounces: 1,
+                    near_field: 0,
+                    ..BirsmSettings::default()
                 };
                 self.indirect_on = IndirectOn::Shadowed;
                 self.rsm.resolution = 512;

@@ -63,7 +63,13 @@ fn gpu_matches_the_golden_model() {
     let full = BirsmSettings { gather: GatherResolution::Full, ..small() };
     let walked = BirsmSettings { transfers: 16, slice_resolution: 64, ..full.clone() };
     let grouped = BirsmSettings { slices: 40, transfers: 40, ..full };
-    for (settings, all_walked) in [(birsm_settings(walked, 64), true), (birsm_settings(grouped, 64), false)] {
+    // The near field's light volume (`near_field` 2): no own slice, transfers from k = 2 on.
+    let near = BirsmSettings { near_field: 2, ..walked.clone() };
+    for (settings, all_walked) in [
+        (birsm_settings(walked, 64), true),
+        (birsm_settings(grouped, 64), false),
+        (birsm_settings(near, 64), true),
+    ] {
         assert!(settings.birsm.directional && settings.birsm.occlusion);
         let frame = render(&gpu, scene.clone(), settings.clone(), (48, 48));
         let vpls = frame.read_rsm_vpls().unwrap();
@@ -73,6 +79,7 @@ fn gpu_matches_the_golden_model() {
         let lods = reference::transfer_lods(&volume, b, 0);
         let groups = transfer_groups(&lods, b);
         assert!(groups.iter().filter(|g| g.resolution < b.volume_resolution()).count() >= 2, "{groups:?}");
+        assert_eq!(groups[0].first, b.near_field.max(1), "{groups:?}");
         let first = birsm::techniques::birsm::injection_level(&volume, b);
         let walks = walk_keys(&groups, &lods, first, b);
         assert_eq!(walks.len() == groups.len(), all_walked, "{walks:?} of {groups:?} walked");
@@ -82,7 +89,8 @@ fn gpu_matches_the_golden_model() {
         assert!(walks.len() >= 2 && walks[..walks.len() - 1].iter().all(|k| k.chain), "{walks:?}");
         assert_eq!(walks[0].volume, all_walked, "{walks:?}");
         // Group 0 (transfers 1–4, no optical depth) leaves its coarse mips to group 1's walker.
-        let moved = walks[1].first == 1 && walks[1].transfers == groups[1].last;
+        let moved =
+            walks[1].first == groups[0].first && walks[1].transfers == groups[1].last + 1 - groups[0].first;
         assert_eq!(moved, all_walked, "{walks:?}");
         if moved {
             assert!(walks[0].ring[1] < walk_key(&groups, 0, &lods, first, b).unwrap().ring[1], "{walks:?}");
@@ -198,7 +206,11 @@ fn gpu_matches_the_golden_model() {
         let gpu_volume_moments = frame.read_birsm_volume_moments().unwrap().unwrap();
         compare("volume moments", &gpu_volume_moments, &|f| volumes[f].moments.clone(), 4);
         // The gather at every geometry pixel, with each volume filter, from the GPU's own volume
-        // (the variance amplifies f16 rounding; the propagation's match is checked above).
+        // (the variance amplifies f16 rounding; the propagation's match is checked above). The
+        // near field's gather, which samples the RSM, is held to Mitsuba (tests/quality.rs).
+        if b.near_field > 0 {
+            continue;
+        }
         let volumes: [FamilyVolume; 6] = std::array::from_fn(|f| FamilyVolume {
             texels: gpu_volume[f].clone(),
             moments: gpu_volume_moments[f].clone(),

@@ -74,6 +74,39 @@ fn indirect_error_does_not_regress() {
     }
 }
 
+/// The near field from the RSM (`BirsmSettings::near_field`; docs/birsm.md "The near field from
+/// the RSM") brings the indirect light closer to Mitsuba's than the default on every scene with
+/// a reference: the built-in two, and `partition` and `lamps` (tools/testdata/scenes, not used to
+/// choose anything; `lamps`: two point lights, twelve light views). Measured 2026-12-22 at one
+/// sample a pixel, default → K = 1: cornell 0.2729 → 0.2626, room 0.5018 → 0.4123, partition
+/// 0.3309 → 0.3203, cornell-lamp 0.2081 → 0.1976, lamps 0.1512 → 0.1473. Bounded: better than
+/// the default, and `room` (where the near light is most of the error) by at least 10 %.
+#[test]
+fn the_near_field_from_the_rsm_brings_the_light_closer_to_mitsuba() {
+    let gpu = gpu();
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    for (scene, gain) in [
+        ("cornell", 0.0),
+        ("room", 0.10),
+        ("tools/testdata/scenes/partition.toml", 0.0),
+        ("cornell-lamp", 0.0),
+        ("tools/testdata/scenes/lamps.toml", 0.0),
+    ] {
+        let s = if scene.contains('/') {
+            Scene::load(&root.join(scene).to_string_lossy()).unwrap()
+        } else {
+            Scene::builtin(scene).unwrap()
+        };
+        let r = reference(&s.name);
+        let mut settings = technique(Technique::Birsm);
+        let default = compare(&gpu, &s, &settings, &r, 1).unwrap().0.indirect_rel_rmse;
+        settings.birsm.near_field = 1;
+        let near = compare(&gpu, &s, &settings, &r, 1).unwrap().0.indirect_rel_rmse;
+        eprintln!("{scene}: indirect rel. RMSE default {default:.4}, near field {near:.4}");
+        assert!(near < (1.0 - gain) * default, "{scene}: near field {near} against the default's {default}");
+    }
+}
+
 /// A second bounce against Mitsuba's two-bounce light (references/<scene>-bounces2, max_depth 4
 /// minus 2): closer to it than one bounce is, and no worse against it than one bounce is
 /// against the one-bounce reference (the goal of docs/birsm.md "More than one bounce"). Recorded

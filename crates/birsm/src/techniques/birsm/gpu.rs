@@ -174,7 +174,12 @@ impl LightStages {
                 ],
                 opacity: opacity_grid,
                 groups: planes.families[f],
-                images: [first_level, slices.resolution, planes.samples[f], settings.own_slice as u32],
+                images: [
+                    first_level,
+                    slices.resolution,
+                    planes.samples[f],
+                    settings.takes_own_slice() as u32,
+                ],
             };
             uniform(device, "birsm_propagate_params", bytemuck::bytes_of(&p))
         });
@@ -432,6 +437,8 @@ pub struct BirsmResources {
     gather_params: wgpu::Buffer,
     gather_volume_group: wgpu::BindGroup,
     gather_frame_group: wgpu::BindGroup,
+    /// The gather's group over the RSM for the near field ([`BirsmSettings::near_field`] > 0).
+    near: Option<wgpu::BindGroup>,
     /// The half-resolution irradiance ([`GatherResolution::Half`]) and the upsample's group;
     /// allocated either way (a sixteenth of the frame's targets), since the gather resolution can
     /// change without reallocating the light volume.
@@ -458,6 +465,7 @@ impl BirsmResources {
         surfaces: Surfaces<'_>,
         gbuffer: GBufferViews<'_>,
         direct: &wgpu::TextureView,
+        light_table: &wgpu::TextureView,
     ) -> Self {
         let rsm_vpls = rsm.resolution * rsm.resolution * rsm.layers;
         let stages = LightStages::new(device, queue, passes, opacity[0], settings, volume, rsm, rsm_vpls);
@@ -478,7 +486,31 @@ impl BirsmResources {
         };
         let gather_frame_group = passes.gather.bind_frame(device, gbuffer, direct, &gather_params);
         let half = half_target(device, passes, gbuffer.size);
+        let near = (settings.near_field > 0).then(|| {
+            let samples = settings.near_samples;
+            let texels = crate::techniques::rsm::sample_pattern(samples, 1.0, 1);
+            let pattern = crate::passes::data_texture(
+                device,
+                queue,
+                "birsm_near_pattern",
+                wgpu::TextureFormat::Rgba32Float,
+                [samples, 1],
+                bytemuck::cast_slice(&texels),
+            );
+            let table: Vec<[half::f16; 4]> =
+                super::far_share_table().iter().map(|t| t.map(half::f16::from_f32)).collect();
+            let far_share = crate::passes::data_texture(
+                device,
+                queue,
+                "birsm_near_far_share",
+                wgpu::TextureFormat::Rgba16Float,
+                [super::FAR_SHARE_TEXELS, 1],
+                bytemuck::cast_slice(&table),
+            );
+            passes.gather.bind_near(device, &rsm, &pattern, light_table, &far_share)
+        });
         Self {
+            near,
             settings: settings.clone(),
             rsm_resolution: rsm.resolution,
             rsm_layers: rsm.layers,
@@ -526,6 +558,12 @@ impl BirsmResources {
             cube_pad: CUBE_PAD,
             lookup_offset: self.settings.lookup_offset,
             camera: camera.extend(pixel_angle).to_array(),
+            near: [
+                if self.near.is_some() { self.settings.first_transfer() as f32 } else { 0.0 },
+                self.settings.near_samples as f32,
+                self.settings.near_radius() * self.volume.size.max_element() / self.settings.slices as f32,
+                if flux_scale > 0.0 { self.settings.intensity / flux_scale } else { 0.0 },
+            ],
         };
         queue.write_buffer(&self.gather_params, 0, bytemuck::bytes_of(&p));
         self.stages.write_params(queue, &self.volume, flux_scale);
@@ -586,7 +624,16 @@ impl BirsmResources {
         let cubic = filter == VolumeFilter::Cubic;
         let (frame, volume) = (&self.gather_frame_group, &self.gather_volume_group);
         let half = (resolution == GatherResolution::Half).then_some(&self.half.0);
-        passes.gather.encode(encoder, out, frame, volume, cubic, self.stages.cube.is_some(), half);
+        passes.gather.encode(
+            encoder,
+            out,
+            frame,
+            volume,
+            cubic,
+            self.stages.cube.is_some(),
+            half,
+            self.near.as_ref(),
+        );
     }
 
     /// Records the upsample of a half-resolution gather into `out`.

@@ -232,6 +232,20 @@ pub struct BirsmSettings {
     /// (one bounce 0.606 / 0.793) for 3–8 % more frame time (docs/birsm.md, "More than one
     /// bounce"). Range 1..=4.
     pub bounces: u32,
+    /// Near field from the RSM, K: the light volume leaves out its own slice and transfers
+    /// k < K, and the gather takes their light from the RSM's VPLs instead — each with the exact
+    /// point-to-point kernel (the RSM gather's) times the share of its light the volume's
+    /// transfers ≥ K leave out at that receiver (`birsm_gather/near.wgsl`), sampled over a disc
+    /// of [`Self::near_radius`] around the receiver's projection into the RSM. The near light
+    /// is where the volume errs most (a 32³ grid resolves a corner's light within a slice only
+    /// in part), and there it is exact but for visibility. Default 0 (off): it costs the gather
+    /// [`Self::near_samples`] RSM reads a pixel per light view; measured in docs/birsm.md ("The
+    /// near field from the RSM"). Range 0..=8 and at most T; needs directional transfer and one
+    /// bounce.
+    pub near_field: u32,
+    /// VPLs the near field samples per pixel and light view (a spiral rotated per pixel, denser
+    /// near the receiver's projection). Default 64; range 1..=1024.
+    pub near_samples: u32,
 }
 
 impl Default for BirsmSettings {
@@ -251,6 +265,8 @@ impl Default for BirsmSettings {
             lookup_offset: 1.0,
             own_slice: true,
             bounces: 1,
+            near_field: 0,
+            near_samples: 64,
         }
     }
 }
@@ -268,6 +284,25 @@ impl BirsmSettings {
             lookup_offset,
             ..self.clone()
         }
+    }
+
+    /// Whether the propagation adds the own slice's light: [`Self::own_slice`] where the near
+    /// field does not take it.
+    pub fn takes_own_slice(&self) -> bool {
+        self.own_slice && self.near_field == 0
+    }
+
+    /// The first transfer k the light volume sums: 1, or [`Self::near_field`] where the gather
+    /// takes the nearer ones from the RSM.
+    pub fn first_transfer(&self) -> u32 {
+        self.near_field.max(1)
+    }
+
+    /// The radius of the near field's sampling disc, in cells: as far sideways as the left-out
+    /// transfers reach (6 · [`KERNEL_WIDTH_PER_DISTANCE`] per slice of distance, the own slice's
+    /// half a slice), plus the three slices of the share's B-spline support.
+    pub fn near_radius(&self) -> f32 {
+        6.0 * KERNEL_WIDTH_PER_DISTANCE * (self.near_field as f32 - 1.0).max(0.5) + 3.0
     }
 
     /// The light volume's in-plane resolution: one texel per slice thickness, N (the transfer
@@ -343,6 +378,28 @@ impl BirsmSettings {
             return bad(format!(
                 "BIRSM bounces {} need directional transfer (the ambient cube the bounces are read from)",
                 self.bounces
+            ));
+        }
+        if !BIRSM_NEAR_FIELD.contains(&self.near_field) || self.near_field > self.transfers {
+            return bad(format!(
+                "BIRSM near field {} is not in {} or exceeds the transfers ({})",
+                self.near_field,
+                text(&BIRSM_NEAR_FIELD),
+                self.transfers
+            ));
+        }
+        if self.near_field > 0 && (!self.directional || self.bounces > 1) {
+            return bad(format!(
+                "BIRSM near field {} needs directional transfer and one bounce (the gather adds it to the \
+                 ambient cube; later bounces would miss its light)",
+                self.near_field
+            ));
+        }
+        if !BIRSM_NEAR_SAMPLES.contains(&self.near_samples) {
+            return bad(format!(
+                "BIRSM near-field samples {} is not in {}",
+                self.near_samples,
+                text(&BIRSM_NEAR_SAMPLES)
             ));
         }
         if !(self.lookup_offset.is_finite() && BIRSM_LOOKUP_OFFSET.contains(&self.lookup_offset)) {
@@ -514,7 +571,7 @@ pub fn transfer_groups(lods: &[f32], settings: &BirsmSettings) -> Vec<TransferGr
     let (r, v) = (settings.slice_resolution, settings.volume_resolution());
     let max_level = settings.mip_levels() - 1;
     let mut groups: Vec<TransferGroup> = Vec::new();
-    for (k, lod) in (1u32..).zip(lods) {
+    for (k, lod) in (1u32..).zip(lods).skip(settings.first_transfer() as usize - 1) {
         let cells = (2 * r) >> (lod.floor() as u32).min(max_level);
         let (resolution, nodes) = if cells < v { (cells, true) } else { (v, false) };
         match groups.last_mut() {
@@ -604,6 +661,61 @@ pub const MOMENT_SCALE_DIVISOR: f32 = 32.0;
 /// mean of sources — lies at a smaller cosine than 1/√(1 + 5.7²) ≈ 0.17 unless it came from
 /// within the receiver's own slice.
 pub const MIN_AXIS_COSINE: f32 = 0.17;
+
+/// The cubic B-spline (support ±2).
+pub fn bspline3(x: f32) -> f32 {
+    let a = x.abs();
+    if a < 1.0 {
+        2.0 / 3.0 - a * a + 0.5 * a * a * a
+    } else {
+        (2.0 - a).max(0.0).powi(3) / 6.0
+    }
+}
+
+/// The quintic B-spline (support ±3): the cubic one convolved with the linear one (a hat).
+pub fn bspline5(x: f32) -> f32 {
+    let a = x.abs();
+    let p = |b: f32| b.max(0.0).powi(5);
+    (p(3.0 - a) - 6.0 * p(2.0 - a) + 15.0 * p(1.0 - a)) / 120.0
+}
+
+/// Texels of [`far_share_table`], over t in [−3, 3].
+pub const FAR_SHARE_TEXELS: u32 = 256;
+
+/// C(t) = Σ_{m ≥ 0} B(t − m): the share of a VPL's light at read distance D (slices, along its
+/// family's direction) that a light volume summing transfers k ≥ K carries, at t = D − K
+/// (`birsm_gather/near.wgsl`). Injection splats a VPL linearly over the two slice centres around it
+/// and the gather reads the ambient cube with the cubic B-spline across the receiver's dominant
+/// axis and linearly along it, so transfer k takes B(D − k) of it: B the quintic B-spline across
+/// (`quintic`), the cubic one along. 0 for t ≤ −3, 1 for t ≥ 3.
+pub fn far_share(t: f32, quintic: bool) -> f32 {
+    let b = |x: f32| if quintic { bspline5(x) } else { bspline3(x) };
+    (0..7).map(|m| b(t - m as f32)).sum()
+}
+
+/// [`far_share`] at t = −3 + 6i / (texels − 1), quintic in red, cubic in green: the texture the
+/// near field reads it from with one bilinear fetch per axis.
+pub fn far_share_table() -> Vec<[f32; 4]> {
+    (0..FAR_SHARE_TEXELS)
+        .map(|i| {
+            let t = -3.0 + 6.0 * i as f32 / (FAR_SHARE_TEXELS - 1) as f32;
+            [far_share(t, true), far_share(t, false), 0.0, 0.0]
+        })
+        .collect()
+}
+
+/// The share of a VPL's exact light that the near field ([`BirsmSettings::near_field`] K) takes:
+/// 1 − Σ_a n_a² C(D_a − K), D_a the receiver's read position minus the VPL's along axis a in
+/// slices, times the sign of n_a (the family the VPL's light travels in), C = [`far_share`],
+/// quintic but along `linear_axis` (the receiver's dominant one). What the volume's transfers ≥ K do not
+/// carry: the own slice's and transfers < K's light, and what no transfer carried (a VPL less than a
+/// slice upstream is half in the receiver's own slice, which took only half of it).
+pub fn near_share(d_slices: Vec3, normal: Vec3, first: u32, linear_axis: usize) -> f32 {
+    let d = d_slices * normal.signum();
+    1.0 - (0..3)
+        .map(|a| normal[a] * normal[a] * far_share(d[a] - first as f32, a != linear_axis))
+        .sum::<f32>()
+}
 
 /// How much of family light travelling along `dir` a receiver with normal `n` takes, relative
 /// to a receiver facing the flow (which is what the volume holds: the Lambertian kernel is
@@ -819,5 +931,40 @@ mod tests {
         ] {
             assert!(s.validate(&limits).is_err(), "{s:?}");
         }
+    }
+    /// The far share C sums the B-spline's shifts: 0 behind, 1 far downstream, C(t) − C(t − 1) =
+    /// B(t); the near share of a VPL facing the receiver's family is 1 − C(D − K), all of its light
+    /// a slice upstream of a K = 1 volume's first transfer, none beyond K + 3; the table samples C.
+    #[test]
+    fn the_near_share_is_what_the_far_transfers_leave() {
+        for quintic in [true, false] {
+            let b = |x: f32| if quintic { bspline5(x) } else { bspline3(x) };
+            assert!(far_share(-3.0, quintic).abs() < 1e-6 && (far_share(3.0, quintic) - 1.0).abs() < 1e-6);
+            let mut last = 0.0;
+            for i in 0..=60 {
+                let t = -3.0 + 0.1 * i as f32;
+                let c = far_share(t, quintic);
+                assert!(c >= last - 1e-6, "C not monotone at {t}");
+                assert!(
+                    (c - far_share(t - 1.0, quintic) - b(t)).abs() < 1e-5,
+                    "C(t) − C(t − 1) ≠ B(t) at {t}"
+                );
+                last = c;
+            }
+        }
+        assert!((bspline5(0.0) - 0.55).abs() < 1e-6 && (bspline5(1.0) - 26.0 / 120.0).abs() < 1e-6);
+        let up = |d: f32, k: u32| near_share(Vec3::new(0.0, d, 0.0), Vec3::Y, k, 1);
+        assert!((up(-3.0, 1) - 1.0).abs() < 1e-6 && up(4.0, 1).abs() < 1e-6 && up(5.0, 2).abs() < 1e-6);
+        assert!((up(0.0, 1) - (1.0 - far_share(-1.0, false))).abs() < 1e-6);
+        // A VPL facing −y: its light travels down, so a receiver above it is upstream.
+        assert!((near_share(Vec3::new(0.0, 4.0, 0.0), -Vec3::Y, 1, 0) - 1.0).abs() < 1e-6);
+        let table = far_share_table();
+        let last = table.len() - 1;
+        let t = -3.0 + 6.0 * (last / 2) as f32 / last as f32;
+        assert!(
+            (table[last / 2][0] - far_share(t, true)).abs() < 1e-6
+                && (table[last / 2][1] - far_share(t, false)).abs() < 1e-6
+        );
+        assert!(table[0][0].abs() < 1e-6 && (table[last][1] - 1.0).abs() < 1e-6);
     }
 }

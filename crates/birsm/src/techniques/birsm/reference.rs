@@ -739,7 +739,8 @@ pub fn propagate(
                 opacity.map_or(0.0, |o| o.axes[axis].depth_term(&lods, j, negative, k, u, v))
             };
             let term: Option<&dyn Fn(usize, f32, f32) -> f32> = opacity.map(|_| &term as _);
-            let own = settings.own_slice.then(|| (OWN_SLICE_WEIGHT, lods[0] - 1.0, first_level as usize));
+            let own =
+                settings.takes_own_slice().then(|| (OWN_SLICE_WEIGHT, lods[0] - 1.0, first_level as usize));
             let mut flux_planes: Vec<_> = groups
                 .iter()
                 .map(|g| group_plane(&slices.flux[f], &lods, g, j, negative, term, own))

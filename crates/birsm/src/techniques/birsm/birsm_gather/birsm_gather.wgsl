@@ -32,6 +32,9 @@ struct BirsmGatherParams {
     // xyz: the camera's position; w: a pixel's footprint per unit of distance, 2·tan(fov_y/2) /
     // height (the half-resolution upsample's plane tolerance).
     camera: vec4<f32>,
+    // The near field (`near.wgsl`): x the volume's first transfer K (0 = none), y samples, z the
+    // sampling radius, w the factor from the RSM's stored flux to the cube's irradiance units.
+    near: vec4<f32>,
 };
 
 @group(0) @binding(0) var gbuffer_position: texture_2d<f32>;
@@ -50,6 +53,7 @@ struct GatherIn {
     @location(3) @interpolate(flat) modes: vec3<u32>,
     @location(4) @interpolate(flat) lookup_offset: f32,
     @location(5) @interpolate(flat) camera: vec4<f32>,
+    @location(6) @interpolate(flat) near: vec4<f32>,
 };
 
 var<private> params: BirsmGatherParams;
@@ -58,7 +62,7 @@ var<private> params: BirsmGatherParams;
 fn vs_main(@builtin(vertex_index) index: u32) -> GatherIn {
     let p = params_block;
     let modes = vec3<u32>(p.shadowed, p.hemisphere, p.cube_pad);
-    return GatherIn(fullscreen_clip(index), p.volume_min, p.volume_inv_size, p.family_scale, modes, p.lookup_offset, p.camera);
+    return GatherIn(fullscreen_clip(index), p.volume_min, p.volume_inv_size, p.family_scale, modes, p.lookup_offset, p.camera, p.near);
 }
 
 fn frame_params(in: GatherIn) {
@@ -71,6 +75,7 @@ fn frame_params(in: GatherIn) {
         in.modes.z,
         in.lookup_offset,
         in.camera,
+        in.near,
     );
 }
 
@@ -152,6 +157,20 @@ fn fs_cube_cubic(in: GatherIn) -> @location(0) vec4<f32> {
 }
 
 @fragment
+fn fs_cube_near_trilinear(in: GatherIn) -> @location(0) vec4<f32> {
+    frame_params(in);
+    near_pixel = in.clip.xy;
+    return shade_cube_near(receiver(in), false);
+}
+
+@fragment
+fn fs_cube_near_cubic(in: GatherIn) -> @location(0) vec4<f32> {
+    frame_params(in);
+    near_pixel = in.clip.xy;
+    return shade_cube_near(receiver(in), true);
+}
+
+@fragment
 fn fs_half_trilinear(in: GatherIn) -> @location(0) vec4<u32> {
     frame_params(in);
     let b = block_sample(in);
@@ -177,6 +196,22 @@ fn fs_cube_half_cubic(in: GatherIn) -> @location(0) vec4<u32> {
     frame_params(in);
     let b = block_sample(in);
     return pack_sample(shade_cube(b.receiver, true), b.plane);
+}
+
+@fragment
+fn fs_cube_near_half_trilinear(in: GatherIn) -> @location(0) vec4<u32> {
+    frame_params(in);
+    near_pixel = in.clip.xy;
+    let b = block_sample(in);
+    return pack_sample(shade_cube_near(b.receiver, false), b.plane);
+}
+
+@fragment
+fn fs_cube_near_half_cubic(in: GatherIn) -> @location(0) vec4<u32> {
+    frame_params(in);
+    near_pixel = in.clip.xy;
+    let b = block_sample(in);
+    return pack_sample(shade_cube_near(b.receiver, true), b.plane);
 }
 
 // What a half-resolution sample writes, one texel of four 32-bit words (the upsample reads
@@ -281,6 +316,26 @@ fn shade_cube(r: Receiver, cubic: bool) -> vec4<f32> {
         e = cube_irradiance(cube_atlas, volume_sampler, p, r.n, params.cube_pad);
     }
     return vec4<f32>(r.reflectance * e, 1.0);
+}
+
+// The ambient cube's light and the near field's (`near.wgsl`).
+fn shade_cube_near(r: Receiver, cubic: bool) -> vec4<f32> {
+    if !r.lit {
+        return vec4<f32>(0.0);
+    }
+    let p = in_front(r.p, r.n, params.lookup_offset, textureDimensions(cube_atlas).x);
+    var e: vec3<f32>;
+    if cubic {
+        e = cube_irradiance_cubic(cube_atlas, volume_sampler, p, r.n, params.cube_pad);
+    } else {
+        e = cube_irradiance(cube_atlas, volume_sampler, p, r.n, params.cube_pad);
+    }
+    e += near_irradiance(world_position(r.p), r.n, p, cubic);
+    return vec4<f32>(r.reflectance * e, 1.0);
+}
+
+fn world_position(p: vec3<f32>) -> vec3<f32> {
+    return params.volume_min.xyz + p / params.volume_inv_size.xyz;
 }
 
 fn shade_families(r: Receiver, cubic: bool) -> vec4<f32> {

@@ -31,6 +31,9 @@ pub struct BirsmGatherParams {
     pub lookup_offset: f32,
     /// Camera position; w: a pixel's footprint per unit of distance, 2·tan(fov_y/2) / height.
     pub camera: [f32; 4],
+    /// The near field (`near.wgsl`): x the light volume's first transfer K (0 = no near field),
+    /// y samples, z sampling radius, w the factor from the RSM's stored flux to the cube's units.
+    pub near: [f32; 4],
 }
 
 /// Format of the half-resolution samples: irradiance and surface plane packed into four 32-bit
@@ -69,6 +72,10 @@ pub struct BirsmGatherPass {
     /// transfer), each its own pipeline, so that none pays for another's code (a CPU rasteriser
     /// runs both sides of a branch).
     pipelines: [[[wgpu::RenderPipeline; 2]; 2]; 2],
+    /// `[half][cubic]`: the ambient-cube pipelines with the near field (`fs_cube_near_*`).
+    near_pipelines: [[wgpu::RenderPipeline; 2]; 2],
+    /// Group 2 of the near-field pipelines: the RSM.
+    pub near_layout: wgpu::BindGroupLayout,
     /// The half-resolution upsample (`fs_upsample`).
     upsample: wgpu::RenderPipeline,
     /// Group 1 of the upsample: the half-resolution samples.
@@ -90,6 +97,7 @@ impl BirsmGatherPass {
             shaders::CUBIC,
             shaders::AMBIENT_CUBE,
             include_str!("birsm_gather.wgsl"),
+            include_str!("near.wgsl"),
         ])
     }
 
@@ -138,6 +146,22 @@ impl BirsmGatherPass {
                 half("birsm_gather_cube_half", "fs_cube_half", &cubes),
             ],
         ];
+        let near_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("birsm_gather_near_layout"),
+            entries: &[
+                crate::passes::layers_entry(0, fragment),
+                crate::passes::layers_entry(1, fragment),
+                crate::passes::layers_entry(2, fragment),
+                crate::passes::texture_entry(3, fragment),
+                crate::passes::texture_entry(4, fragment),
+                texture_entry_dim(5, fragment, wgpu::TextureViewDimension::D2, true),
+            ],
+        });
+        let near = [&frame_layout, &cube_layout, &near_layout];
+        let near_pipelines = [
+            filters("birsm_gather_cube_near", "fs_cube_near", &near),
+            half("birsm_gather_cube_near_half", "fs_cube_near_half", &near),
+        ];
         let half_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("birsm_gather_half_layout"),
             entries: &[crate::passes::uint_texture_entry(8, fragment)],
@@ -152,7 +176,17 @@ impl BirsmGatherPass {
             &[],
         );
         let sampler = crate::passes::linear_sampler(device, "birsm_gather_volume_sampler");
-        Self { pipelines, upsample, half_layout, frame_layout, volume_layout, cube_layout, sampler }
+        Self {
+            pipelines,
+            near_pipelines,
+            near_layout,
+            upsample,
+            half_layout,
+            frame_layout,
+            volume_layout,
+            cube_layout,
+            sampler,
+        }
     }
 
     /// Group 0 over the frame.
@@ -199,6 +233,29 @@ impl BirsmGatherPass {
         })
     }
 
+    /// Group 2 of the near-field pipelines over the RSM.
+    pub fn bind_near(
+        &self,
+        device: &wgpu::Device,
+        rsm: &crate::passes::rsm::RsmViews<'_>,
+        pattern: &wgpu::TextureView,
+        lights: &wgpu::TextureView,
+        far_share: &wgpu::TextureView,
+    ) -> wgpu::BindGroup {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("birsm_gather_near_bind_group"),
+            layout: &self.near_layout,
+            entries: &[
+                view_entry(0, rsm.position),
+                view_entry(1, rsm.normal),
+                view_entry(2, rsm.flux),
+                view_entry(3, pattern),
+                view_entry(4, lights),
+                view_entry(5, far_share),
+            ],
+        })
+    }
+
     /// Group 1 of the upsample over the half-resolution samples.
     pub fn bind_half(&self, device: &wgpu::Device, half: &HalfTargets) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -221,12 +278,18 @@ impl BirsmGatherPass {
         cubic: bool,
         cube: bool,
         half: Option<&HalfTargets>,
+        near: Option<&wgpu::BindGroup>,
     ) {
-        let pipeline = &self.pipelines[half.is_some() as usize][cube as usize][cubic as usize];
         let (label, views) = match half {
             None => ("birsm_gather_pass", vec![out]),
             Some(t) => ("birsm_gather_half_pass", vec![&t.samples.view]),
         };
+        if let (true, Some(near)) = (cube, near) {
+            let pipeline = &self.near_pipelines[half.is_some() as usize][cubic as usize];
+            crate::passes::draw_fullscreen(encoder, label, pipeline, &[frame, volume, near], &views);
+            return;
+        }
+        let pipeline = &self.pipelines[half.is_some() as usize][cube as usize][cubic as usize];
         crate::passes::draw_fullscreen(encoder, label, pipeline, &[frame, volume], &views);
     }
 

@@ -250,7 +250,7 @@ pub fn walk_key(
     let max_level = settings.mip_levels() - 1;
     let floor = |lod: f32| lod.floor().max(0.0) as u32;
     let lod = |k: u32| lods[k as usize - 1];
-    let own = g.first == 1 && settings.own_slice;
+    let own = g.first == 1 && settings.takes_own_slice();
     let first_lod = if own { lod(1) - 1.0 } else { lod(g.first) };
     let lo = slice_mip(first_lod, 0, first_level, max_level);
     let hi = slice_mip(lod(g.last), 3, first_level, max_level);
@@ -338,7 +338,7 @@ pub fn walk_keys(
             };
             zero.ring[1] = split - 1;
             zero.mips[1] = zero.ring[1].max(own_hi);
-            *one = WalkKey { first: 1, transfers: last, ..*one };
+            *one = WalkKey { first: zero.first, transfers: last + 1 - zero.first, ..*one };
         }
     }
     let chained = keys.len();
