@@ -928,10 +928,15 @@ mod tests {
             BirsmSettings { transfers: 40, ..Default::default() },
             BirsmSettings { slice_resolution: 100, ..Default::default() },
             BirsmSettings { slices: 128, slice_resolution: 512, ..Default::default() },
+            // The near field: at most T, with directional transfer and one bounce.
+            BirsmSettings { near_field: 4, transfers: 3, ..Default::default() },
+            BirsmSettings { near_field: 1, bounces: 2, ..Default::default() },
+            BirsmSettings { near_field: 1, directional: false, ..Default::default() },
         ] {
             assert!(s.validate(&limits).is_err(), "{s:?}");
         }
     }
+
     /// The far share C sums the B-spline's shifts: 0 behind, 1 far downstream, C(t) − C(t − 1) =
     /// B(t); the near share of a VPL facing the receiver's family is 1 − C(D − K), all of its light
     /// a slice upstream of a K = 1 volume's first transfer, none beyond K + 3; the table samples C.
