@@ -293,7 +293,9 @@ mod tests {
         });
         check("BIRSM bounces", &BIRSM_BOUNCES, [Some(0), Some(5)], |s, v| s.birsm.bounces = v);
         check("BIRSM near field", &BIRSM_NEAR_FIELD, [None, Some(9)], |s, v| s.birsm.near_field = v);
-        check("BIRSM near samples", &BIRSM_NEAR_SAMPLES, [Some(0), Some(1025)], |s, v| s.birsm.near_samples = v);
+        check("BIRSM near samples", &BIRSM_NEAR_SAMPLES, [Some(0), Some(1025)], |s, v| {
+            s.birsm.near_samples = v
+        });
         check("BIRSM intensity", &INTENSITY, [Some(-0.1), Some(100.5)], |s, v| s.birsm.intensity = v);
         check("LPV resolution", &LPV_RESOLUTION, [Some(7), Some(129)], |s, v| s.lpv.resolution = v);
         check("LPV iterations", &LPV_ITERATIONS, [None, Some(129)], |s, v| s.lpv.iterations = v);

@@ -78,8 +78,8 @@ fn indirect_error_does_not_regress() {
 /// the RSM") brings the indirect light closer to Mitsuba's than the default on every scene with
 /// a reference: the built-in two, and `partition` and `lamps` (tools/testdata/scenes, not used to
 /// choose anything; `lamps`: two point lights, twelve light views). Measured 2026-12-22 at one
-/// sample a pixel, default → K = 1: cornell 0.2729 → 0.2626, room 0.5018 → 0.4123, partition
-/// 0.3309 → 0.3203, cornell-lamp 0.2081 → 0.1976, lamps 0.1512 → 0.1473. Bounded: better than
+/// sample a pixel, default → K = 2: cornell 0.2729 → 0.2669, room 0.5018 → 0.4258, partition
+/// 0.3309 → 0.3074, cornell-lamp 0.2081 → 0.2039, lamps 0.1512 → 0.1485. Bounded: better than
 /// the default, and `room` (where the near light is most of the error) by at least 10 %.
 #[test]
 fn the_near_field_from_the_rsm_brings_the_light_closer_to_mitsuba() {
@@ -100,7 +100,7 @@ fn the_near_field_from_the_rsm_brings_the_light_closer_to_mitsuba() {
         let r = reference(&s.name);
         let mut settings = technique(Technique::Birsm);
         let default = compare(&gpu, &s, &settings, &r, 1).unwrap().0.indirect_rel_rmse;
-        settings.birsm.near_field = 1;
+        settings.birsm.near_field = 2;
         let near = compare(&gpu, &s, &settings, &r, 1).unwrap().0.indirect_rel_rmse;
         eprintln!("{scene}: indirect rel. RMSE default {default:.4}, near field {near:.4}");
         assert!(near < (1.0 - gain) * default, "{scene}: near field {near} against the default's {default}");

@@ -136,3 +136,15 @@ fn shadow_visibility(
     let taps = f32((2 * r + 1) * (2 * r + 1));
     return sum / taps;
 }
+
+// View v's view-projection from a light table (gi.rs `Gi::light_table`: a row of 16 texels per
+// view, the bytes of `Light`), for passes that read every view at every pixel.
+fn table_view_proj(table: texture_2d<f32>, v: u32) -> mat4x4<f32> {
+    let row = i32(v);
+    return mat4x4<f32>(
+        textureLoad(table, vec2<i32>(0, row), 0),
+        textureLoad(table, vec2<i32>(1, row), 0),
+        textureLoad(table, vec2<i32>(2, row), 0),
+        textureLoad(table, vec2<i32>(3, row), 0),
+    );
+}

@@ -83,13 +83,7 @@ fn light_view(v: u32) -> Light {
 }
 
 fn view_proj(v: u32) -> mat4x4<f32> {
-    let row = i32(v);
-    return mat4x4<f32>(
-        textureLoad(light_table, vec2<i32>(0, row), 0),
-        textureLoad(light_table, vec2<i32>(1, row), 0),
-        textureLoad(light_table, vec2<i32>(2, row), 0),
-        textureLoad(light_table, vec2<i32>(3, row), 0),
-    );
+    return table_view_proj(light_table, v);
 }
 
 // Adds light view v's irradiance at x (normal n) to `e` and how directly it lights x to `lit`

@@ -304,18 +304,24 @@ fn block_sample(in: GatherIn) -> BlockSample {
     return b;
 }
 
+// Where a receiver reads the ambient cube (`lookup_offset` cells in front of its surface), and
+// the cube's irradiance there.
+fn cube_read_position(r: Receiver) -> vec3<f32> {
+    return in_front(r.p, r.n, params.lookup_offset, textureDimensions(cube_atlas).x);
+}
+
+fn cube_light(p: vec3<f32>, n: vec3<f32>, cubic: bool) -> vec3<f32> {
+    if cubic {
+        return cube_irradiance_cubic(cube_atlas, volume_sampler, p, n, params.cube_pad);
+    }
+    return cube_irradiance(cube_atlas, volume_sampler, p, n, params.cube_pad);
+}
+
 fn shade_cube(r: Receiver, cubic: bool) -> vec4<f32> {
     if !r.lit {
         return vec4<f32>(0.0);
     }
-    let p = in_front(r.p, r.n, params.lookup_offset, textureDimensions(cube_atlas).x);
-    var e: vec3<f32>;
-    if cubic {
-        e = cube_irradiance_cubic(cube_atlas, volume_sampler, p, r.n, params.cube_pad);
-    } else {
-        e = cube_irradiance(cube_atlas, volume_sampler, p, r.n, params.cube_pad);
-    }
-    return vec4<f32>(r.reflectance * e, 1.0);
+    return vec4<f32>(r.reflectance * cube_light(cube_read_position(r), r.n, cubic), 1.0);
 }
 
 // The ambient cube's light and the near field's (`near.wgsl`).
@@ -323,14 +329,8 @@ fn shade_cube_near(r: Receiver, cubic: bool) -> vec4<f32> {
     if !r.lit {
         return vec4<f32>(0.0);
     }
-    let p = in_front(r.p, r.n, params.lookup_offset, textureDimensions(cube_atlas).x);
-    var e: vec3<f32>;
-    if cubic {
-        e = cube_irradiance_cubic(cube_atlas, volume_sampler, p, r.n, params.cube_pad);
-    } else {
-        e = cube_irradiance(cube_atlas, volume_sampler, p, r.n, params.cube_pad);
-    }
-    e += near_irradiance(world_position(r.p), r.n, p, cubic);
+    let p = cube_read_position(r);
+    let e = cube_light(p, r.n, cubic) + near_irradiance(world_position(r.p), r.n, p, cubic);
     return vec4<f32>(r.reflectance * e, 1.0);
 }
 

@@ -96,6 +96,7 @@ impl BirsmGatherPass {
             shaders::FULLSCREEN,
             shaders::CUBIC,
             shaders::AMBIENT_CUBE,
+            shaders::LIGHT,
             include_str!("birsm_gather.wgsl"),
             include_str!("near.wgsl"),
         ])

@@ -14,7 +14,7 @@
 // dominant axis (and along every axis with the trilinear filter). The volume keeps Σ_{k≥K}
 // B(D − k); the near field takes the rest, 1 − Σ_a n_a² Σ_{k≥K} B(D_a − k), of the VPL's exact light.
 // CPU mirror of the share: techniques/birsm/mod.rs `near_share`.
-// Prepended after birsm_gather.wgsl.
+// Appended to birsm_gather.wgsl; needs shaders/light.wgsl.
 
 @group(2) @binding(0) var rsm_position: texture_2d_array<f32>;
 @group(2) @binding(1) var rsm_normal: texture_2d_array<f32>;
@@ -57,16 +57,6 @@ fn near_share(pr: vec3<f32>, ps: vec3<f32>, ns: vec3<f32>, linear_axis: u32, all
 var<private> near_pixel: vec2<f32>;
 
 const NEAR_PI: f32 = 3.141592653589793;
-
-fn near_view_proj(v: u32) -> mat4x4<f32> {
-    let row = i32(v);
-    return mat4x4<f32>(
-        textureLoad(near_lights, vec2<i32>(0, row), 0),
-        textureLoad(near_lights, vec2<i32>(1, row), 0),
-        textureLoad(near_lights, vec2<i32>(2, row), 0),
-        textureLoad(near_lights, vec2<i32>(3, row), 0),
-    );
-}
 
 // Where x falls in a view's map (uv, row 0 at the top), unclamped; z ≤ 0 behind the view.
 fn near_uv(m: mat4x4<f32>, x: vec3<f32>) -> vec3<f32> {
@@ -115,7 +105,7 @@ fn near_irradiance(x: vec3<f32>, n: vec3<f32>, pr: vec3<f32>, cubic: bool) -> ve
     let angle = 6.2831853 * fract(52.9829189 * fract(dot(near_pixel, vec2<f32>(0.06711056, 0.00583715))));
     let rot = mat2x2<f32>(cos(angle), sin(angle), -sin(angle), cos(angle));
     for (var layer = 0u; layer < layers; layer++) {
-        let m = near_view_proj(layer);
+        let m = table_view_proj(near_lights, layer);
         let c = near_uv(m, x);
         // The disc's radius in uv: x moved by the radius across the view's line of sight.
         let position = textureLoad(near_lights, vec2<i32>(4, i32(layer)), 0);
