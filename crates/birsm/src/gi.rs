@@ -1200,7 +1200,8 @@ mod tests {
                     hemisphere,
                     cube_pad,
                     lookup_offset,
-                    camera
+                    camera,
+                    near
                 ]
             ),
             mirror!(
