@@ -4,7 +4,8 @@
 //!
 //! `cargo run --release --example error_map -- SCENE [key=value …]` (SCENE a built-in name or
 //! a scene file), keys `technique`,
-//! `directional`, `occlusion` (on|off), `transfers`, `slices`, `filter`, `receiver`,
+//! `directional`, `occlusion` (on|off), `transfers`, `slices`, `near` (the near field's K),
+//! `rsm` (RSM resolution), `brute` (on|off: RSM brute force), `filter`, `receiver`,
 //! e.g. `error_map -- room directional=off occlusion=off`. The reference is
 //! `references/<the scene's name>`; 1 sample per pixel.
 
