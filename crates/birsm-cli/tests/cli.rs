@@ -142,6 +142,14 @@ fn rsm_technique_and_its_options() {
     assert!(String::from_utf8_lossy(&out.stdout).contains("rsm"));
     let out = birsm(&["render", "--technique", "rsm", "--rsm-brute-force", "--width", "16"]);
     assert_one_line_error(&out, &["brute-force", "128"]);
+    // `cornell-lamp`'s seven light views (a spot, a point light's six faces) of 128² are more
+    // texels a pixel than a shader's loops may run (gi.rs `MAX_LOOP_ITERATIONS`); 64² are not.
+    let lamp =
+        ["render", "--scene", "cornell-lamp", "--technique", "rsm", "--rsm-brute-force", "--width", "16"];
+    let out = birsm(&[&lamp[..], &["--rsm-resolution", "128"]].concat());
+    assert_one_line_error(&out, &["114688 RSM texels", "7 light views", "65535"]);
+    let out = birsm(&[&lamp[..], &["--rsm-resolution", "64", "-o", png.to_str().unwrap()]].concat());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let out = birsm(&["render", "--indirect-on", "sometimes"]);
     assert_one_line_error(&out, &["--indirect-on", "sometimes"]);
 }

@@ -33,6 +33,11 @@ use glam::{Mat4, Vec3};
 use std::sync::Arc;
 use wgpu::util::DeviceExt;
 
+/// The most loop iterations a shader invocation may run: lavapipe's gallivm ends every loop of
+/// an invocation after 65 535 iterations in all (`LP_MAX_TGSI_LOOP_ITERATIONS`), and what
+/// lies past that is lost light (an every-texel RSM gather over twelve 128² views kept 0.35 of
+/// it). Passes that loop over the RSM's views are held to it ([`RenderSettings::rsm_reads_per_pixel`]).
+pub const MAX_LOOP_ITERATIONS: u64 = 65_535;
 /// Format of the texture [`Gi::encode_indirect`] writes: indirect radiance `albedo/π · E` (rgb),
 /// alpha 1 where the gather ran. Render-attachment usage.
 pub const OUTPUT_FORMAT: wgpu::TextureFormat = INDIRECT_FORMAT;
@@ -745,6 +750,14 @@ impl Gi {
                     "a host RSM holds one light view; these lights have {count} (a point light has six)"
                 )));
             }
+        }
+        let reads = self.settings.rsm_reads_per_pixel(count);
+        if reads > MAX_LOOP_ITERATIONS {
+            return Err(Error::InvalidSettings(format!(
+                "these settings read {reads} RSM texels a pixel over {count} light views; at most \
+                 {MAX_LOOP_ITERATIONS} (lavapipe ends a shader's loops after that many iterations in all, \
+                 and a GPU's driver would time out): fewer samples or a smaller brute-force RSM"
+            )));
         }
         if count != self.last_lights.len() {
             let device = self.device.clone();

@@ -128,6 +128,18 @@ impl Default for RenderSettings {
 }
 
 impl RenderSettings {
+    /// How many RSM texels the gather reads per pixel over `views` light views: the RSM
+    /// gather's samples (every texel in its brute-force mode), BIRSM's near-field samples, else 0.
+    pub fn rsm_reads_per_pixel(&self, views: usize) -> u64 {
+        let per_view = match self.technique {
+            Technique::Rsm if self.rsm.brute_force => (self.rsm.resolution as u64).pow(2),
+            Technique::Rsm => self.rsm.samples as u64,
+            Technique::Birsm if self.birsm.near_field > 0 => self.birsm.near_samples as u64,
+            _ => 0,
+        };
+        per_view * views as u64
+    }
+
     /// Checks every range, and the device's limits.
     pub fn validate(&self, limits: &wgpu::Limits) -> Result<()> {
         let bad = |m: String| Err(Error::InvalidSettings(m));
