@@ -80,8 +80,7 @@ fn near_vpl(t: vec2<u32>, layer: u32, x: vec3<f32>, n: vec3<f32>, pr: vec3<f32>,
 
 // The near field's irradiance (the cube's units) at world position x, normal n, reading the cube
 // at pr: per light view whose map the disc reaches, the pattern's samples (`params.near.y`)
-// scaled to a disc of world radius `params.near.z` around x's projection; with 0 samples every
-// texel of every view (tests).
+// scaled to a disc of world radius `params.near.z` around x's projection.
 fn near_irradiance(x: vec3<f32>, n: vec3<f32>, pr: vec3<f32>, cubic: bool) -> vec3<f32> {
     let dims = textureDimensions(rsm_flux);
     let layers = textureNumLayers(rsm_flux);
@@ -91,16 +90,6 @@ fn near_irradiance(x: vec3<f32>, n: vec3<f32>, pr: vec3<f32>, cubic: bool) -> ve
     let w = n * n;
     let linear_axis = select(select(2u, 1u, w.y >= w.z), 0u, w.x >= w.y && w.x >= w.z);
     var e = vec3<f32>(0.0);
-    if samples == 0u {
-        for (var layer = 0u; layer < layers; layer++) {
-            for (var ty = 0u; ty < dims.y; ty++) {
-                for (var tx = 0u; tx < dims.x; tx++) {
-                    e += near_vpl(vec2<u32>(tx, ty), layer, x, n, pr, linear_axis, !cubic, first, cells, 1.0);
-                }
-            }
-        }
-        return e * params.near.w;
-    }
     let res = f32(dims.x);
     let angle = 6.2831853 * fract(52.9829189 * fract(dot(near_pixel, vec2<f32>(0.06711056, 0.00583715))));
     let rot = mat2x2<f32>(cos(angle), sin(angle), -sin(angle), cos(angle));
