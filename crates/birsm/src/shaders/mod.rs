@@ -7,6 +7,8 @@
 pub const FULLSCREEN: &str = include_str!("fullscreen.wgsl");
 /// The `Light` uniform, Mitsuba's spot profile, irradiance and PCF shadow lookup.
 pub const LIGHT: &str = include_str!("light.wgsl");
+/// One VPL's irradiance, `vpl_kernel()` (the RSM gather's kernel).
+pub const VPL: &str = include_str!("vpl.wgsl");
 /// The scene's `VertexIn`/`VertexOut` and `scene_vertex()`, for passes that rasterise it.
 pub const SCENE_VERTEX: &str = include_str!("scene_vertex.wgsl");
 /// Materials, the base-colour texture array, `material_colour()` and `material_cut()`.

@@ -78,6 +78,7 @@ impl RsmGatherPass {
         shaders::compose(&[
             shaders::FULLSCREEN,
             shaders::LIGHT,
+            shaders::VPL,
             include_str!("rsm_kernel.wgsl"),
             include_str!("rsm_gather.wgsl"),
             include_str!("rsm_interpolate.wgsl"),

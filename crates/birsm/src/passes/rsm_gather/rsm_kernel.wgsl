@@ -7,7 +7,7 @@
 // (w_p texels); the brute-force mode visits every texel with w_p = 1. With several light views
 // (several lights, a point light's six faces) E sums every view's layer of the RSM, each
 // sampled around x's projection into that view.
-// Prepended: shaders/light.wgsl (the views' projections).
+// Prepended: shaders/light.wgsl (the views' projections), shaders/vpl.wgsl (the kernel).
 
 struct RsmGatherParams {
     // samples: samples; brute_force: 1 = brute force; resolution: RSM resolution; shadowed: 1 = shadowed pixels only.
@@ -30,8 +30,6 @@ struct RsmGatherParams {
 @group(1) @binding(3) var pattern: texture_2d<f32>;
 const PATTERN_ROW: u32 = 64u;
 
-const PI: f32 = 3.141592653589793;
-
 fn vpl_irradiance(x: vec3<f32>, n: vec3<f32>, texel: vec2<i32>, layer: u32, weight: f32) -> vec3<f32> {
     let flux = textureLoad(rsm_flux, texel, layer, 0);
     if flux.r + flux.g + flux.b <= 0.0 {
@@ -39,10 +37,7 @@ fn vpl_irradiance(x: vec3<f32>, n: vec3<f32>, texel: vec2<i32>, layer: u32, weig
     }
     let xp = textureLoad(rsm_position, texel, layer, 0).xyz;
     let np = textureLoad(rsm_normal, texel, layer, 0).xyz;
-    let d = x - xp;
-    let d2 = max(dot(d, d), 1e-30);
-    let cosines = max(dot(np, d), 0.0) * max(-dot(n, d), 0.0) / d2;
-    return flux.rgb * (weight * cosines / (PI * d2 + flux.a));
+    return vpl_kernel(x, n, xp, np, flux, weight);
 }
 
 // Physical flux from the RSM's scaled values (see passes/rsm/rsm.wgsl; one scale for all views).

@@ -97,6 +97,7 @@ impl BirsmGatherPass {
             shaders::CUBIC,
             shaders::AMBIENT_CUBE,
             shaders::LIGHT,
+            shaders::VPL,
             include_str!("birsm_gather.wgsl"),
             include_str!("near.wgsl"),
         ])

@@ -14,7 +14,7 @@
 // dominant axis (and along every axis with the trilinear filter). The volume keeps Σ_{k≥K}
 // B(D − k); the near field takes the rest, 1 − Σ_a n_a² Σ_{k≥K} B(D_a − k), of the VPL's exact light.
 // CPU mirror of the share: techniques/birsm/mod.rs `near_share`.
-// Appended to birsm_gather.wgsl; needs shaders/light.wgsl.
+// Appended to birsm_gather.wgsl; needs shaders/light.wgsl and shaders/vpl.wgsl.
 
 @group(2) @binding(0) var rsm_position: texture_2d_array<f32>;
 @group(2) @binding(1) var rsm_normal: texture_2d_array<f32>;
@@ -56,8 +56,6 @@ fn near_share(pr: vec3<f32>, ps: vec3<f32>, ns: vec3<f32>, linear_axis: u32, all
 // pattern fixed to the receiver's projection.
 var<private> near_pixel: vec2<f32>;
 
-const NEAR_PI: f32 = 3.141592653589793;
-
 // Where x falls in a view's map (uv, row 0 at the top), unclamped; z ≤ 0 behind the view.
 fn near_uv(m: mat4x4<f32>, x: vec3<f32>) -> vec3<f32> {
     let clip = m * vec4<f32>(x, 1.0);
@@ -66,16 +64,13 @@ fn near_uv(m: mat4x4<f32>, x: vec3<f32>) -> vec3<f32> {
 }
 
 // One VPL's near-field irradiance at x (normal n, reading the cube at pr), standing for `weight`
-// texels: the RSM gather's kernel, Φ cosθ_s cosθ_x / (π d² + A), times `near_share`.
+// texels: the RSM gather's kernel (shaders/vpl.wgsl) times `near_share`.
 fn near_vpl(t: vec2<u32>, layer: u32, x: vec3<f32>, n: vec3<f32>, pr: vec3<f32>, linear_axis: u32, all_linear: bool, first: f32, cells: f32, weight: f32) -> vec3<f32> {
     let flux = textureLoad(rsm_flux, t, layer, 0);
     let xs = textureLoad(rsm_position, t, layer, 0).xyz;
     let ns = textureLoad(rsm_normal, t, layer, 0).xyz;
-    let d = x - xs;
-    let d2 = max(dot(d, d), 1e-30);
-    let cosines = max(dot(ns, d), 0.0) * max(-dot(n, d), 0.0) / d2;
     let share = near_share(pr, volume_position(xs), ns, linear_axis, all_linear, first, cells);
-    return flux.rgb * (weight * share * cosines / (NEAR_PI * d2 + flux.a));
+    return vpl_kernel(x, n, xs, ns, flux, weight * share);
 }
 
 // The near field's irradiance (the cube's units) at world position x, normal n, reading the cube
@@ -99,7 +94,8 @@ fn near_irradiance(x: vec3<f32>, n: vec3<f32>, pr: vec3<f32>, cubic: bool) -> ve
         // The disc's radius in uv: x moved by the radius across the view's line of sight.
         let position = textureLoad(near_lights, vec2<i32>(4, i32(layer)), 0);
         let direction = textureLoad(near_lights, vec2<i32>(5, i32(layer)), 0).xyz;
-        let dir = select(direction, normalize(x - position.xyz), position.w > 0.5);
+        let spot = position.w > 0.5; // shaders/light.wgsl `light_is_spot`: spot or point face
+        let dir = select(direction, normalize(x - position.xyz), spot);
         var side = cross(dir, vec3<f32>(0.0, 1.0, 0.0));
         if dot(side, side) < 1e-6 {
             side = cross(dir, vec3<f32>(1.0, 0.0, 0.0));
