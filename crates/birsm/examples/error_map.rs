@@ -4,7 +4,7 @@
 //!
 //! `cargo run --release --example error_map -- SCENE [key=value …]` (SCENE a built-in name or
 //! a scene file), keys `technique`,
-//! `directional`, `occlusion` (on|off), `transfers`, `slices`, `near` (the near field's K),
+//! `directional`, `occlusion` (on|off), `transfers`, `slices`, `near` (the near field's K), `samples` (its samples),
 //! `rsm` (RSM resolution), `brute` (on|off: RSM brute force), `filter`, `receiver`,
 //! e.g. `error_map -- room directional=off occlusion=off`. The reference is
 //! `references/<the scene's name>`; 1 sample per pixel.
@@ -31,6 +31,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "transfers" => s.birsm.transfers = value.parse()?,
             "slices" => s.birsm.slices = value.parse()?,
             "near" => s.birsm.near_field = value.parse()?,
+            "samples" => s.birsm.near_samples = value.parse()?,
             "rsm" => s.rsm.resolution = value.parse()?,
             "brute" => s.rsm.brute_force = on()?,
             "filter" => s.birsm.filter = value.parse()?,
@@ -88,5 +89,25 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         println!("{line}");
     }
+    let mut worst: Vec<(f64, usize, usize)> = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| (sq(x, x + 1, y, y + 1), x, y))
+        .collect();
+    worst.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let total_sq = sq(0, w, 0, h);
+    let five: Vec<String> = worst
+        .iter()
+        .take(5)
+        .map(|&(e, x, y)| {
+            let (a, b) = (ours.get(x as u32, y as u32), theirs.get(x as u32, y as u32));
+            format!(
+                "({x}, {y}) {:.0}‰ ours {:.3} reference {:.3}",
+                1000.0 * e / total_sq,
+                a[0] + a[1] + a[2],
+                b[0] + b[1] + b[2]
+            )
+        })
+        .collect();
+    println!("worst pixels (share of the squared error): {}", five.join("; "));
     Ok(())
 }

@@ -486,29 +486,7 @@ impl BirsmResources {
         };
         let gather_frame_group = passes.gather.bind_frame(device, gbuffer, direct, &gather_params);
         let half = half_target(device, passes, gbuffer.size);
-        let near = (settings.near_field > 0).then(|| {
-            let samples = settings.near_samples;
-            let texels = crate::techniques::rsm::sample_pattern(samples, 1.0, 1);
-            let pattern = crate::passes::data_texture(
-                device,
-                queue,
-                "birsm_near_pattern",
-                wgpu::TextureFormat::Rgba32Float,
-                [samples, 1],
-                bytemuck::cast_slice(&texels),
-            );
-            let table: Vec<[half::f16; 4]> =
-                super::far_share_table().iter().map(|t| t.map(half::f16::from_f32)).collect();
-            let far_share = crate::passes::data_texture(
-                device,
-                queue,
-                "birsm_near_far_share",
-                wgpu::TextureFormat::Rgba16Float,
-                [super::FAR_SHARE_TEXELS, 1],
-                bytemuck::cast_slice(&table),
-            );
-            passes.gather.bind_near(device, &rsm, &pattern, light_table, &far_share)
-        });
+        let near = (settings.near_field > 0).then(|| passes.gather.bind_near(device, &rsm, light_table));
         Self {
             near,
             settings: settings.clone(),

@@ -679,9 +679,6 @@ pub fn bspline5(x: f32) -> f32 {
     (p(3.0 - a) - 6.0 * p(2.0 - a) + 15.0 * p(1.0 - a)) / 120.0
 }
 
-/// Texels of [`far_share_table`], over t in [−3, 3].
-pub const FAR_SHARE_TEXELS: u32 = 256;
-
 /// C(t) = Σ_{m ≥ 0} B(t − m): the share of a VPL's light at read distance D (slices, along its
 /// family's direction) that a light volume summing transfers k ≥ K carries, at t = D − K
 /// (`birsm_gather/near.wgsl`). Injection splats a VPL linearly over the two slice centres around it
@@ -693,15 +690,36 @@ pub fn far_share(t: f32, quintic: bool) -> f32 {
     (0..7).map(|m| b(t - m as f32)).sum()
 }
 
-/// [`far_share`] at t = −3 + 6i / (texels − 1), quintic in red, cubic in green: the texture the
-/// near field reads it from with one bilinear fetch per axis.
-pub fn far_share_table() -> Vec<[f32; 4]> {
-    (0..FAR_SHARE_TEXELS)
-        .map(|i| {
-            let t = -3.0 + 6.0 * i as f32 / (FAR_SHARE_TEXELS - 1) as f32;
-            [far_share(t, true), far_share(t, false), 0.0, 0.0]
-        })
-        .collect()
+/// [`far_share`] as the near field's shader evaluates it (`birsm_gather/near.wgsl`
+/// `far_share_quintic`, `far_share_cubic`): with t = i + u, i = ⌊t⌋, the B(t − m) that can be
+/// nonzero are the uniform B-spline's basis weights of u for m = i − 2 … i + 3 (quintic; cubic
+/// m = i − 1 … i + 2), and C sums those with m ≥ 0. A polynomial in u per unit interval, with
+/// no table to read: the shader's samples took half their time in three table reads.
+pub fn far_share_basis(t: f32, quintic: bool) -> f32 {
+    let reach = if quintic { 3.0 } else { 2.0 };
+    let tc = t.clamp(-reach, reach);
+    let i = tc.floor();
+    let u = tc - i;
+    let v = 1.0 - u;
+    let (u2, u3) = (u * u, u * u * u);
+    let (weights, first, scale): (Vec<f32>, f32, f32) = if quintic {
+        let (u4, u5) = (u2 * u2, u2 * u3);
+        (
+            vec![
+                v.powi(5),
+                26.0 - 50.0 * u + 20.0 * u2 + 20.0 * u3 - 20.0 * u4 + 5.0 * u5,
+                66.0 - 60.0 * u2 + 30.0 * u4 - 10.0 * u5,
+                26.0 + 50.0 * u + 20.0 * u2 - 20.0 * u3 - 20.0 * u4 + 10.0 * u5,
+                1.0 + 5.0 * u + 10.0 * u2 + 10.0 * u3 + 5.0 * u4 - 5.0 * u5,
+                u5,
+            ],
+            i - 2.0,
+            120.0,
+        )
+    } else {
+        (vec![v.powi(3), 4.0 - 6.0 * u2 + 3.0 * u3, 1.0 + 3.0 * u + 3.0 * u2 - 3.0 * u3, u3], i - 1.0, 6.0)
+    };
+    weights.iter().enumerate().filter(|&(j, _)| first + j as f32 >= 0.0).map(|(_, w)| w).sum::<f32>() / scale
 }
 
 /// The share of a VPL's exact light that the near field ([`BirsmSettings::near_field`] K) takes:
@@ -939,7 +957,8 @@ mod tests {
 
     /// The far share C sums the B-spline's shifts: 0 behind, 1 far downstream, C(t) − C(t − 1) =
     /// B(t); the near share of a VPL facing the receiver's family is 1 − C(D − K), all of its light
-    /// a slice upstream of a K = 1 volume's first transfer, none beyond K + 3; the table samples C.
+    /// a slice upstream of a K = 1 volume's first transfer, none beyond K + 3; the shader's
+    /// piecewise form of C is the same function.
     #[test]
     fn the_near_share_is_what_the_far_transfers_leave() {
         for quintic in [true, false] {
@@ -963,13 +982,13 @@ mod tests {
         assert!((up(0.0, 1) - (1.0 - far_share(-1.0, false))).abs() < 1e-6);
         // A VPL facing −y: its light travels down, so a receiver above it is upstream.
         assert!((near_share(Vec3::new(0.0, 4.0, 0.0), -Vec3::Y, 1, 0) - 1.0).abs() < 1e-6);
-        let table = far_share_table();
-        let last = table.len() - 1;
-        let t = -3.0 + 6.0 * (last / 2) as f32 / last as f32;
-        assert!(
-            (table[last / 2][0] - far_share(t, true)).abs() < 1e-6
-                && (table[last / 2][1] - far_share(t, false)).abs() < 1e-6
-        );
-        assert!(table[0][0].abs() < 1e-6 && (table[last][1] - 1.0).abs() < 1e-6);
+        // The shader's piecewise form is the same function, beyond the support too.
+        for i in -400..=400 {
+            let t = 0.01 * i as f32 + 0.003;
+            for quintic in [true, false] {
+                let (a, b) = (far_share_basis(t, quintic), far_share(t, quintic));
+                assert!((a - b).abs() < 2e-6, "far_share_basis({t}, {quintic}) = {a}, far_share {b}");
+            }
+        }
     }
 }

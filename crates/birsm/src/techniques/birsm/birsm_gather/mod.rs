@@ -155,8 +155,6 @@ impl BirsmGatherPass {
                 crate::passes::layers_entry(1, fragment),
                 crate::passes::layers_entry(2, fragment),
                 crate::passes::texture_entry(3, fragment),
-                crate::passes::texture_entry(4, fragment),
-                texture_entry_dim(5, fragment, wgpu::TextureViewDimension::D2, true),
             ],
         });
         let near = [&frame_layout, &cube_layout, &near_layout];
@@ -235,14 +233,12 @@ impl BirsmGatherPass {
         })
     }
 
-    /// Group 2 of the near-field pipelines over the RSM.
+    /// Group 2 of the near-field pipelines: the RSM and the light views' table.
     pub fn bind_near(
         &self,
         device: &wgpu::Device,
         rsm: &crate::passes::rsm::RsmViews<'_>,
-        pattern: &wgpu::TextureView,
         lights: &wgpu::TextureView,
-        far_share: &wgpu::TextureView,
     ) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("birsm_gather_near_bind_group"),
@@ -251,9 +247,7 @@ impl BirsmGatherPass {
                 view_entry(0, rsm.position),
                 view_entry(1, rsm.normal),
                 view_entry(2, rsm.flux),
-                view_entry(3, pattern),
-                view_entry(4, lights),
-                view_entry(5, far_share),
+                view_entry(3, lights),
             ],
         })
     }

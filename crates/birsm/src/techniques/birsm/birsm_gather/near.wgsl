@@ -19,37 +19,72 @@
 @group(2) @binding(0) var rsm_position: texture_2d_array<f32>;
 @group(2) @binding(1) var rsm_normal: texture_2d_array<f32>;
 @group(2) @binding(2) var rsm_flux: texture_2d_array<f32>;
-// The sampling pattern (techniques/rsm `sample_pattern` for radius 1: [du, dv, weight, 0],
-// weights in units of the radius squared), sample i at texel (i, 0).
-@group(2) @binding(3) var near_pattern: texture_2d<f32>;
 // The light views (gi.rs `Gi::light_table`): a row of 16 texels each, the bytes of `Light`.
-@group(2) @binding(4) var near_lights: texture_2d<f32>;
+@group(2) @binding(3) var near_lights: texture_2d<f32>;
 
-// C(t) = Σ_{m≥0} B(t − m) over t in [−3, 3] (techniques/birsm/mod.rs `far_share_table`): red with
-// B the quintic B-spline, green the cubic one; read bilinearly through the cube's sampler
-// (clamp to edge: 0 below −3, 1 above 3).
-@group(2) @binding(5) var far_share_table: texture_2d<f32>;
+// C(t) for the quintic B-spline: with t = i + u (i = ⌊t⌋), the six B(t − m) that can be nonzero
+// are the uniform quintic basis weights b_0 … b_5 of u, for m = i − 2 … i + 3, and C keeps those
+// with m ≥ 0. Exact (techniques/birsm/mod.rs `far_share`); t is clamped to [−3, 3], beyond
+// which C is 0 or 1. CPU mirror: techniques/birsm/mod.rs `far_share_basis`.
+fn far_share_quintic(t: f32) -> f32 {
+    let tc = clamp(t, -3.0, 3.0);
+    let i = floor(tc);
+    let u = tc - i;
+    let v = 1.0 - u;
+    let u2 = u * u;
+    let u3 = u2 * u;
+    let u4 = u2 * u2;
+    let u5 = u4 * u;
+    let b0 = v * v * v * v * v;
+    let b1 = 26.0 - 50.0 * u + 20.0 * u2 + 20.0 * u3 - 20.0 * u4 + 5.0 * u5;
+    let b2 = 66.0 - 60.0 * u2 + 30.0 * u4 - 10.0 * u5;
+    let b3 = 26.0 + 50.0 * u + 20.0 * u2 - 20.0 * u3 - 20.0 * u4 + 10.0 * u5;
+    let b4 = 1.0 + 5.0 * u + 10.0 * u2 + 10.0 * u3 + 5.0 * u4 - 5.0 * u5;
+    let sum = u5 + select(0.0, b4, i >= -2.0) + select(0.0, b3, i >= -1.0) + select(0.0, b2, i >= 0.0)
+        + select(0.0, b1, i >= 1.0) + select(0.0, b0, i >= 2.0);
+    return sum / 120.0;
+}
 
-// The share of a VPL's light at read distance d (slices) that the volume's transfers from
-// `first` on carry, C(d − first): quintic, or (`cubic_b`) cubic.
-fn far_share(d: f32, first: f32, cubic_b: bool) -> f32 {
-    let texels = f32(textureDimensions(far_share_table).x);
-    let u = ((d - first + 3.0) / 6.0 * (texels - 1.0) + 0.5) / texels;
-    let c = textureSampleLevel(far_share_table, volume_sampler, vec2<f32>(u, 0.5), 0.0);
-    return select(c.r, c.g, cubic_b);
+// C(t) for the cubic B-spline: the four cubic basis weights of u for m = i − 1 … i + 2.
+fn far_share_cubic(t: f32) -> f32 {
+    let tc = clamp(t, -2.0, 2.0);
+    let i = floor(tc);
+    let u = tc - i;
+    let v = 1.0 - u;
+    let u2 = u * u;
+    let u3 = u2 * u;
+    let c0 = v * v * v;
+    let c1 = 4.0 - 6.0 * u2 + 3.0 * u3;
+    let c2 = 1.0 + 3.0 * u + 3.0 * u2 - 3.0 * u3;
+    let sum = u3 + select(0.0, c2, i >= -1.0) + select(0.0, c1, i >= 0.0) + select(0.0, c0, i >= 1.0);
+    return sum / 6.0;
 }
 
 // The share of a VPL (normalized position ps, normal ns) that the near field takes at a receiver
 // reading the cube at normalized position pr; `linear_axis` the axis read linearly, `all_linear`
-// with the trilinear filter, `first` the volume's first transfer, `cells` N.
+// with the trilinear filter, `first` the volume's first transfer, `cells` N. The quintic C on
+// every axis, then the linear axis's term replaced by the cubic one: four evaluations, not six
+// (this CPU rasteriser runs both sides of a branch that neighbouring pixels disagree on).
 fn near_share(pr: vec3<f32>, ps: vec3<f32>, ns: vec3<f32>, linear_axis: u32, all_linear: bool, first: f32, cells: f32) -> f32 {
-    let d = (pr - ps) * cells * sign(ns);
-    var keep = 0.0;
-    for (var a = 0u; a < 3u; a++) {
-        keep += ns[a] * ns[a] * far_share(d[a], first, all_linear || a == linear_axis);
+    let t = (pr - ps) * cells * sign(ns) - vec3<f32>(first);
+    let w = ns * ns;
+    if all_linear {
+        return 1.0 - dot(w, vec3<f32>(far_share_cubic(t.x), far_share_cubic(t.y), far_share_cubic(t.z)));
     }
-    return 1.0 - keep;
+    let q = vec3<f32>(far_share_quintic(t.x), far_share_quintic(t.y), far_share_quintic(t.z));
+    let tl = select(select(t.z, t.y, linear_axis == 1u), t.x, linear_axis == 0u);
+    let ql = select(select(q.z, q.y, linear_axis == 1u), q.x, linear_axis == 0u);
+    let wl = select(select(w.z, w.y, linear_axis == 1u), w.x, linear_axis == 0u);
+    return 1.0 - dot(w, q) - wl * (far_share_cubic(tl) - ql);
 }
+
+// The golden-angle spiral of techniques/rsm `sample_pattern` (radius 1): sample i at radius
+// ξ = (i + ½)/S and angle 2π·frac(i·g), g = (√5 − 1)/2, weight 2π·ξ/S of the disc's area in
+// units of its radius squared; made here by turning a direction by 2πg each sample, with no
+// texture read.
+const GOLDEN_COS: f32 = -0.7373688780783199;
+const GOLDEN_SIN: f32 = -0.6754902942615236;
+const TAU_NEAR: f32 = 6.283185307179586;
 
 // The pixel being shaded: the pattern is rotated per pixel by interleaved gradient noise
 // (Jimenez 2014), so that its error is fine noise that the upsample and the eye average, not a
@@ -87,7 +122,9 @@ fn near_irradiance(x: vec3<f32>, n: vec3<f32>, pr: vec3<f32>, cubic: bool) -> ve
     var e = vec3<f32>(0.0);
     let res = f32(dims.x);
     let angle = 6.2831853 * fract(52.9829189 * fract(dot(near_pixel, vec2<f32>(0.06711056, 0.00583715))));
-    let rot = mat2x2<f32>(cos(angle), sin(angle), -sin(angle), cos(angle));
+    // Sample 0's direction, (sin φ, cos φ) at φ = −angle; each next one turns by the golden angle.
+    let start = vec2<f32>(-sin(angle), cos(angle));
+    let inv_samples = 1.0 / f32(samples);
     for (var layer = 0u; layer < layers; layer++) {
         let m = table_view_proj(near_lights, layer);
         let c = near_uv(m, x);
@@ -106,13 +143,16 @@ fn near_irradiance(x: vec3<f32>, n: vec3<f32>, pr: vec3<f32>, cubic: bool) -> ve
             continue;
         }
         let area = (r_uv * res) * (r_uv * res);
+        var turn = start;
         for (var i = 0u; i < samples; i++) {
-            let s = textureLoad(near_pattern, vec2<u32>(i, 0u), 0);
-            let t = (c.xy + rot * s.xy * r_uv) * res;
+            let along = (f32(i) + 0.5) * inv_samples;
+            let offset = turn * along;
+            turn = vec2<f32>(turn.x * GOLDEN_COS + turn.y * GOLDEN_SIN, turn.y * GOLDEN_COS - turn.x * GOLDEN_SIN);
+            let t = (c.xy + offset * r_uv) * res;
             if any(t < vec2<f32>(0.0)) || any(t >= vec2<f32>(res)) {
                 continue;
             }
-            e += near_vpl(vec2<u32>(t), layer, x, n, pr, linear_axis, !cubic, first, cells, s.z * area);
+            e += near_vpl(vec2<u32>(t), layer, x, n, pr, linear_axis, !cubic, first, cells, TAU_NEAR * along * inv_samples * area);
         }
     }
     return e * params.near.w;
