@@ -4,10 +4,10 @@
 //!
 //! `cargo run --release --example error_map -- SCENE [key=value …]` (SCENE a built-in name or
 //! a scene file), keys `technique`,
-//! `directional`, `occlusion` (on|off), `transfers`, `slices`, `near` (the near field's K), `samples` (its samples),
+//! `directional`, `occlusion` (on|off), `transfers`, `slices`, `near` (the near field's K), `samples` (its samples), `supersample` (N × N samples a pixel, default 1),
 //! `rsm` (RSM resolution), `brute` (on|off: RSM brute force), `filter`, `receiver`,
 //! e.g. `error_map -- room directional=off occlusion=off`. The reference is
-//! `references/<the scene's name>`; 1 sample per pixel.
+//! `references/<the scene's name>`.
 
 use birsm::compare::{compare, Reference};
 use birsm::{GpuContext, RenderSettings, Scene};
@@ -17,6 +17,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let scene_name = args.next().unwrap_or_else(|| "cornell".into());
     let mut s = RenderSettings { technique: birsm::Technique::Birsm, ..Default::default() };
+    let mut supersample = 1;
     for arg in args {
         let (key, value) = arg.split_once('=').ok_or_else(|| format!("'{arg}' is not key=value"))?;
         let on = || match value {
@@ -32,6 +33,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "slices" => s.birsm.slices = value.parse()?,
             "near" => s.birsm.near_field = value.parse()?,
             "samples" => s.birsm.near_samples = value.parse()?,
+            "supersample" => supersample = value.parse()?,
             "rsm" => s.rsm.resolution = value.parse()?,
             "brute" => s.rsm.brute_force = on()?,
             "filter" => s.birsm.filter = value.parse()?,
@@ -42,7 +44,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let gpu = GpuContext::new()?;
     let scene = Scene::load(&scene_name)?;
     let reference = Reference::load(&Path::new("references").join(&scene.name))?;
-    let (figures, images) = compare(&gpu, &scene, &s, &reference, 1)?;
+    let (figures, images) = compare(&gpu, &scene, &s, &reference, supersample)?;
     let (ours, theirs) = (&images.indirect, &reference.indirect);
     let (w, h) = (ours.width as usize, ours.height as usize);
     let sum = |img: &birsm::HdrImage, x0: usize, x1: usize, y0: usize, y1: usize| {

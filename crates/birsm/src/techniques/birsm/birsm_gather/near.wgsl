@@ -105,7 +105,8 @@ fn near_vpl(t: vec2<u32>, layer: u32, x: vec3<f32>, n: vec3<f32>, pr: vec3<f32>,
     let xs = textureLoad(rsm_position, t, layer, 0).xyz;
     let ns = textureLoad(rsm_normal, t, layer, 0).xyz;
     let share = near_share(pr, volume_position(xs), ns, linear_axis, all_linear, first, cells);
-    return vpl_kernel(x, n, xs, ns, flux, weight * share);
+    // No sample gives more than its surface's radiosity Φ/A, what a whole hemisphere of it would.
+    return min(vpl_kernel(x, n, xs, ns, flux, weight), flux.rgb / max(flux.a, 1e-30)) * share;
 }
 
 // The near field's irradiance (the cube's units) at world position x, normal n, reading the cube
