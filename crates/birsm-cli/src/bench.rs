@@ -195,6 +195,18 @@ fn table_rows() -> Vec<(&'static str, RenderSettings, bool)> {
         ("birsm-default-static", with(Technique::Birsm), false),
         ("birsm-near", birsm(BirsmSettings { near_field: 2, ..Default::default() }), true),
         ("birsm-near-static", birsm(BirsmSettings { near_field: 2, ..Default::default() }), false),
+        // The near field's cheap setting (docs/birsm.md "The near field from the RSM"): K = 1,
+        // 16 samples.
+        (
+            "birsm-near-cheap",
+            birsm(BirsmSettings { near_field: 1, near_samples: 16, ..Default::default() }),
+            true,
+        ),
+        (
+            "birsm-near-cheap-static",
+            birsm(BirsmSettings { near_field: 1, near_samples: 16, ..Default::default() }),
+            false,
+        ),
         ("birsm-bounces2", birsm(BirsmSettings { bounces: 2, ..Default::default() }), true),
         ("birsm-bounces2-static", birsm(BirsmSettings { bounces: 2, ..Default::default() }), false),
         ("birsm-bounces3", birsm(BirsmSettings { bounces: 3, ..Default::default() }), true),

@@ -78,9 +78,12 @@ fn indirect_error_does_not_regress() {
 /// the RSM") brings the indirect light closer to Mitsuba's than the default on every scene with
 /// a reference: the built-in two, and `partition` and `lamps` (tools/testdata/scenes, not used to
 /// choose anything; `lamps`: two point lights, twelve light views). Measured 2026-12-22 at one
-/// sample a pixel, default → K = 2: cornell 0.2729 → 0.2669, room 0.5018 → 0.4258, partition
-/// 0.3309 → 0.3074, cornell-lamp 0.2081 → 0.2039, lamps 0.1512 → 0.1485. Bounded: better than
-/// the default, and `room` (where the near light is most of the error) by at least 10 %.
+/// sample a pixel, default → K = 2 (64 samples) → K = 1 with 16 samples (the cheap setting,
+/// docs/birsm.md): cornell 0.2729 → 0.2668 → 0.2645, room 0.5018 → 0.4258 → 0.4919, partition
+/// 0.3309 → 0.3054 → 0.3166, cornell-lamp 0.2081 → 0.2036 → 0.1996, lamps 0.1512 → 0.1475 →
+/// 0.1487. Bounded: both better than the default, and K = 2 on `room` (where the near light is
+/// most of the error) by at least 10 %. (Without the bound on a sample's light, below, K = 1
+/// with 16 samples scored 0.1516 on `lamps`.)
 #[test]
 fn the_near_field_from_the_rsm_brings_the_light_closer_to_mitsuba() {
     let gpu = gpu();
@@ -102,9 +105,38 @@ fn the_near_field_from_the_rsm_brings_the_light_closer_to_mitsuba() {
         let default = compare(&gpu, &s, &settings, &r, 1).unwrap().0.indirect_rel_rmse;
         settings.birsm.near_field = 2;
         let near = compare(&gpu, &s, &settings, &r, 1).unwrap().0.indirect_rel_rmse;
-        eprintln!("{scene}: indirect rel. RMSE default {default:.4}, near field {near:.4}");
+        settings.birsm.near_field = 1;
+        settings.birsm.near_samples = 16;
+        let cheap = compare(&gpu, &s, &settings, &r, 1).unwrap().0.indirect_rel_rmse;
+        eprintln!("{scene}: indirect rel. RMSE default {default:.4}, near field {near:.4}, K = 1 with 16 samples {cheap:.4}");
         assert!(near < (1.0 - gain) * default, "{scene}: near field {near} against the default's {default}");
+        assert!(
+            cheap < default,
+            "{scene}: near field K = 1, 16 samples: {cheap} against the default's {default}"
+        );
     }
+}
+
+/// With few samples each stands for much of the disc, and one that lands right beside the
+/// receiver (a VPL at the foot of the wall it stands on) multiplied that share by 1/d²: single
+/// pixels at several times any light Mitsuba has (`room`, K = 2, 16 samples: 3.31 where the
+/// reference's brightest pixel is 0.86). Each sample is now bounded by its surface's
+/// radiosity Φ/A, what a whole hemisphere of that surface would give. Measured 2026-12-22:
+/// the brightest pixel 0.943, 1.09 × the reference's (3.84 × before the bound).
+#[test]
+fn few_near_field_samples_make_no_fireflies() {
+    let gpu = gpu();
+    let s = Scene::builtin("room").unwrap();
+    let r = reference(&s.name);
+    let mut settings = technique(Technique::Birsm);
+    settings.birsm.near_field = 2;
+    settings.birsm.near_samples = 16;
+    let (_, images) = compare(&gpu, &s, &settings, &r, 1).unwrap();
+    let brightest =
+        |image: &birsm::HdrImage| image.pixels.iter().map(|p| p[0] + p[1] + p[2]).fold(0.0f32, f32::max);
+    let (ours, theirs) = (brightest(&images.indirect), brightest(&r.indirect));
+    eprintln!("room, K = 2, 16 samples: brightest indirect pixel {ours:.3}, the reference's {theirs:.3}");
+    assert!(ours <= 1.5 * theirs, "a firefly: {ours} against the reference's brightest {theirs}");
 }
 
 /// A second bounce against Mitsuba's two-bounce light (references/<scene>-bounces2, max_depth 4
