@@ -167,6 +167,17 @@ pub const LATERAL_MARGIN: f32 = 1.5;
 /// ("The ambient cube's cost"), with 4 and with trilinear interpolation between blocks worse.
 pub const LATERAL_BLOCK: u32 = 2;
 
+/// The share of a family's sources that lie beyond a plane across the segment from a cell to
+/// their mean, as [`Opacity::lateral_depth`] counts them: the sources as the uniform disk of
+/// their spread σ (radius √2·σ, [`CONE_DIAMETER_PER_SIGMA`]), the plane at distance `x` from the
+/// mean towards the cell (negative: beyond the mean), both in cells. 1 for a plane more than the
+/// disk's radius on the cell's side, ½ through the mean, 0 beyond the disk.
+pub fn beyond_share(x: f32, sigma: f32) -> f32 {
+    let radius = (0.5 * CONE_DIAMETER_PER_SIGMA * sigma).max(1e-3);
+    let u = (x / radius).clamp(-1.0, 1.0);
+    1.0 - (u.acos() - u * (1.0 - u * u).max(0.0).sqrt()) / std::f32::consts::PI
+}
+
 /// The diameter of [`Opacity::lateral_depth`]'s cone at the source, in standard deviations σ of
 /// the sources' in-plane spread: 2√2, the diameter of the uniform disk with that variance
 /// (σ² = a²/2 for radius a, both in-plane axes together) — the disks the spread blend κ is
@@ -224,6 +235,13 @@ impl Opacity {
     /// blocker, a point source is not. [`LATERAL_MARGIN`] cells at either end are left out. The
     /// two occlusions count different surfaces (by |n_axis| and by the other components), so
     /// their attenuations multiply.
+    ///
+    /// A slice blocks only the sources that lie beyond it, seen from the cell: of a slice whose
+    /// optical depth on the segment is δ, the share f of the sources beyond it ([`beyond_share`],
+    /// the uniform disk of the sources' spread around the mean) passes exp(−δ) and the rest all,
+    /// so it adds −ln(1 − f + f·exp(−δ)). Far from the mean source on the cell's side f = 1 and
+    /// that is δ; a blocker standing among the sources (a block on a lit floor, the mean source
+    /// at its foot) hides only part of them.
     pub fn lateral_depth(&self, a: Vec3, b: Vec3, sigma: f32, axis: usize, cells: usize) -> f32 {
         let n = cells as f32;
         let d = (b - a) * n;
@@ -248,7 +266,9 @@ impl Opacity {
                 let level = (width * per_cell).max(1.0).log2();
                 let p = a + (b - a) * t;
                 let (u, v) = plane_axes(c);
-                tau += (s1 - s0) * self.axes[c].sample(level, i as usize, p[u], p[v]);
+                let depth = (s1 - s0) * self.axes[c].sample(level, i as usize, p[u], p[v]);
+                let beyond = beyond_share(d[c].signum() * (a[c] * n + d[c] - 0.5 * (s0 + s1)), sigma * n);
+                tau -= (1.0 - beyond + beyond * (-depth).exp()).max(1e-30).ln();
             }
         }
         tau
@@ -349,6 +369,28 @@ mod tests {
         let (a, b, c, d) =
             (Vec3::new(lo, lo, z), Vec3::new(hi, lo, z), Vec3::new(hi, hi, z), Vec3::new(lo, hi, z));
         [[a, b, c], [a, c, d]]
+    }
+
+    /// The share beyond a plane of a uniform disk of radius √2·σ: all of it for a plane on the
+    /// cell's side of the whole disk, half through its centre, none beyond it, and for a plane
+    /// at x = R/2 the disk's area beyond that chord, 1 − (π/3 − √3/4)/π.
+    #[test]
+    fn a_slice_blocks_the_sources_beyond_it() {
+        let sigma = 2.0;
+        let radius = std::f32::consts::SQRT_2 * sigma;
+        assert!((beyond_share(radius * 1.01, sigma) - 1.0).abs() < 1e-6);
+        assert!((beyond_share(0.0, sigma) - 0.5).abs() < 1e-6);
+        assert!(beyond_share(-radius * 1.01, sigma).abs() < 1e-6);
+        let chord = 1.0 - (std::f32::consts::FRAC_PI_3 - 3f32.sqrt() / 4.0) / std::f32::consts::PI;
+        assert!((beyond_share(0.5 * radius, sigma) - chord).abs() < 1e-5);
+        let mut last = 0.0;
+        for i in -20..=20 {
+            let f = beyond_share(0.1 * i as f32 * radius, sigma);
+            assert!(f >= last - 1e-6, "not monotone at {i}");
+            last = f;
+        }
+        // A point source (σ → 0): every plane before it blocks it wholly.
+        assert!((beyond_share(0.01, 0.0) - 1.0).abs() < 1e-6);
     }
 
     #[test]

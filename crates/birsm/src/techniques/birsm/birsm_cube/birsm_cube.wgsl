@@ -162,11 +162,21 @@ fn opacity_read(c: u32, p: vec3<f32>, layer: i32, level: f32) -> f32 {
     return textureSampleLevel(opacity_z, volume_sampler, p.xy, layer, level).r;
 }
 
+// The share of the sources (the uniform disk of spread σ, radius √2·σ) beyond a plane at
+// distance x from their mean towards the cell, both in cells (techniques/birsm/opacity.rs
+// `beyond_share`).
+fn beyond_share(x: f32, sigma: f32) -> f32 {
+    let radius = max(0.5 * CONE_DIAMETER_PER_SIGMA * sigma, 1e-3);
+    let u = clamp(x / radius, -1.0, 1.0);
+    return 1.0 - (acos(u) - u * sqrt(max(1.0 - u * u, 0.0))) / 3.14159265;
+}
+
 // The optical depth of the surfaces parallel to `axis` on the segment from the cell at `a` to
 // the mean source at `b` (normalized box coordinates), LATERAL_MARGIN cells from either end
 // left out: every slice of the two other axes the segment crosses, times the share of its
 // thickness crossed, read where the segment is halfway through it at the level of a cone whose
-// diameter grows from 0 at the cell to CONE_DIAMETER_PER_SIGMA · σ at the source
+// diameter grows from 0 at the cell to CONE_DIAMETER_PER_SIGMA · σ at the source, each
+// slice blocking only the share of the sources beyond it: −ln(1 − f + f·exp(−δ))
 // (techniques/birsm/opacity.rs `Opacity::lateral_depth`).
 fn lateral_depth(a: vec3<f32>, b: vec3<f32>, sigma: f32, axis: u32) -> f32 {
     let n = f32(params.cells);
@@ -205,7 +215,10 @@ fn lateral_axis_depth(c: u32, a: vec3<f32>, b: vec3<f32>, d: vec3<f32>, len: f32
         let t = (0.5 * (s0 + s1) - ac) / d[c];
         let width = CONE_DIAMETER_PER_SIGMA * sigma * n * t;
         let level = clamp(log2(max(width * per_cell, 1.0)), 0.0, max_level);
-        tau += (s1 - s0) * opacity_read(c, a + (b - a) * t, i, level);
+        // Only the share of the sources beyond the slice is blocked (`beyond_share`).
+        let depth = (s1 - s0) * opacity_read(c, a + (b - a) * t, i, level);
+        let beyond = beyond_share(sign(d[c]) * (ac + d[c] - 0.5 * (s0 + s1)), sigma * n);
+        tau -= log(max(1.0 - beyond + beyond * exp(-depth), 1e-30));
     }
     return tau;
 }
