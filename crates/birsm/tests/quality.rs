@@ -52,20 +52,21 @@ fn a_wrong_indirect_scores_worse() {
 
 /// Today's figures (supersample 2) as regression bounds: the indirect error of rsm, birsm and lpv
 /// may not grow by more than 10 %. Recorded 2026-12-13 with the committed references; birsm's
-/// on 2026-12-16 with the propagation pyramid and the 2 × 2 RSM reduction (0.5682 and 1.1746
-/// before directional transfer and occlusion, 0.3554 and 0.6955 before the pyramid).
+/// on 2026-12-22, after lateral occlusion learnt to block only the sources beyond a slice
+/// (0.5682 and 1.1746 before directional transfer and occlusion; 0.3546, 0.6952 and 0.3160 on
+/// 2026-12-16).
 #[test]
 fn indirect_error_does_not_regress() {
     for (scene, t, recorded) in [
         ("cornell", Technique::Rsm, 0.2028),
-        ("cornell", Technique::Birsm, 0.3546),
+        ("cornell", Technique::Birsm, 0.2494),
         ("room", Technique::Rsm, 0.3542),
-        ("room", Technique::Birsm, 0.6952),
+        ("room", Technique::Birsm, 0.4792),
         ("cornell", Technique::Lpv, 1.4104),
         ("room", Technique::Lpv, 2.1937),
         // Two lights, one of them a point light (recorded 2026-12-17, 4096-spp reference).
         ("cornell-lamp", Technique::Rsm, 0.1917),
-        ("cornell-lamp", Technique::Birsm, 0.3160),
+        ("cornell-lamp", Technique::Birsm, 0.1980),
         ("cornell-lamp", Technique::Lpv, 0.9706),
     ] {
         let c = run(scene, technique(t), 2);
@@ -79,11 +80,11 @@ fn indirect_error_does_not_regress() {
 /// a reference: the built-in two, and `partition` and `lamps` (tools/testdata/scenes, not used to
 /// choose anything; `lamps`: two point lights, twelve light views). Measured 2026-12-22 at one
 /// sample a pixel, default → K = 2 (64 samples) → K = 1 with 16 samples (the cheap setting,
-/// docs/birsm.md): cornell 0.2729 → 0.2668 → 0.2645, room 0.5018 → 0.4258 → 0.4919, partition
-/// 0.3309 → 0.3054 → 0.3166, cornell-lamp 0.2081 → 0.2036 → 0.1996, lamps 0.1512 → 0.1475 →
-/// 0.1487. Bounded: both better than the default, and K = 2 on `room` (where the near light is
-/// most of the error) by at least 10 %. (Without the bound on a sample's light, below, K = 1
-/// with 16 samples scored 0.1516 on `lamps`.)
+/// docs/birsm.md): cornell 0.2538 → 0.2422 → 0.2435, room 0.4925 → 0.4142 → 0.4814, partition
+/// 0.3540 → 0.3300 → 0.3404, cornell-lamp 0.2019 → 0.1909 → 0.1920, lamps 0.1501 → 0.1471 →
+/// 0.1480. Bounded: both better than the default, and K = 2 on `room` (where the near light is
+/// most of the error) by at least 10 %. (Before the bound on a sample's light, below, K = 1
+/// with 16 samples scored 0.1516 on `lamps`, worse than the default's 0.1512 then.)
 #[test]
 fn the_near_field_from_the_rsm_brings_the_light_closer_to_mitsuba() {
     let gpu = gpu();
