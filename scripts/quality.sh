@@ -37,6 +37,22 @@ for scene in cornell room cornell-lamp partition lamps; do
     echo "quality: $scene $name" >&2
   done
 done
+# The near field (opt-in) on every scene, and two more validation scenes (atrium, doorway):
+# figures only, no images.
+extra_rows=("rsm:--technique rsm" "birsm:--technique birsm"
+  "birsm-near:--technique birsm --birsm-near-field 2"
+  "birsm-near-cheap:--technique birsm --birsm-near-field 1 --birsm-near-samples 16" "lpv:--technique lpv")
+for scene in cornell room cornell-lamp partition lamps atrium doorway; do
+  where=$scene
+  [ -f "tools/testdata/scenes/$scene.toml" ] && where=tools/testdata/scenes/$scene.toml
+  for row in "${extra_rows[@]}"; do
+    name=${row%%:*}
+    flags=${row#*:}
+    # shellcheck disable=SC2086
+    target/release/birsm compare --scene "$where" $flags > "$json/extra-$scene-$name.json"
+    echo "quality: $scene $name (figures only)" >&2
+  done
+done
 # Bounces: one-bounce techniques and birsm with B = 1..=3 against the references of 1, 2, 3 and
 # 6 bounces (max_depth 3, 4, 5, 8; references/<scene>-bounces<B>).
 bounce_rows=("rsm:--technique rsm" "birsm-b1:--technique birsm" "birsm-b2:--technique birsm --bounces 2"
@@ -112,6 +128,26 @@ for scene in ["cornell", "room", "cornell-lamp", "partition", "lamps"]:
         print(f"**{r}** — final (birsm · Mitsuba · FLIP error), indirect ×4 (birsm · Mitsuba · difference):\n")
         print(f"![](images/quality/{scene}-{r}-final.png)\n")
         print(f"![](images/quality/{scene}-{r}-indirect.png)\n")
+print("## The near field, and two more validation scenes\n")
+print("Figures only (no images): indirect rel. RMSE / shadowed rel. RMSE / final FLIP, 4 × 4 samples")
+print("a pixel as above. `birsm-near` is the default with the opt-in near field from the RSM")
+print("(`--birsm-near-field 2`, 64 samples), `birsm-near-cheap` its cheap setting (`--birsm-near-field 1")
+print("--birsm-near-samples 16`; docs/birsm.md \"The near field from the RSM\"). `atrium` (a hall lit by")
+print("the sun through a skylight, a column and a crate) and `doorway` (two rooms joined by a door, a")
+print("spot in the far one, the camera in the near one) are validation scenes of ours")
+print("(tools/testdata/scenes), made after the constants they test were chosen; nothing was chosen")
+print("on them.\n")
+extra = ["rsm", "birsm", "birsm-near", "birsm-near-cheap", "lpv"]
+scenes = ["cornell", "room", "cornell-lamp", "partition", "lamps", "atrium", "doorway"]
+print("| row | " + " | ".join(f"`{s}`" for s in scenes) + " |")
+print("|---|" + "---|" * len(scenes))
+for r in extra:
+    cells = []
+    for scene in scenes:
+        f = json.load(open(os.path.join(d, f"extra-{scene}-{r}.json")))["figures"]
+        cells.append(f"{f['indirect_rel_rmse']:.3f} / {f['indirect_rel_rmse_shadowed']:.3f} / {f['final_flip']:.3f}")
+    print(f"| {r} | " + " | ".join(cells) + " |")
+print()
 print("## More than one bounce\n")
 print("The same figures against references of B bounces of indirect light (Mitsuba's `max_depth`")
 print("2 + B minus `max_depth` 2, same seed; references/<scene>-bounces<B>; B = 6 is `max_depth` 8,")
