@@ -240,11 +240,13 @@ pub struct BirsmSettings {
     /// is where the volume errs most (a 32³ grid resolves a corner's light within a slice only
     /// in part), and there it is exact but for visibility. Default 0 (off): it costs the gather
     /// [`Self::near_samples`] RSM reads a pixel per light view; measured in docs/birsm.md ("The
-    /// near field from the RSM"). Range 0..=8 and at most T; needs directional transfer and one
-    /// bounce.
+    /// near field from the RSM"). K = 2 with 64 samples measured best; K = 1 with 16 samples is
+    /// the cheap setting (a smaller disc, better than the default on every scene measured).
+    /// Range 0..=8 and at most T; needs directional transfer and one bounce.
     pub near_field: u32,
     /// VPLs the near field samples per pixel and light view (a spiral rotated per pixel, denser
-    /// near the receiver's projection). Default 64; range 1..=1024.
+    /// near the receiver's projection; each sample gives at most its surface's radiosity).
+    /// Default 64; range 1..=1024.
     pub near_samples: u32,
 }
 
