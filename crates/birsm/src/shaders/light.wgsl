@@ -148,3 +148,19 @@ fn table_view_proj(table: texture_2d<f32>, v: u32) -> mat4x4<f32> {
         textureLoad(table, vec2<i32>(3, row), 0),
     );
 }
+
+// Light view v from a light table: texel i of row v is vec4 i of `Light` (its padding is not
+// read).
+fn table_light(table: texture_2d<f32>, v: u32) -> Light {
+    let row = i32(v);
+    var light: Light;
+    light.view_proj = table_view_proj(table, v);
+    light.position = textureLoad(table, vec2<i32>(4, row), 0);
+    light.direction = textureLoad(table, vec2<i32>(5, row), 0);
+    light.color = textureLoad(table, vec2<i32>(6, row), 0);
+    light.spot = textureLoad(table, vec2<i32>(7, row), 0);
+    light.shadow = textureLoad(table, vec2<i32>(8, row), 0);
+    light.shadow2 = textureLoad(table, vec2<i32>(9, row), 0);
+    light.view = textureLoad(table, vec2<i32>(10, row), 0);
+    return light;
+}

@@ -67,19 +67,9 @@ fn first_view(in: LightingIn) -> Light {
 
 const INV_PI: f32 = 0.31830988618379067;
 
-// Light view v from the table: texel i of row v is vec4 i of `Light` (its padding is not read).
+// Light view v from the table (shaders/light.wgsl `table_light`).
 fn light_view(v: u32) -> Light {
-    let row = i32(v);
-    var light: Light;
-    light.view_proj = view_proj(v);
-    light.position = textureLoad(light_table, vec2<i32>(4, row), 0);
-    light.direction = textureLoad(light_table, vec2<i32>(5, row), 0);
-    light.color = textureLoad(light_table, vec2<i32>(6, row), 0);
-    light.spot = textureLoad(light_table, vec2<i32>(7, row), 0);
-    light.shadow = textureLoad(light_table, vec2<i32>(8, row), 0);
-    light.shadow2 = textureLoad(light_table, vec2<i32>(9, row), 0);
-    light.view = textureLoad(light_table, vec2<i32>(10, row), 0);
-    return light;
+    return table_light(light_table, v);
 }
 
 fn view_proj(v: u32) -> mat4x4<f32> {

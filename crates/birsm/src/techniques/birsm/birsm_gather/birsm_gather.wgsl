@@ -77,6 +77,7 @@ fn frame_params(in: GatherIn) {
         in.camera,
         in.near,
     );
+    near_pixel = in.clip.xy;
 }
 
 // Families 2a + s: light travelling along +a (s = 0) or -a (s = 1) (`fs_trilinear`, `fs_cubic`).
@@ -159,14 +160,12 @@ fn fs_cube_cubic(in: GatherIn) -> @location(0) vec4<f32> {
 @fragment
 fn fs_cube_near_trilinear(in: GatherIn) -> @location(0) vec4<f32> {
     frame_params(in);
-    near_pixel = in.clip.xy;
     return shade_cube_near(receiver(in), false);
 }
 
 @fragment
 fn fs_cube_near_cubic(in: GatherIn) -> @location(0) vec4<f32> {
     frame_params(in);
-    near_pixel = in.clip.xy;
     return shade_cube_near(receiver(in), true);
 }
 
@@ -201,7 +200,6 @@ fn fs_cube_half_cubic(in: GatherIn) -> @location(0) vec4<u32> {
 @fragment
 fn fs_cube_near_half_trilinear(in: GatherIn) -> @location(0) vec4<u32> {
     frame_params(in);
-    near_pixel = in.clip.xy;
     let b = block_sample(in);
     return pack_sample(shade_cube_near(b.receiver, false), b.plane);
 }
@@ -209,7 +207,6 @@ fn fs_cube_near_half_trilinear(in: GatherIn) -> @location(0) vec4<u32> {
 @fragment
 fn fs_cube_near_half_cubic(in: GatherIn) -> @location(0) vec4<u32> {
     frame_params(in);
-    near_pixel = in.clip.xy;
     let b = block_sample(in);
     return pack_sample(shade_cube_near(b.receiver, true), b.plane);
 }

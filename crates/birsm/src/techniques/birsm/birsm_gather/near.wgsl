@@ -1,7 +1,7 @@
 // BIRSM near field from the RSM (techniques/birsm/mod.rs `BirsmSettings::near_field`, K; docs/birsm.md
 // "The near field from the RSM"): the light volume leaves out the own slice and the transfers
 // k < K, and the gather adds, from the RSM's VPLs, the exact point-to-point irradiance (the RSM
-// gather's kernel, passes/rsm_gather/rsm_kernel.wgsl) times the share of each VPL's light that the
+// gather's kernel, shaders/vpl.wgsl `vpl_kernel`) times the share of each VPL's light that the
 // volume's transfers ≥ K leave out at this receiver.
 //
 // That share, per family: a VPL with normal n_s sends n_a² of its light into the family
@@ -84,9 +84,8 @@ fn near_share(pr: vec3<f32>, ps: vec3<f32>, ns: vec3<f32>, linear_axis: u32, all
 // texture read.
 const GOLDEN_COS: f32 = -0.7373688780783199;
 const GOLDEN_SIN: f32 = -0.6754902942615236;
-const TAU_NEAR: f32 = 6.283185307179586;
 
-// The pixel being shaded: the pattern is rotated per pixel by interleaved gradient noise
+// The pixel being shaded (set by birsm_gather.wgsl `frame_params`): the pattern is rotated per pixel by interleaved gradient noise
 // (Jimenez 2014), so that its error is fine noise that the upsample and the eye average, not a
 // pattern fixed to the receiver's projection.
 var<private> near_pixel: vec2<f32>;
@@ -127,13 +126,12 @@ fn near_irradiance(x: vec3<f32>, n: vec3<f32>, pr: vec3<f32>, cubic: bool) -> ve
     let start = vec2<f32>(-sin(angle), cos(angle));
     let inv_samples = 1.0 / f32(samples);
     for (var layer = 0u; layer < layers; layer++) {
-        let m = table_view_proj(near_lights, layer);
+        let light = table_light(near_lights, layer);
+        let m = light.view_proj;
         let c = near_uv(m, x);
         // The disc's radius in uv: x moved by the radius across the view's line of sight.
-        let position = textureLoad(near_lights, vec2<i32>(4, i32(layer)), 0);
-        let direction = textureLoad(near_lights, vec2<i32>(5, i32(layer)), 0).xyz;
-        let spot = position.w > 0.5; // shaders/light.wgsl `light_is_spot`: spot or point face
-        let dir = select(direction, normalize(x - position.xyz), spot);
+        // The direction the light travels at x.
+        let dir = -light_dir_from(light, x);
         var side = cross(dir, vec3<f32>(0.0, 1.0, 0.0));
         if dot(side, side) < 1e-6 {
             side = cross(dir, vec3<f32>(1.0, 0.0, 0.0));
@@ -153,7 +151,7 @@ fn near_irradiance(x: vec3<f32>, n: vec3<f32>, pr: vec3<f32>, cubic: bool) -> ve
             if any(t < vec2<f32>(0.0)) || any(t >= vec2<f32>(res)) {
                 continue;
             }
-            e += near_vpl(vec2<u32>(t), layer, x, n, pr, linear_axis, !cubic, first, cells, TAU_NEAR * along * inv_samples * area);
+            e += near_vpl(vec2<u32>(t), layer, x, n, pr, linear_axis, !cubic, first, cells, 2.0 * VPL_PI * along * inv_samples * area);
         }
     }
     return e * params.near.w;
