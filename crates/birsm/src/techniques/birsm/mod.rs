@@ -695,33 +695,30 @@ pub fn far_share(t: f32, quintic: bool) -> f32 {
 /// [`far_share`] as the near field's shader evaluates it (`birsm_gather/near.wgsl`
 /// `far_share_quintic`, `far_share_cubic`): with t = i + u, i = ⌊t⌋, the B(t − m) that can be
 /// nonzero are the uniform B-spline's basis weights of u for m = i − 2 … i + 3 (quintic; cubic
-/// m = i − 1 … i + 2), and C sums those with m ≥ 0. A polynomial in u per unit interval, with
-/// no table to read: the shader's samples took half their time in three table reads.
+/// m = i − 1 … i + 2, [`reference::bspline_weights`]), and C sums those with m ≥ 0. A
+/// polynomial in u per unit interval, with no table to read: the shader's samples took half
+/// their time in three table reads.
 pub fn far_share_basis(t: f32, quintic: bool) -> f32 {
     let reach = if quintic { 3.0 } else { 2.0 };
     let tc = t.clamp(-reach, reach);
     let i = tc.floor();
     let u = tc - i;
-    let v = 1.0 - u;
-    let (u2, u3) = (u * u, u * u * u);
-    let (weights, first, scale): (Vec<f32>, f32, f32) = if quintic {
+    let (weights, first) = if quintic {
+        let (u2, u3) = (u * u, u * u * u);
         let (u4, u5) = (u2 * u2, u2 * u3);
-        (
-            vec![
-                v.powi(5),
-                26.0 - 50.0 * u + 20.0 * u2 + 20.0 * u3 - 20.0 * u4 + 5.0 * u5,
-                66.0 - 60.0 * u2 + 30.0 * u4 - 10.0 * u5,
-                26.0 + 50.0 * u + 20.0 * u2 - 20.0 * u3 - 20.0 * u4 + 10.0 * u5,
-                1.0 + 5.0 * u + 10.0 * u2 + 10.0 * u3 + 5.0 * u4 - 5.0 * u5,
-                u5,
-            ],
-            i - 2.0,
-            120.0,
-        )
+        let b = [
+            (1.0 - u).powi(5),
+            26.0 - 50.0 * u + 20.0 * u2 + 20.0 * u3 - 20.0 * u4 + 5.0 * u5,
+            66.0 - 60.0 * u2 + 30.0 * u4 - 10.0 * u5,
+            26.0 + 50.0 * u + 20.0 * u2 - 20.0 * u3 - 20.0 * u4 + 10.0 * u5,
+            1.0 + 5.0 * u + 10.0 * u2 + 10.0 * u3 + 5.0 * u4 - 5.0 * u5,
+            u5,
+        ];
+        (b.map(|w| w / 120.0).to_vec(), i - 2.0)
     } else {
-        (vec![v.powi(3), 4.0 - 6.0 * u2 + 3.0 * u3, 1.0 + 3.0 * u + 3.0 * u2 - 3.0 * u3, u3], i - 1.0, 6.0)
+        (reference::bspline_weights(u).to_vec(), i - 1.0)
     };
-    weights.iter().enumerate().filter(|&(j, _)| first + j as f32 >= 0.0).map(|(_, w)| w).sum::<f32>() / scale
+    weights.iter().enumerate().filter(|&(j, _)| first + j as f32 >= 0.0).map(|(_, w)| w).sum()
 }
 
 /// The share of a VPL's exact light that the near field ([`BirsmSettings::near_field`] K) takes:
