@@ -194,7 +194,8 @@ struct SettingsArgs {
     birsm_own_slice: Option<bool>,
     /// BIRSM near field from the RSM, K (0..=8, at most T): the own slice and transfers k < K
     /// are left out of the light volume and gathered from the RSM's VPLs instead, exact but for
-    /// visibility (needs directional transfer, one bounce) [default: 0, off; 2 measured best].
+    /// visibility (needs directional transfer, one bounce) [default: 0, off; 2 measured best;
+    /// 1 with 16 samples the cheap setting].
     #[arg(long, value_name = "K")]
     birsm_near_field: Option<u32>,
     /// BIRSM near field: VPLs sampled per pixel and light view (1..=1024) [default: 64].
