@@ -6,10 +6,11 @@ mod common;
 use birsm::scene::{Light, Scene};
 use birsm::settings::IndirectOn;
 use birsm::techniques::birsm::opacity::Opacity;
-use birsm::techniques::birsm::propagate::{walk_key, walk_keys};
+use birsm::techniques::birsm::propagate::walk_keys;
 use birsm::techniques::birsm::reference::{self, FamilyVolume};
 use birsm::techniques::birsm::{
     transfer_groups, BirsmSettings, GatherResolution, Injection, Preset, SceneVolume, VolumeFilter,
+    LEVEL_SPREAD,
 };
 use birsm::techniques::rsm::RsmSettings;
 use birsm::{HdrImage, Offscreen, RenderSettings, Technique};
@@ -37,10 +38,21 @@ fn injection_conserves_the_rsm_flux() {
         let settings = birsm_settings(BirsmSettings { injection, ..small() }, 128);
         let frame = render(&gpu, scene, settings, (32, 32));
         let rsm_total: Vec3 = frame.read_rsm_vpls().unwrap().iter().map(|v| v.flux).sum();
-        // The images' first level holds the mean of its level-0 texels.
+        // The images' first level holds the mean of its level-0 texels, each times the share
+        // of it that its spread keeps in the plane (`plane_share`).
         let first = frame.birsm_first_slice_level().unwrap();
         let slices = frame.read_birsm_slices(first).unwrap().unwrap();
-        let slice_total: Vec3 = slices.iter().flatten().map(|t| Vec3::new(t[0], t[1], t[2])).sum::<Vec3>()
+        let r = (small().slice_resolution >> first) as usize;
+        let keeps: Vec<f32> = (0..r)
+            .map(|i| {
+                birsm::techniques::birsm::plane_share((i as f32 + 0.5) / r as f32, LEVEL_SPREAD / r as f32)
+            })
+            .collect();
+        let slice_total: Vec3 = slices
+            .iter()
+            .flat_map(|family| family.iter().enumerate())
+            .map(|(i, t)| Vec3::new(t[0], t[1], t[2]) / (keeps[i % r] * keeps[(i / r) % r]))
+            .sum::<Vec3>()
             * 4f32.powi(first as i32);
         assert!(rsm_total.min_element() > 1.0, "the RSM is dark: {rsm_total}");
         let err = (slice_total / rsm_total - Vec3::ONE).abs().max_element();
@@ -55,14 +67,13 @@ fn gpu_matches_the_golden_model() {
     let gpu = gpu();
     let scene = Scene::builtin("cornell").unwrap();
     // All 16 transfers at R = 64: two coarse transfer groups, every group summed by walkers
-    // (`cs_walk`) and chained, group 0 (transfers 1–4) leaving its coarse mips to group 1's and
-    // writing the volume. Then 40 slices and transfers at R = 32, whose group 0 has optical
-    // depth and whose last group of 19 transfers `cs_groups` sums (the collection reads it and
-    // the chained group 0). The model gathers at every pixel (the half-resolution upsample
+    // (`cs_walk`) and chained, group 0 (transfers 1–5) writing the volume. Then 64 slices and transfers at R = 32, whose group 0 has optical
+    // depth and whose last two groups, of 23 and 19 transfers, `cs_groups` sums (the collection
+    // reads them and the chained group 0). The model gathers at every pixel (the half-resolution upsample
     // is held to this full gather by `the_half_resolution_gather_matches_the_full_one`).
     let full = BirsmSettings { gather: GatherResolution::Full, ..small() };
     let walked = BirsmSettings { transfers: 16, slice_resolution: 64, ..full.clone() };
-    let grouped = BirsmSettings { slices: 40, transfers: 40, ..full };
+    let grouped = BirsmSettings { slices: 64, transfers: 64, ..full };
     // The near field's light volume (`near_field` 2): no own slice, transfers from k = 2 on.
     let near = BirsmSettings { near_field: 2, ..walked.clone() };
     for (settings, all_walked) in [
@@ -88,12 +99,9 @@ fn gpu_matches_the_golden_model() {
         // group 0 and the groups `cs_groups` summed.
         assert!(walks.len() >= 2 && walks[..walks.len() - 1].iter().all(|k| k.chain), "{walks:?}");
         assert_eq!(walks[0].volume, all_walked, "{walks:?}");
-        // Group 0 (transfers 1–4, no optical depth) leaves its coarse mips to group 1's walker.
-        let moved =
-            walks[1].first == groups[0].first && walks[1].transfers == groups[1].last + 1 - groups[0].first;
-        assert_eq!(moved, all_walked, "{walks:?}");
-        if moved {
-            assert!(walks[0].ring[1] < walk_key(&groups, 0, &lods, first, b).unwrap().ring[1], "{walks:?}");
+        // Each walker runs its own group's transfers.
+        for (w, g) in walks.iter().zip(&groups) {
+            assert_eq!((w.first, w.transfers), (g.first, g.last + 1 - g.first), "{walks:?}");
         }
         // Both halves of each level of the reduction (4 × 4: two levels of 2 × 2) are part of it:
         // merged blocks and VPLs injected alone.

@@ -19,6 +19,8 @@ pub const LPV: &str = include_str!("lpv.wgsl");
 pub const CUBIC: &str = include_str!("cubic.wgsl");
 /// `cube_irradiance()`: reading BIRSM's ambient-cube atlas (needs [`CUBIC`] before it).
 pub const AMBIENT_CUBE: &str = include_str!("ambient_cube.wgsl");
+/// `plane_share()` and friends: how much of a slice level's spread stays in BIRSM's slice plane.
+pub const PLANE_SHARE: &str = include_str!("plane_share.wgsl");
 /// The `Camera` uniform.
 pub const CAMERA: &str = include_str!("camera.wgsl");
 

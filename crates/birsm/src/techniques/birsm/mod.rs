@@ -506,7 +506,7 @@ pub fn family(axis: usize, negative: bool) -> usize {
 /// mip levels, so a transfer costs four bilinear reads. Where a component is wider than the
 /// slice plane its light is spread beyond the scene box and lost (it would have left through the
 /// side walls): it is scaled by (plane / width)².
-pub const KERNEL_WIDTH_PER_DISTANCE: f32 = 0.95;
+pub const KERNEL_WIDTH_PER_DISTANCE: f32 = 0.7;
 /// The narrowest component's width (in units of d) of the least-squares fit of the B-spline
 /// mixture to E(ρ); [`KERNEL_WIDTH_PER_DISTANCE`] is this, scaled by the measured response.
 pub const KERNEL_FIT_WIDTH: f32 = 0.8;
@@ -521,6 +521,95 @@ pub fn transfer_lod(volume: &SceneVolume, settings: &BirsmSettings, axis: usize,
     let delta = volume.size[axis] / settings.slices as f32;
     let width = KERNEL_WIDTH_PER_DISTANCE * k as f32 * delta;
     (width / (su * sv).sqrt()).log2().max(0.0)
+}
+
+/// The cumulative distribution of the quadratic B-spline (unit width, support ±1.5).
+pub fn bspline2_cdf(t: f32) -> f32 {
+    let t = t.clamp(-1.5, 1.5);
+    if t < -0.5 {
+        (t + 1.5).powi(3) / 6.0
+    } else if t < 0.5 {
+        0.5 + t * (0.75 - t * t / 3.0)
+    } else {
+        1.0 - (1.5 - t).powi(3) / 6.0
+    }
+}
+
+/// The share of a quadratic B-spline of width `w` centred at `x` that lies in \[0, 1\] (one
+/// axis of the plane, normalized).
+pub fn plane_share(x: f32, w: f32) -> f32 {
+    bspline2_cdf((1.0 - x) / w) - bspline2_cdf(-x / w)
+}
+
+/// The integral of [`bspline2_cdf`], H(x) = ∫ F: 0 below −1.5, x above 1.5, H(x) − H(−x) = x.
+pub fn bspline2_cdf_integral(x: f32) -> f32 {
+    let below = |x: f32| {
+        if x <= -1.5 {
+            0.0
+        } else if x <= -0.5 {
+            (x + 1.5).powi(4) / 24.0
+        } else {
+            13.0 / 64.0 + x * (0.5 + x * (0.375 - x * x / 12.0))
+        }
+    };
+    if x <= 0.0 {
+        below(x)
+    } else {
+        x + below(-x)
+    }
+}
+
+/// [`plane_share`] averaged over x ∈ \[a, b\].
+pub fn mean_plane_share(a: f32, b: f32, w: f32) -> f32 {
+    let h = bspline2_cdf_integral;
+    w * (h((1.0 - a) / w) - h((1.0 - b) / w) + h(-b / w) - h(-a / w)) / (b - a)
+}
+
+/// What the propagation multiplies a bilinear read (clamp-to-edge) of slice level `level`
+/// (absolute; any, also beyond the coarsest) at x (one axis) by: the share of the spread
+/// around the receiver that lies in the plane, over what the level holds of uniform sources
+/// there — the mips scaled each source by the share its spread keeps ([`mip_child_weight`]),
+/// so a level's texel holds a uniform plane's light times the mean share over the texel, read
+/// bilinearly between texel centres. Uniform sources so get the exact shape; one source a
+/// texel its energy. Levels beyond the coarsest read it: its texel's share at the coarsest
+/// width.
+pub fn level_read_factor(level: f32, resolution: f32, finest: f32, max_level: f32, x: f32) -> f32 {
+    let w = LEVEL_SPREAD * level.exp2() / resolution;
+    let read = level.clamp(finest, max_level);
+    let n = (resolution / read.exp2()).max(1.0);
+    let wr = LEVEL_SPREAD / n;
+    let t = (x * n - 0.5).clamp(0.0, n - 1.0);
+    let i = t.floor().min((n - 2.0).max(0.0));
+    let f = t - i;
+    let held = |i: f32| mean_plane_share(i / n, (i + 1.0) / n, wr);
+    let uniform = if n > 1.0 { held(i) * (1.0 - f) + held(i + 1.0) * f } else { held(0.0) };
+    plane_share(x, w) / uniform
+}
+
+/// The width of the light a mip level spreads, in units of its texel: the kernel is read at
+/// levels for widths [`KERNEL_WIDTH_PER_DISTANCE`] · d, the fit's [`KERNEL_FIT_WIDTH`] · d
+/// scaled by the pyramid's narrower response, so a level's texel spreads as the fit's B-spline
+/// of KERNEL_FIT_WIDTH / KERNEL_WIDTH_PER_DISTANCE of its width.
+pub const LEVEL_SPREAD: f32 = KERNEL_FIT_WIDTH / KERNEL_WIDTH_PER_DISTANCE;
+
+/// The downsampling taps per axis (`mips.wgsl`): a texel's light split linearly between the
+/// two coarser texels nearest to it (3/4 to the one it lies in, 1/4 to its neighbour), so each
+/// level keeps the light's centroid; clamped at the plane's edges.
+pub const MIP_TAPS: [f32; 4] = [0.125, 0.375, 0.375, 0.125];
+
+/// The share of the spread of slice level `level` (its width 2^level / R; fractional levels
+/// too) around (u, v) that the plane holds, both axes.
+pub fn level_share(level: f32, resolution: f32, u: f32, v: f32) -> f32 {
+    let w = LEVEL_SPREAD * level.exp2() / resolution;
+    plane_share(u, w) * plane_share(v, w)
+}
+
+/// The weight of a child texel at `x` (per axis; centre of a texel of width `w`) in the 2 × 2
+/// box average of the next coarser level, of width 2w: its light times the share that stays
+/// in the plane when the coarser level spreads it, over the share the finer one kept.
+pub fn mip_child_weight(x: f32, w: f32) -> f32 {
+    let w = LEVEL_SPREAD * w;
+    plane_share(x, 2.0 * w) / plane_share(x, w)
 }
 
 /// Transfers `first ..= last` (1-based k) of one axis whose narrowest component reads the same
@@ -662,7 +751,7 @@ pub const MOMENT_SCALE_DIVISOR: f32 = 32.0;
 /// [`KERNEL_WIDTH_PER_DISTANCE`]) over an axial distance kΔ, so no single source — and hence no
 /// mean of sources — lies at a smaller cosine than 1/√(1 + 5.7²) ≈ 0.17 unless it came from
 /// within the receiver's own slice.
-pub const MIN_AXIS_COSINE: f32 = 0.17;
+pub const MIN_AXIS_COSINE: f32 = 0.204;
 
 /// The cubic B-spline (support ±2).
 pub fn bspline3(x: f32) -> f32 {

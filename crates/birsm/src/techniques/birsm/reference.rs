@@ -11,7 +11,7 @@ use super::opacity::{Opacity, LATERAL_BLOCK};
 use super::{
     directional_weight, family, merge_cells, moment_aspect, moment_position, moment_unit, plane_axes,
     transfer_groups, transfer_lod, BirsmSettings, Injection, Receiver, SceneVolume, TransferGroup,
-    VolumeFilter, KERNEL_WEIGHTS, MOMENT_SCALE_DIVISOR,
+    VolumeFilter, KERNEL_WEIGHTS, LEVEL_SPREAD, MOMENT_SCALE_DIVISOR,
 };
 use glam::Vec3;
 use half::f16;
@@ -80,6 +80,13 @@ impl<const C: usize> SliceStack<C> {
     pub fn bilinear(&self, level: usize, layer: usize, u: f32, v: f32) -> [f32; C] {
         let s = self.resolution >> (level - self.first_level);
         bilinear_zero(s, u, v, |x, y| self.get(level, layer, x, y))
+    }
+
+    /// Bilinear read clamped to the edge texels.
+    pub fn bilinear_clamped(&self, level: usize, layer: usize, u: f32, v: f32) -> [f32; C] {
+        let s = self.resolution >> (level - self.first_level);
+        let c = |t: f32| (t * s as f32 - 0.5).clamp(0.0, s as f32 - 1.0);
+        bilinear_grid(s, c(u), c(v), |x, y| self.get(level, layer, x, y))
     }
 }
 
@@ -365,27 +372,72 @@ pub fn inject_at(
 /// Step 3: box-filtered mip chains (2 × 2 averages of the level above, stored in f16), of the
 /// flux and the moments alike (both are sums).
 pub fn build_mips(slices: &mut Slices) {
-    fn chain<const C: usize>(stack: &mut SliceStack<C>) {
+    let first = slices.flux[0].first_level;
+    build_mips_from(slices, first);
+}
+
+/// [`build_mips`] of slice images that start at a level finer than the injection level
+/// `injection`: 2 × 2 box averages down to it (what injecting there sums, [`inject_at`]), then
+/// as [`build_mips`].
+pub fn build_mips_from(slices: &mut Slices, injection: usize) {
+    // The injection level's texels times the share their spread keeps (resolve.wgsl does it as
+    // it writes them); the mips carry it on.
+    fn keep<const C: usize>(stack: &mut SliceStack<C>, injection: usize) {
+        let m = injection - stack.first_level;
+        let r = stack.resolution >> m;
+        let keeps: Vec<f32> = (0..r)
+            .map(|i| super::plane_share((i as f32 + 0.5) / r as f32, LEVEL_SPREAD / r as f32))
+            .collect();
+        for (i, t) in stack.levels[m].iter_mut().enumerate() {
+            let k = keeps[i % r] * keeps[(i / r) % r];
+            *t = t.map(|c| to_f16(c * k));
+        }
+    }
+    fn chain<const C: usize>(stack: &mut SliceStack<C>, injection: usize) {
+        if stack.first_level == injection {
+            keep(stack, injection);
+        }
         for l in 1..stack.levels.len() {
             let s = stack.resolution >> l;
+            let level = stack.first_level + l;
             let mut next = vec![[0.0; C]; stack.layers * s * s];
-            for layer in 0..stack.layers {
-                for y in 0..s {
-                    for x in 0..s {
-                        let c = [(0, 0), (1, 0), (0, 1), (1, 1)].map(|(dx, dy)| {
-                            stack.get(stack.first_level + l - 1, layer, 2 * x + dx, 2 * y + dy)
-                        });
-                        next[(layer * s + y) * s + x] =
-                            std::array::from_fn(|i| to_f16(0.25 * (c[0][i] + c[1][i] + c[2][i] + c[3][i])));
+            if level <= injection {
+                for (i, out) in next.iter_mut().enumerate() {
+                    let (x, y, layer) = (i % s, (i / s) % s, i / (s * s));
+                    let c = [(0, 0), (1, 0), (0, 1), (1, 1)]
+                        .map(|(dx, dy)| stack.get(level - 1, layer, 2 * x + dx, 2 * y + dy));
+                    *out = std::array::from_fn(|k| to_f16(0.25 * (c[0][k] + c[1][k] + c[2][k] + c[3][k])));
+                }
+                stack.levels[l] = next;
+                if level == injection {
+                    keep(stack, injection);
+                }
+                continue;
+            }
+            // The level above: 2s texels of width w per side; child c's weight per axis.
+            let w = 1.0 / (2 * s) as f32;
+            let weight: Vec<f32> =
+                (0..2 * s).map(|c| super::mip_child_weight((c as f32 + 0.5) * w, w)).collect();
+            let tap = |c: usize, i: usize| (2 * c + i).saturating_sub(1).min(2 * s - 1);
+            for (i, out) in next.iter_mut().enumerate() {
+                let (x, y, layer) = (i % s, (i / s) % s, i / (s * s));
+                let mut sum = [0.0f32; C];
+                for (j, wj) in super::MIP_TAPS.iter().enumerate() {
+                    for (i, wi) in super::MIP_TAPS.iter().enumerate() {
+                        let (tx, ty) = (tap(x, i), tap(y, j));
+                        let k = wi * wj * weight[tx] * weight[ty];
+                        let t = stack.get(level - 1, layer, tx, ty);
+                        sum.iter_mut().zip(t).for_each(|(a, b)| *a += k * b);
                     }
                 }
+                *out = sum.map(to_f16);
             }
             stack.levels[l] = next;
         }
     }
-    slices.flux.iter_mut().for_each(chain);
+    slices.flux.iter_mut().for_each(|s| chain(s, injection));
     if let Some(m) = &mut slices.moments {
-        m.iter_mut().for_each(chain);
+        m.iter_mut().for_each(|s| chain(s, injection));
     }
 }
 
@@ -589,14 +641,22 @@ pub fn kernel_spread<const C: usize>(
     let max_level = stack.last_level();
     let base = lod.floor().max(0.0);
     let frac = lod - lod.floor();
-    let reads: [[f32; C]; 4] =
-        std::array::from_fn(|i| stack.bilinear((base as usize + i).clamp(finest, max_level), source, u, v));
+    let reads: [[f32; C]; 4] = std::array::from_fn(|i| {
+        stack.bilinear_clamped((base as usize + i).clamp(finest, max_level), source, u, v)
+    });
+    let resolution = (stack.resolution << stack.first_level) as f32;
+    let factor = |level: f32| {
+        let f = |x: f32| super::level_read_factor(level, resolution, finest as f32, max_level as f32, x);
+        f(u) * f(v)
+    };
+    let share = |level: f32| super::level_share(level, resolution, u, v);
     let mut sum = [0.0f32; C];
     for (i, a) in KERNEL_WEIGHTS.iter().enumerate() {
-        let beyond = (lod + i as f32 - max_level as f32).max(0.0);
-        let weight = a * (-2.0 * beyond).exp2();
+        let l = base + i as f32;
+        let blend = share(l + frac) / ((1.0 - frac) * share(l) + frac * share(l + 1.0));
+        let (lo, hi) = (a * (1.0 - frac) * factor(l) * blend, a * frac * factor(l + 1.0) * blend);
         for c in 0..C {
-            sum[c] += weight * (reads[i][c] + (reads[i + 1][c] - reads[i][c]) * frac);
+            sum[c] += lo * reads[i][c] + hi * reads[i + 1][c];
         }
     }
     sum
@@ -1081,7 +1141,8 @@ mod tests {
     }
 
     /// Injecting at [`super::super::injection_level`] gives the slice levels and the light
-    /// volume that injecting at level 0 and mip-mapping gives (to f16 rounding): on a cube box,
+    /// volume that injecting at level 0, box-averaging down to it and mip-mapping from there
+    /// gives (to f16 rounding; [`build_mips_from`]): on a cube box,
     /// where level L_V − 1 collapses onto L_V; on a flat box and with a slice count that is no
     /// power of two, where the images start at the finest level read.
     #[test]
@@ -1096,7 +1157,7 @@ mod tests {
                 2,
             ),
             (flat, BirsmSettings { slices: 16, transfers: 16, slice_resolution: 128, ..base.clone() }, 1),
-            (unit_volume(), BirsmSettings { slices: 24, transfers: 24, slice_resolution: 64, ..base }, 1),
+            (unit_volume(), BirsmSettings { slices: 24, transfers: 24, slice_resolution: 128, ..base }, 1),
         ];
         // Channels from `loose` on are differences of nearly equal sums (the volume's L·σ²),
         // which amplify the f16 rounding of their inputs (as in the GPU's golden-model test).
@@ -1120,7 +1181,7 @@ mod tests {
             let l = super::super::injection_level(&volume, &settings);
             assert_eq!(l, level, "{settings:?}");
             let mut fine = inject_at(&vpls, &volume, &settings, 4096, 0);
-            build_mips(&mut fine);
+            build_mips_from(&mut fine, l as usize);
             let mut coarse = inject(&vpls, &volume, &settings, 4096);
             build_mips(&mut coarse);
             let l = l as usize;
@@ -1133,6 +1194,15 @@ mod tests {
                     close(&format!("{what} moments"), &a.levels[l + m], &b.levels[m], 4);
                 }
             }
+            // The propagation reads no level finer than L (`kernel_spread`'s `finest`): from L on,
+            // the same light volume.
+            fn from_level<const C: usize>(stack: &mut SliceStack<C>, l: usize) {
+                stack.levels.drain(..l - stack.first_level);
+                stack.resolution >>= l - stack.first_level;
+                stack.first_level = l;
+            }
+            fine.flux.iter_mut().for_each(|s| from_level(s, l));
+            fine.moments.iter_mut().flatten().for_each(|s| from_level(s, l));
             let (a, b) =
                 (propagate(&fine, None, &volume, &settings), propagate(&coarse, None, &volume, &settings));
             for f in 0..6 {
@@ -1142,12 +1212,15 @@ mod tests {
         }
     }
 
+    /// Injection keeps the RSM's flux, and every mip level holds what of it its spread keeps in
+    /// the plane: Σ Φ · share(p) over the VPLs' shares, the share of a B-spline of
+    /// [`LEVEL_SPREAD`] times the level's texel width around each VPL's position that lies in
+    /// the plane ([`super::super::plane_share`]) — for VPLs away from the edges, all of it.
     #[test]
-    fn injection_conserves_flux_and_mips_preserve_it() {
+    fn injection_conserves_flux_and_every_level_keeps_its_share() {
         let volume = unit_volume();
         let settings = BirsmSettings { slices: 8, transfers: 4, slice_resolution: 16, ..Default::default() };
         let vpls = scattered_vpls(500);
-        let total: Vec3 = vpls.iter().map(|v| v.flux).sum();
         for injection in [Injection::Weighted, Injection::Dominant] {
             let s = BirsmSettings { injection, ..settings.clone() };
             let mut stacks = inject(&vpls, &volume, &s, 64 * 64);
@@ -1161,9 +1234,27 @@ mod tests {
                     .flat_map(|st| st.levels[level - first].iter())
                     .map(|t| Vec3::from(*t) * texels_per_level0)
                     .sum();
+                let w = LEVEL_SPREAD * (level as f32).exp2() / s.slice_resolution as f32;
+                let s = &s;
+                let kept: Vec3 = vpls
+                    .iter()
+                    .flat_map(|vpl| {
+                        let p = volume.normalize(vpl.position);
+                        (0..3).map(move |axis| {
+                            let (u, v) = plane_axes(axis);
+                            vpl.flux
+                                * axis_weight(s, vpl.normal, axis)
+                                * super::super::plane_share(p[u], w)
+                                * super::super::plane_share(p[v], w)
+                        })
+                    })
+                    .sum();
+                // The mips apply each child's share at its centre, level by level: close, not exact,
+                // and least so at the 1 × 1 level.
+                let tolerance = if level + 1 < s.mip_levels() as usize { 0.02 } else { 0.06 };
                 assert!(
-                    (sum / total - Vec3::ONE).abs().max_element() < 0.005,
-                    "level {level}: {sum} vs {total}"
+                    (sum / kept - Vec3::ONE).abs().max_element() < tolerance,
+                    "level {level}: {sum} vs {kept}"
                 );
             }
         }

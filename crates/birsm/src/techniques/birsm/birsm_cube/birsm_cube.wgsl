@@ -61,7 +61,7 @@ var<private> params: CubeParams;
 @group(0) @binding(17) var opacity_z: texture_2d_array<f32>;
 
 // techniques/birsm/mod.rs `MIN_AXIS_COSINE`, `SPREAD_SQRT`, `SPREAD_LINEAR`.
-const MIN_AXIS_COSINE: f32 = 0.17;
+const MIN_AXIS_COSINE: f32 = 0.204;
 const SPREAD_SQRT: f32 = 0.53;
 const SPREAD_LINEAR: f32 = 0.76;
 // techniques/birsm/opacity.rs `LATERAL_MARGIN`, `CONE_DIAMETER_PER_SIGMA`.

@@ -302,7 +302,7 @@ impl InjectPass {
 
     /// The WGSL of the resolve.
     pub fn resolve_source() -> String {
-        shaders::compose(&[include_str!("resolve.wgsl")])
+        shaders::compose(&[shaders::PLANE_SHARE, include_str!("resolve.wgsl")])
     }
 
     /// Builds the pipelines.

@@ -46,7 +46,9 @@ fn cs_resolve(@builtin(global_invocation_id) id: vec3<u32>) {
     if params.aspect.w == 1.0 && sums.x + sums.y + sums.z == 0.0 {
         return;
     }
-    let area = params.scale.w;
+    // Each texel times the share its spread keeps in the plane (mod.rs `mip_child_weight`: the
+    // mips carry it on), so a level holds what of its light the plane keeps.
+    let area = params.scale.w * texel_share((vec2<f32>(id.xy) + 0.5) / f32(r), 1.0 / f32(r));
     let value = sums / params.scale.x * area;
     textureStore(slices_out, vec2<i32>(id.xy), i32(id.z), vec4<f32>(value, 0.0));
     if DIRECTIONAL {

@@ -12,9 +12,26 @@ fn cs_downsample(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= size.x || id.y >= size.y || id.z >= textureNumLayers(destination) {
         return;
     }
-    let c = vec2<i32>(id.xy) * 2;
+    let c = vec2<i32>(id.xy) * 2 - vec2<i32>(1);
     let layer = i32(id.z);
-    let sum = textureLoad(source, c, layer, 0) + textureLoad(source, c + vec2<i32>(1, 0), layer, 0)
-        + textureLoad(source, c + vec2<i32>(0, 1), layer, 0) + textureLoad(source, c + vec2<i32>(1, 1), layer, 0);
-    textureStore(destination, vec2<i32>(id.xy), layer, 0.25 * sum);
+    let last = vec2<i32>(textureDimensions(source)) - vec2<i32>(1);
+    let w = array<f32, 4>(0.125, 0.375, 0.375, 0.125);
+    let cw = 1.0 / f32(textureDimensions(source).x);
+    var sum = vec4<f32>(0.0);
+    for (var j = 0; j < 4; j++) {
+        for (var i = 0; i < 4; i++) {
+            let t = clamp(c + vec2<i32>(i, j), vec2<i32>(0), last);
+            let k = child_weight((vec2<f32>(t) + 0.5) * cw, cw);
+            sum += (w[i] * w[j] * k.x * k.y) * textureLoad(source, t, layer, 0);
+        }
+    }
+    textureStore(destination, vec2<i32>(id.xy), layer, sum);
+}
+
+// techniques/birsm/mod.rs `mip_child_weight`, per axis.
+fn child_weight(x: vec2<f32>, w: f32) -> vec2<f32> {
+    return vec2<f32>(
+        plane_share(x.x, 2.0 * LEVEL_SPREAD * w) / plane_share(x.x, LEVEL_SPREAD * w),
+        plane_share(x.y, 2.0 * LEVEL_SPREAD * w) / plane_share(x.y, LEVEL_SPREAD * w),
+    );
 }

@@ -19,7 +19,7 @@ pub struct MipsPass {
 impl MipsPass {
     /// The WGSL.
     pub fn source() -> String {
-        shaders::compose(&[include_str!("mips.wgsl")])
+        shaders::compose(&[shaders::PLANE_SHARE, include_str!("mips.wgsl")])
     }
 
     /// Builds the pipeline.

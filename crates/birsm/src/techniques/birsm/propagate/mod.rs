@@ -307,16 +307,10 @@ fn slice_mip(lod: f32, plus: u32, first_level: u32, max_level: u32) -> u32 {
 /// interpolated, where the collection interpolated Δ_g and took the exponential at each volume
 /// texel. Group 0's, the nearest slices', is still taken at the volume's texels.
 ///
-/// Group 1's walker reads mips m₁ … of every slice at the nodes of its grid, 2R >> ⌊lod(a₁)⌋
-/// cells. Every level from ⌊lod(a₁)⌋ on is piecewise bilinear between nodes of that grid (its
-/// texel centres and the plane's edges are nodes; [`super::transfer_groups`]), so its part of
-/// group 0's transfers is reproduced exactly by the collection's bilinear read of group 1's
-/// sums: group 0's walker need not read those mips of every slice at every volume texel. Group
-/// 1's walker then runs transfers 1 … b₁, the first ones adding mips m₁ … only, and group 0's
-/// walker adds the mips below m₁ (its own slice still all it needs). Only where group 0 has no
-/// optical depth (transfers k ≤ 4, which occlusion leaves alone, or no occlusion): the
-/// collection attenuates group 1's sums by group 0's Δ, which is then 0. On `cornell` this
-/// takes 3 of the 5 mips group 0 read at each of the volume's 32² texels.
+/// (A first version also let group 1's walker add group 0's part of the coarse mips, where
+/// group 0 had no optical depth: exact while every level was piecewise bilinear between group
+/// 1's nodes. The plane's-edge factors of each read (`super::level_read_factor`) are not, so
+/// it is not done; with occlusion, transfer 5, which has optical depth, lies in group 0 anyway.)
 pub fn walk_keys(
     groups: &[TransferGroup],
     lods: &[f32],
@@ -325,22 +319,6 @@ pub fn walk_keys(
 ) -> Vec<WalkKey> {
     let mut keys: Vec<WalkKey> =
         (0..groups.len()).map_while(|i| walk_key(groups, i, lods, first_level, settings)).collect();
-    if let [zero, one, ..] = &mut keys[..] {
-        let split = one.mips[0];
-        let no_depth = zero.depths[0] > zero.depths[1];
-        let last = one.first + one.transfers - 1;
-        if no_depth && last <= WALK_RING && split > zero.ring[0] && split <= zero.ring[1] {
-            // The own slice reads levels ⌊lod(1) − 1⌋ … + 3 (`walk_key`).
-            let own_hi = if zero.own {
-                slice_mip(lods[0] - 1.0, 3, first_level, settings.mip_levels() - 1)
-            } else {
-                0
-            };
-            zero.ring[1] = split - 1;
-            zero.mips[1] = zero.ring[1].max(own_hi);
-            *one = WalkKey { first: zero.first, transfers: last + 1 - zero.first, ..*one };
-        }
-    }
     let chained = keys.len();
     for key in &mut keys[..chained.saturating_sub(1)] {
         key.chain = true;
@@ -530,7 +508,7 @@ pub struct PropagatePass {
 impl PropagatePass {
     /// The WGSL.
     pub fn source() -> String {
-        shaders::compose(&[include_str!("propagate.wgsl")])
+        shaders::compose(&[shaders::PLANE_SHARE, include_str!("propagate.wgsl")])
     }
 
     /// Builds the pipeline.

@@ -122,14 +122,10 @@ fn bilinear(level: u32, layer: i32, uv: vec2<f32>) -> Texels {
 
 // `bilinear` of mip `mip` of the slice images (level L + mip).
 fn bilinear_mip(mip: u32, layer: i32, uv: vec2<f32>) -> Texels {
-    let s = f32(params.images.y >> mip);
-    let x = uv * s;
-    let inside = clamp(min(x + 0.5, s + 0.5 - x), vec2<f32>(0.0), vec2<f32>(1.0));
-    let w = inside.x * inside.y;
     var t: Texels;
-    t.flux = w * textureSampleLevel(slices, slice_sampler, uv, layer, f32(mip)).rgb;
+    t.flux = textureSampleLevel(slices, slice_sampler, uv, layer, f32(mip)).rgb;
     if DIRECTIONAL {
-        t.moments = w * textureSampleLevel(moment_slices, slice_sampler, uv, layer, f32(mip));
+        t.moments = textureSampleLevel(moment_slices, slice_sampler, uv, layer, f32(mip));
     }
     return t;
 }
@@ -192,20 +188,65 @@ fn kernel_spread(lod: f32, source: i32, uv: vec2<f32>) -> Texels {
         reads[i] = bilinear(clamp(u32(max(base, 0.0)) + i, params.images.x, max_level), source, uv);
     }
     var out: Texels;
+    let kernel = array<f32, 3>(0.2329, 0.4950, 0.2721);
     for (var i = 0u; i < 3u; i++) {
-        let c = lerp_texels(reads[i], reads[i + 1u], lod - base);
-        out = add_texels(out, c, component_weight(lod, i));
+        let l = max(base, 0.0) + f32(i);
+        let corr = blend_correction(l, lod - base, uv);
+        out = add_texels(out, reads[i], kernel[i] * (1.0 - (lod - base)) * inside(l, uv) * corr);
+        out = add_texels(out, reads[i + 1u], kernel[i] * (lod - base) * inside(l + 1.0, uv) * corr);
     }
     return out;
 }
 
-// The weight of the kernel's component i at transfer lod `lod` (techniques/birsm/mod.rs
-// `KERNEL_WEIGHTS`): light spread beyond the coarsest level, 4^-beyond of it, stays in the
-// plane. Shared by `kernel_spread` and the walkers' `level_weights`.
-fn component_weight(lod: f32, i: u32) -> f32 {
-    var kernel = array<f32, 3>(0.2329, 0.4950, 0.2721);
-    let beyond = max(lod + f32(i) - f32(params.sizes.z - 1u), 0.0);
-    return kernel[i] * exp2(-2.0 * beyond);
+// The read factors of the levels `factor_lo` … `factor_lo` + FACTOR_LEVELS − 1 at this
+// invocation's uv (`fill_factors`; techniques/birsm/mod.rs `level_read_factor`, both axes).
+const FACTOR_LEVELS: u32 = 12u;
+var<private> factor_lo: u32;
+var<private> factors: array<f32, FACTOR_LEVELS>;
+
+// What a read of slice level `level` (clamp-to-edge, any level, also beyond the coarsest) at
+// uv is multiplied by (techniques/birsm/mod.rs `level_read_factor`).
+fn inside(level: f32, uv: vec2<f32>) -> f32 {
+    return factors[min(u32(level) - factor_lo, FACTOR_LEVELS - 1u)];
+}
+
+// Fills `factors` for the levels of transfer lods `lod_lo` … `lod_hi` (their ⌊lod⌋ … ⌊lod⌋ + 3).
+fn fill_factors(lod_lo: f32, lod_hi: f32, uv: vec2<f32>) {
+    factor_lo = u32(max(floor(lod_lo), 0.0));
+    let hi = min(u32(max(floor(lod_hi), 0.0)) + 3u, factor_lo + FACTOR_LEVELS - 1u);
+    for (var l = factor_lo; l <= hi; l++) {
+        factors[l - factor_lo] = axis_factor(f32(l), uv.x) * axis_factor(f32(l), uv.y);
+    }
+}
+
+// The share of the spread of level `level` (fractional: the width 2^level) around uv that the
+// plane holds, both axes.
+fn level_share(level: f32, uv: vec2<f32>) -> f32 {
+    let w = LEVEL_SPREAD * exp2(level) / f32(params.sizes.x);
+    return plane_share(uv.x, w) * plane_share(uv.y, w);
+}
+
+// Blending levels l and l + 1 by `frac` blends their shares; the component's width is
+// 2^(l + frac): scaled to its share (reference.rs `kernel_spread`).
+fn blend_correction(l: f32, frac: f32, uv: vec2<f32>) -> f32 {
+    return level_share(l + frac, uv) / ((1.0 - frac) * level_share(l, uv) + frac * level_share(l + 1.0, uv));
+}
+
+fn axis_factor(level: f32, x: f32) -> f32 {
+    let resolution = f32(params.sizes.x);
+    let w = LEVEL_SPREAD * exp2(level) / resolution;
+    let read = clamp(level, f32(params.images.x), f32(params.sizes.z - 1u));
+    let n = max(resolution / exp2(read), 1.0);
+    let wr = LEVEL_SPREAD / n;
+    let t = clamp(x * n - 0.5, 0.0, n - 1.0);
+    let i = min(floor(t), max(n - 2.0, 0.0));
+    let f = t - i;
+    var uniform = mean_plane_share(0.0, 1.0 / n, wr);
+    if n > 1.0 {
+        uniform = mean_plane_share(i / n, (i + 1.0) / n, wr) * (1.0 - f)
+            + mean_plane_share((i + 1.0) / n, (i + 2.0) / n, wr) * f;
+    }
+    return plane_share(x, w) / uniform;
 }
 
 // Stage 1: one texel of one transfer group, flattened over the family's P samples (a run of
@@ -237,6 +278,11 @@ fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
     }
     let layer = local / (s * s);
     let j = i32(layer);
+    var lod_lo = lod_of(g.v.y);
+    if g.v.y == 1u && params.images.w == 1u {
+        lod_lo = lod_lo - 1.0;
+    }
+    fill_factors(lod_lo, lod_of(g.v.z), uv);
     var sum = vec3<f32>(0.0);
     var moments = vec4<f32>(0.0);
     // The optical depth of this group's transfers so far (those before the group attenuate it
@@ -327,17 +373,21 @@ fn add_texels(a: Texels, b: Texels, w: f32) -> Texels {
 // The weight of slice mip m (level L + m) in `kernel_spread` at transfer lod `lod`, times
 // `scale`: the kernel's components i blend levels ⌊lod⌋ + i and + i + 1 (each clamped to L … the
 // coarsest) by the fraction of lod.
-fn level_weights(lod: f32, scale: f32) -> array<f32, WALK_LEVELS> {
+fn level_weights(lod: f32, scale: f32, uv: vec2<f32>) -> array<f32, WALK_LEVELS> {
     let max_level = params.sizes.z - 1u;
     let base = floor(lod);
     let frac = lod - base;
     var out: array<f32, WALK_LEVELS>;
+    let kernel = array<f32, 3>(0.2329, 0.4950, 0.2721);
     for (var i = 0u; i < 3u; i++) {
-        let weight = scale * component_weight(lod, i);
+        let weight = scale * kernel[i];
+        let l = max(base, 0.0) + f32(i);
+        let corr = blend_correction(l, frac, uv);
         let lo = clamp(u32(max(base, 0.0)) + i, params.images.x, max_level) - params.images.x;
         let hi = clamp(u32(max(base, 0.0)) + i + 1u, params.images.x, max_level) - params.images.x;
         for (var m = 0u; m < WALK_LEVELS; m++) {
-            out[m] += select(0.0, weight * (1.0 - frac), m == lo) + select(0.0, weight * frac, m == hi);
+            out[m] += select(0.0, weight * (1.0 - frac) * inside(l, uv) * corr, m == lo)
+                + select(0.0, weight * frac * inside(l + 1.0, uv) * corr, m == hi);
         }
     }
     return out;
@@ -465,11 +515,16 @@ fn cs_walk(@builtin(global_invocation_id) id: vec3<u32>) {
     let layers = i32(params.slices);
     // Direction of travel: receiver j = s + step · k.
     let step = select(1, -1, params.negative == 1u);
+    var lod_lo = lod_of(WALK_FIRST);
+    if WALK_OWN {
+        lod_lo = lod_lo - 1.0;
+    }
+    fill_factors(lod_lo, lod_of(WALK_FIRST + WALK_TRANSFERS - 1u), uv);
     var weights: array<array<f32, WALK_LEVELS>, WALK_RING>;
     var depth_of: array<u32, WALK_RING>;
     for (var m = 0u; m < WALK_TRANSFERS; m++) {
         let k = WALK_FIRST + m;
-        weights[m] = level_weights(lod_of(k), 1.0);
+        weights[m] = level_weights(lod_of(k), 1.0, uv);
         // Transfer k's optical-depth term, none for k ≤ 4 (`depth_term`).
         depth_of[m] = WALK_DEPTHS;
         if k > 4u {
@@ -480,7 +535,7 @@ fn cs_walk(@builtin(global_invocation_id) id: vec3<u32>) {
     // slice, goes to receiver s itself, the next to enter the ring.
     var own_weights: array<f32, WALK_LEVELS>;
     if WALK_OWN {
-        own_weights = level_weights(lod_of(1u) - 1.0, 0.5);
+        own_weights = level_weights(lod_of(1u) - 1.0, 0.5, uv);
     }
     let at = vec2<u32>(g.v.w + c.x, c.y);
     // Receivers before a − 1, which no slice reaches: zero (and the chain's).
