@@ -1297,6 +1297,23 @@ mod tests {
                 ref e => panic!("{label}: {name} is {e:?}, not a u32 literal"),
             }
         };
+        let float = |label: &str, name: &str| -> f32 {
+            let (_, m) =
+                modules.iter().find(|(l, _)| *l == label).unwrap_or_else(|| panic!("no module {label}"));
+            let (_, c) = m
+                .constants
+                .iter()
+                .find(|(_, c)| c.name.as_deref() == Some(name))
+                .unwrap_or_else(|| panic!("{label}: no const {name}"));
+            match m.global_expressions[c.init] {
+                naga::Expression::Literal(naga::Literal::F32(v)) => v,
+                ref e => panic!("{label}: {name} is {e:?}, not an f32 literal"),
+            }
+        };
+        for label in ["birsm_propagate", "birsm_mips", "birsm_inject_resolve"] {
+            let spread = float(label, "LEVEL_SPREAD");
+            assert!((spread - crate::techniques::birsm::LEVEL_SPREAD).abs() < 1e-6, "{label}: {spread}");
+        }
         assert_eq!(value("birsm_cube", "LATERAL_BLOCK"), LATERAL_BLOCK);
         assert_eq!(value("birsm_propagate", "WALK_LEVELS"), WALK_LEVELS);
         assert_eq!(value("birsm_propagate", "WALK_DEPTHS"), WALK_DEPTHS);

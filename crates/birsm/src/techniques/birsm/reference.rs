@@ -1459,6 +1459,48 @@ mod tests {
         assert!(w > 0.9 * o, "before the partition: {w} of {o}");
     }
 
+    /// The plane's edges (docs/birsm.md "The plane's edges"): a closed room [0.05, 0.95]³ whose
+    /// floor emits uniformly lights its ceiling as evenly as the exact irradiance does, and as
+    /// brightly within 10 %. The irradiance of a plane facing the floor falls towards the walls
+    /// (less of the floor in view); a pyramid that places a coarse texel's light at its centre
+    /// and loses what spreads past the plane from there put it in the middle instead: 0.97 of
+    /// the exact at the ceiling's corners, 1.26 at its centre.
+    #[test]
+    fn a_uniformly_lit_floor_lights_the_ceiling_evenly() {
+        let volume = unit_volume();
+        let s = BirsmSettings::default();
+        let (lo, hi) = (0.05f32, 0.95f32);
+        let n = 96;
+        let step = (hi - lo) / n as f32;
+        let vpls: Vec<Vpl> = (0..n * n)
+            .map(|i| Vpl {
+                position: Vec3::new(
+                    lo + step * ((i % n) as f32 + 0.5),
+                    lo + 0.005,
+                    lo + step * ((i / n) as f32 + 0.5),
+                ),
+                normal: Vec3::Y,
+                flux: Vec3::splat(step * step),
+            })
+            .collect();
+        let mut slices = inject(&vpls, &volume, &s, 128);
+        build_mips(&mut slices);
+        let volumes = propagate(&slices, None, &volume, &s);
+        let cube = ambient_cube(&volumes, &volume, &s, 1.0, None);
+        let ratios: Vec<f32> = (0..16)
+            .map(|i| {
+                let t = |j: usize| lo + (hi - lo) * (j as f32 + 0.5) / 4.0;
+                let x = Vec3::new(t(i % 4), hi - 0.001, t(i / 4));
+                gather(&volumes, Some(&cube), &volume, &s, 1.0, x, -Vec3::Y).x
+                    / exact_irradiance(&vpls, x, -Vec3::Y)
+            })
+            .collect();
+        let (min, max) = ratios.iter().fold((f32::MAX, 0.0f32), |(a, b), r| (a.min(*r), b.max(*r)));
+        eprintln!("ceiling / exact: {min:.3} … {max:.3}");
+        assert!(max / min < 1.05, "unevenly lit: {ratios:?}");
+        assert!(min > 0.9 && max < 1.1, "{ratios:?}");
+    }
+
     /// The kernel test (docs/birsm.md, "Where we differ from the thesis"): a small emitter (a square of 4 × 4 VPLs at level-0 texel
     /// centres, two slices wide) in the middle of a slice plane 128 slices wide, propagated over
     /// T = 12 slices. At
