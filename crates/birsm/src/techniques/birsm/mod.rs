@@ -8,8 +8,10 @@
 //!    its flux to slice `floor(p_a·N)` of the families of its normal: `weighted` shares n_a² to
 //!    family sign(n_a)·a (six families ±X, ±Y, ±Z), `dominant` (the thesis) gives all of it to the
 //!    axis of the largest |n_a|. [`crate::techniques::birsm::inject`].
-//! 3. **Mips** (thesis §3.4): a full box-filtered chain per slice image; slice texels hold flux
-//!    per level-0 texel, so averaging preserves the total. [`crate::techniques::birsm::mips`].
+//! 3. **Mips** (thesis §3.4): a full chain per slice image, each texel's light split linearly
+//!    between the two coarser texels nearest to it (which keeps each level's centroid) and
+//!    scaled by the share of it that the coarser level's spread keeps in the plane ([`MIP_TAPS`],
+//!    [`mip_child_weight`]; docs/birsm.md "The plane's edges"). [`crate::techniques::birsm::mips`].
 //! 4. **Propagation transfer** (thesis eqs. 3.1–3.2): slice j of family +a receives
 //!    `Σ_{k=1..T} spread(j−k, k)`: source slice j−k read at a fractional mip level chosen from
 //!    the distance k·Δ, two neighbouring levels bilinearly upsampled and blended. The level is
@@ -35,8 +37,8 @@
 //! texture (its §3.5, Fig. 3.9) because a 2011 GPU wrote at most 8 targets per pass and had no
 //! compute shaders. Here injection scatters with integer atomics, mips and propagation are compute
 //! passes, and the propagation writes each family's 3D texture directly as a storage texture. The
-//! propagation filters with explicit texel loads (exactly reproducible, and zero outside the
-//! plane, which no core sampler address mode gives); the gather uses hardware trilinear sampling
+//! propagation reads the slices with the sampler's bilinear filter, clamped to the edge, and
+//! weighs each read by the share of its spread that the plane holds ([`level_read_factor`]); the gather uses hardware trilinear sampling
 //! (one sample instead of eight loads per family: the gather cost 78 → 43 ms at 1280×720 here).
 //! The data layout (2D array per family, 3D volume per family) could be fed by fragment passes
 //! on a downlevel device that lacks compute.
@@ -490,22 +492,30 @@ pub fn family(axis: usize, negative: bool) -> usize {
 ///
 /// An emitter of flux Φ facing a parallel plane at distance d gives E(ρ) = Φd²/(π(d²+ρ²)²),
 /// which integrates to Φ, falls to half its maximum at ρ½ = d·√(√2 − 1) ≈ 0.6436·d, and has a
-/// long tail: half its energy lies beyond ρ = d. Reading a mip level of texel width w and
-/// upsampling it bilinearly spreads light as a quadratic B-spline of width w (box ⊛ tent). A
-/// single such B-spline with the same half-maximum radius (w = 1.015·d) is 1.7× too bright on
-/// the axis and has no tail, so each transfer reads three B-splines one mip level apart,
-/// with the weights [`KERNEL_WEIGHTS`]: a non-negative least-squares fit to E(ρ) over
-/// ρ ≤ 12d of B-splines of widths [`KERNEL_FIT_WIDTH`]·d·2^i (relative L2 error 3 %, half-maximum
-/// radius exact, peak within 3 %), normalised to conserve energy. A pyramid's response to an
-/// emitter is not quite that B-spline: it depends on where the emitter sits on the coarse
-/// texels, and on average it is narrower; the kernel test (`reference::tests::
-/// a_small_emitter_spreads_like_lambertian_emitters`) measured the half-maximum radius averaged
-/// over emitter positions at 0.71–0.94 of the exact one with the fitted width, and 0.86–1.07
-/// with widths scaled by 0.95/0.8, which is what the transfer uses (read continuously; as the
-/// propagation's pyramid computes it, [`transfer_groups`], 0.86–1.15). Consecutive components share
-/// mip levels, so a transfer costs four bilinear reads. Where a component is wider than the
-/// slice plane its light is spread beyond the scene box and lost (it would have left through the
-/// side walls): it is scaled by (plane / width)².
+/// long tail: half its energy lies beyond ρ = d. Reading a mip level and upsampling it
+/// bilinearly spreads light as a quadratic B-spline. A single B-spline with the same
+/// half-maximum radius is 1.7× too bright on the axis and has no tail, so each transfer reads
+/// three B-splines one mip level apart, with the weights [`KERNEL_WEIGHTS`]: a non-negative
+/// least-squares fit to E(ρ) over ρ ≤ 12d of B-splines of widths [`KERNEL_FIT_WIDTH`]·d·2^i
+/// (relative L2 error 3 %, half-maximum radius exact, peak within 3 %), normalised to conserve
+/// energy.
+///
+/// Which level spreads light that wide was measured, not assumed: the pyramid's response to a
+/// small emitter (4 × 4 VPLs), averaged over eight positions a texel apart and over transfers
+/// 2 … 12 of the kernel test's volume, fitted to E(ρ) by least squares (area-weighted, each
+/// distance normalised by its peak; a throwaway fit of the three weights per width). With the
+/// mips' linear split ([`MIP_TAPS`]) the fitted weights' relative error is 0.152 / 0.157 /
+/// 0.161 / 0.166 at widths 0.6 / 0.7 / 0.8 / 0.95 · d, and these weights' own 0.221 / 0.164 /
+/// 0.250 / 0.385: 0.7 is where the fit's weights work best. With 2 × 2 box averages (the mips
+/// until 2026-12-22) no weights did better than 0.46 at any width (0.55 with these at 0.95, the
+/// width then): a box average places a texel's light at its centre, so the spot jumped with the
+/// emitter's position on the coarse texels; the linear split keeps each level's centroid. A
+/// level's texel w thus spreads light as the fit's B-spline of [`LEVEL_SPREAD`]·w. The kernel
+/// test (`reference::tests::a_small_emitter_spreads_like_lambertian_emitters`) holds energy
+/// within 5 % and the half-maximum radius averaged over positions at 0.80–1.04 of the exact one.
+/// Consecutive components share mip levels, so a transfer costs four bilinear reads. What of a
+/// component spreads past the slice plane is lost (it would have hit the walls there; docs/
+/// birsm.md "The plane's edges", [`level_read_factor`]).
 pub const KERNEL_WIDTH_PER_DISTANCE: f32 = 0.7;
 /// The narrowest component's width (in units of d) of the least-squares fit of the B-spline
 /// mixture to E(ρ); [`KERNEL_WIDTH_PER_DISTANCE`] is this, scaled by the measured response.
@@ -604,9 +614,10 @@ pub fn level_share(level: f32, resolution: f32, u: f32, v: f32) -> f32 {
     plane_share(u, w) * plane_share(v, w)
 }
 
-/// The weight of a child texel at `x` (per axis; centre of a texel of width `w`) in the 2 × 2
-/// box average of the next coarser level, of width 2w: its light times the share that stays
-/// in the plane when the coarser level spreads it, over the share the finer one kept.
+/// The weight of a child texel at `x` (per axis; centre of a texel of width `w`) in the next
+/// coarser level, of width 2w ([`MIP_TAPS`]): its light times the share that stays in the plane
+/// when the coarser level spreads it, over the share the finer one kept (the injection level's
+/// texels are scaled by their own share as they are written, `resolve.wgsl`).
 pub fn mip_child_weight(x: f32, w: f32) -> f32 {
     let w = LEVEL_SPREAD * w;
     plane_share(x, 2.0 * w) / plane_share(x, w)
@@ -650,11 +661,11 @@ impl TransferGroup {
 /// transfers of the same [`TransferGroup::resolution`].
 ///
 /// Why nodes at twice the level's resolution: a transfer is a sum of bilinear reads of levels
-/// ⌊lod⌋ … ⌊lod⌋ + 3, each piecewise bilinear between its texel centres, zero outside the plane.
+/// ⌊lod⌋ … ⌊lod⌋ + 3, each piecewise bilinear between its texel centres (clamped to the edge).
 /// Every level's texel centres and the plane's edges lie on the nodes of a grid of 2·(R >> ⌊lod⌋)
-/// cells, so bilinear interpolation of the group's sum between those nodes reproduces it exactly
-/// — the pyramid equals the direct sum (up to occlusion, whose transmittance is not
-/// piecewise bilinear). Sampling at the level's own texel centres instead (a first version)
+/// cells, so bilinear interpolation of the group's sum between those nodes reproduces the reads
+/// exactly — up to occlusion, whose transmittance is not piecewise bilinear, and the plane's-edge
+/// factors ([`level_read_factor`]), which vary smoothly, on the scale of the level's spread. Sampling at the level's own texel centres instead (a first version)
 /// resampled the coarser components: it widened a small source's spot, lowered its peak to 0.57
 /// of the exact irradiance straight above it (test `directional_receivers_take_their_cosine_share`)
 /// and darkened the light near the box's sides.
@@ -747,10 +758,11 @@ pub const MOMENT_SCALE_DIVISOR: f32 = 32.0;
 
 /// The smallest cosine between a family's axis and the direction from its mean source to a
 /// receiver that [`directional_weight`] divides by. Light of transfer k reaches at most
-/// 1.5 · 4 · 0.95 · kΔ = 5.7 kΔ sideways (the widest kernel component's B-spline support, see
-/// [`KERNEL_WIDTH_PER_DISTANCE`]) over an axial distance kΔ, so no single source — and hence no
-/// mean of sources — lies at a smaller cosine than 1/√(1 + 5.7²) ≈ 0.17 unless it came from
-/// within the receiver's own slice.
+/// 1.5 · 4 · 0.8 · kΔ = 4.8 kΔ sideways (the widest kernel component's B-spline support: width
+/// 4 · [`KERNEL_FIT_WIDTH`] · kΔ, see [`KERNEL_WIDTH_PER_DISTANCE`]) over an axial distance kΔ,
+/// so no single source — and hence no mean of sources — lies at a smaller cosine than
+/// 1/√(1 + 4.8²) ≈ 0.204 unless it came from within the receiver's own slice. (0.17 with the
+/// box-averaged mips' reach, 5.7 kΔ; the indirect error moved in the fourth digit.)
 pub const MIN_AXIS_COSINE: f32 = 0.204;
 
 /// The cubic B-spline (support ±2).

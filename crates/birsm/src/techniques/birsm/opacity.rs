@@ -17,7 +17,7 @@
 //!    stored as optical depth τ = −ln t.
 //! 3. **Attenuation.** Light reaching a receiver from a source k slices away passes a cone whose
 //!    apex is the receiver: at d slices from it, about as wide as the kernel of transfer d
-//!    (0.95·dΔ, see `KERNEL_WIDTH_PER_DISTANCE`). So slice j ∓ d is read at transfer d's mip
+//!    (0.7·dΔ, see `KERNEL_WIDTH_PER_DISTANCE`). So slice j ∓ d is read at transfer d's mip
 //!    level, and transfer k is attenuated by exp(−Σ_d τ), d = 3 … k − 2: a running sum over the
 //!    transfer loop, one read per transfer. (Reading every slice at transfer k's own, coarsest
 //!    level let a wall leak half the light of an emitter right behind it: test
@@ -70,8 +70,8 @@ pub struct OpacityAxis {
 }
 
 /// The opacity's finest in-plane resolution for `settings`: the slices' R, but at most N rounded
-/// up to a power of two, since the finest level a transfer reads (d = 3, a footprint 0.95·3
-/// slices wide) is no finer than one texel per slice unless the box is more than about 2.85
+/// up to a power of two, since the finest level a transfer reads (d = 3, a footprint 0.7·3
+/// slices wide) is no finer than one texel per slice unless the box is more than about 2.1
 /// times thinner along that axis than across it (there the thin axis reads the opacity's
 /// finest level instead, clamped).
 pub fn opacity_resolution(settings: &BirsmSettings) -> u32 {

@@ -75,30 +75,13 @@ impl<const C: usize> SliceStack<C> {
     }
 
     /// Bilinear read at uv ∈ \[0,1\]² of slice level `level` (≥ L), texel centres at (i + ½)/S,
-    /// zero outside the plane: light spread beyond the scene box's side is lost, as it would be
-    /// in the walls there.
+    /// clamped to the edge texels (as the propagation's sampler reads; what spreads past the
+    /// plane is taken off by [`kernel_spread`]'s factors).
     pub fn bilinear(&self, level: usize, layer: usize, u: f32, v: f32) -> [f32; C] {
-        let s = self.resolution >> (level - self.first_level);
-        bilinear_zero(s, u, v, |x, y| self.get(level, layer, x, y))
-    }
-
-    /// Bilinear read clamped to the edge texels.
-    pub fn bilinear_clamped(&self, level: usize, layer: usize, u: f32, v: f32) -> [f32; C] {
         let s = self.resolution >> (level - self.first_level);
         let c = |t: f32| (t * s as f32 - 0.5).clamp(0.0, s as f32 - 1.0);
         bilinear_grid(s, c(u), c(v), |x, y| self.get(level, layer, x, y))
     }
-}
-
-/// Bilinear read at uv ∈ \[0,1\]² of an s × s grid whose texel (x, y) is `at(x, y)`, texel
-/// centres at (i + ½)/s, zero outside.
-pub fn bilinear_zero<const C: usize>(
-    s: usize,
-    u: f32,
-    v: f32,
-    at: impl Fn(usize, usize) -> [f32; C],
-) -> [f32; C] {
-    bilinear_grid(s, u * s as f32 - 0.5, v * s as f32 - 0.5, at)
 }
 
 /// Bilinear interpolation at grid coordinates (x, y) — sample (i, j) at (i, j) — of an s × s
@@ -369,8 +352,10 @@ pub fn inject_at(
     Slices { flux, moments }
 }
 
-/// Step 3: box-filtered mip chains (2 × 2 averages of the level above, stored in f16), of the
-/// flux and the moments alike (both are sums).
+/// Step 3: the mip chains (stored in f16), of the flux and the moments alike (both are sums):
+/// the first level's texels times the share their spread keeps in the plane, then each level
+/// the linear split of the level above ([`super::MIP_TAPS`], clamped at the edges), each child
+/// weighted by [`super::mip_child_weight`].
 pub fn build_mips(slices: &mut Slices) {
     let first = slices.flux[0].first_level;
     build_mips_from(slices, first);
@@ -629,7 +614,10 @@ pub fn transfer<const C: usize>(
 
 /// Slice `source` spread by the kernel at transfer lod `lod`, read at (u, v): levels ⌊lod⌋ …
 /// ⌊lod⌋ + 3 (none finer than `finest`) bilinearly, component i blending levels ⌊lod⌋ + i and
-/// ⌊lod⌋ + i + 1 by the fraction of `lod`, times its weight and the share that stays in the plane.
+/// ⌊lod⌋ + i + 1 by the fraction f of `lod`, times its weight; each read times its
+/// [`super::level_read_factor`] (the plane's edges), and both of a component's times the share of
+/// its own width, level ⌊lod⌋ + i + f, over the blend of the two levels' shares (blending two
+/// levels blends what they lose at the edges, not what the width between them loses).
 pub fn kernel_spread<const C: usize>(
     stack: &SliceStack<C>,
     lod: f32,
@@ -641,9 +629,8 @@ pub fn kernel_spread<const C: usize>(
     let max_level = stack.last_level();
     let base = lod.floor().max(0.0);
     let frac = lod - lod.floor();
-    let reads: [[f32; C]; 4] = std::array::from_fn(|i| {
-        stack.bilinear_clamped((base as usize + i).clamp(finest, max_level), source, u, v)
-    });
+    let reads: [[f32; C]; 4] =
+        std::array::from_fn(|i| stack.bilinear((base as usize + i).clamp(finest, max_level), source, u, v));
     let resolution = (stack.resolution << stack.first_level) as f32;
     let factor = |level: f32| {
         let f = |x: f32| super::level_read_factor(level, resolution, finest as f32, max_level as f32, x);

@@ -1,6 +1,9 @@
-// BIRSM mip chains (thesis §3.4; docs/birsm.md "The method in short", step 3): each level is the 2 × 2 box average of the level
-// above, for every slice of a family at once. Slice texels hold flux per level-0 texel, so the
-// average keeps the total (a level-l texel stands for 4^l level-0 texels).
+// BIRSM mip chains (thesis §3.4; docs/birsm.md "The method in short", step 3), for every slice
+// of a family at once: each texel of the level above splits its light linearly between the
+// two texels of this level nearest to it, per axis (taps 1/8, 3/8, 3/8, 1/8 over four texels,
+// clamped at the edges; techniques/birsm/mod.rs `MIP_TAPS`), each weighted by the share this
+// level's spread keeps in the plane over the share the level above kept (`child_weight`).
+// Slice texels hold flux per level-0 texel (a level-l texel stands for 4^l level-0 texels).
 // Golden model: techniques/birsm/reference.rs `build_mips`.
 
 @group(0) @binding(0) var source: texture_2d_array<f32>;

@@ -1,6 +1,9 @@
-//! BIRSM mip chains (thesis §3.4): 2 × 2 box averages, level by level, for all slices of every
-//! family (`mips.wgsl`), flux and moments alike. Slice texels hold flux per level-0 texel, so
-//! averaging keeps the total.
+//! BIRSM mip chains (thesis §3.4), level by level, for all slices of every family (`mips.wgsl`),
+//! flux and moments alike: each texel's light split linearly between the two coarser texels
+//! nearest to it, per axis ([`super::MIP_TAPS`]: each level keeps the light's centroid, where a
+//! 2 × 2 box average put it at the coarse texel's centre), times the share the coarser level's
+//! spread keeps in the plane over the finer one's ([`super::mip_child_weight`]; docs/birsm.md
+//! "The plane's edges"). Slice texels hold flux per level-0 texel.
 //!
 //! Input and output: [`SliceImages`] (level 0 → all levels).
 

@@ -1,10 +1,12 @@
 // BIRSM propagation transfer (thesis eqs. 3.1-3.2; docs/birsm.md): slice j of family ±a receives
 //     transfer(j) = Σ_{k=1..T} spread(j ∓ k, k),
 // the source slice spread like a Lambertian emitter at distance k·Δ: three B-spline components
-// of widths 0.95·k·Δ·2^i (mip levels lod(k) + i, each blending two neighbouring levels by the
-// fraction of lod(k), as the thesis blends two levels), weighted to follow the kernel's long tail,
-// scaled down where wider than the plane; reads outside the plane are zero (the light left
-// through the box's side). Derivation: techniques/birsm/mod.rs `KERNEL_WIDTH_PER_DISTANCE`.
+// of widths 0.8·k·Δ·2^i (mip levels lod(k) + i for 0.7·k·Δ·2^i, each blending two neighbouring
+// levels by the fraction of lod(k), as the thesis blends two levels), weighted to follow the
+// kernel's long tail; each read (clamped to the edge) times the share of its spread the plane
+// holds, in the shape a plane of uniform sources has (`inside`; the light spread past the plane
+// is lost, as in the walls there). Derivation: techniques/birsm/mod.rs
+// `KERNEL_WIDTH_PER_DISTANCE`, `level_read_factor`; docs/birsm.md "The plane's edges".
 // The slices are read with the sampler's bilinear filter (one sample instead of four texel loads
 // and their bounds checks; `bilinear`). Its weights are as precise as the device's filtering:
 // float on lavapipe, 8 bits of sub-texel position on most GPUs (a read at most 1/512 texel off).
@@ -112,10 +114,7 @@ fn group(entry: u32) -> Group {
     return Group(textureLoad(groups, vec2<u32>(entry, 0u), 0), textureLoad(groups, vec2<u32>(entry, 1u), 0));
 }
 
-// A bilinear read of slice level `level` (≥ L), zero outside the plane: the sampler's read
-// with clamp-to-edge times, per axis, the share of the two texels read that lies in the plane.
-// That is exact: within half a texel of an edge both of clamp-to-edge's taps are the edge texel,
-// and the zero beyond it weighs 1 − that share.
+// A bilinear read of slice level `level` (≥ L), clamped to the edge texels (the sampler's).
 fn bilinear(level: u32, layer: i32, uv: vec2<f32>) -> Texels {
     return bilinear_mip(level - params.images.x, layer, uv);
 }
@@ -176,7 +175,8 @@ fn depth_term(j: i32, k: i32, uv: vec2<f32>) -> f32 {
 
 // Slice `source` spread by the kernel at transfer lod `lod`, read at uv: levels ⌊lod⌋ … ⌊lod⌋ + 3
 // bilinearly, component i blending levels ⌊lod⌋ + i and + i + 1 by the fraction of lod, times its
-// weight (techniques/birsm/mod.rs `KERNEL_WEIGHTS`) and the share that stays in the plane.
+// weight (techniques/birsm/mod.rs `KERNEL_WEIGHTS`), each read times its plane's-edge factor
+// (`inside`) and the component times `blend_correction`.
 // Levels below L are read as L: at the volume's texel centres, where the groups that read them
 // sit, that is exact (techniques/birsm/mod.rs `injection_level`). Model: reference.rs
 // `kernel_spread`.
