@@ -37,12 +37,12 @@ for scene in cornell room cornell-lamp partition lamps; do
     echo "quality: $scene $name" >&2
   done
 done
-# The near field (opt-in) on every scene, and two more validation scenes (atrium, doorway):
+# The near field (opt-in) on every scene, and more validation scenes (atrium, doorway, corner):
 # figures only, no images.
 extra_rows=("rsm:--technique rsm" "birsm:--technique birsm"
   "birsm-near:--technique birsm --birsm-near-field 2"
   "birsm-near-cheap:--technique birsm --birsm-near-field 1 --birsm-near-samples 16" "lpv:--technique lpv")
-for scene in cornell room cornell-lamp partition lamps atrium doorway; do
+for scene in cornell room cornell-lamp partition lamps atrium doorway corner; do
   where=$scene
   [ -f "tools/testdata/scenes/$scene.toml" ] && where=tools/testdata/scenes/$scene.toml
   for row in "${extra_rows[@]}"; do
@@ -128,7 +128,7 @@ for scene in ["cornell", "room", "cornell-lamp", "partition", "lamps"]:
         print(f"**{r}** — final (birsm · Mitsuba · FLIP error), indirect ×4 (birsm · Mitsuba · difference):\n")
         print(f"![](images/quality/{scene}-{r}-final.png)\n")
         print(f"![](images/quality/{scene}-{r}-indirect.png)\n")
-print("## The near field, and two more validation scenes\n")
+print("## The near field, and more validation scenes\n")
 print("Figures only (no images): indirect rel. RMSE / shadowed rel. RMSE / final FLIP, 4 × 4 samples")
 print("a pixel as above. `birsm-near` is the default with the opt-in near field from the RSM")
 print("(`--birsm-near-field 2`, 64 samples), `birsm-near-cheap` its cheap setting (`--birsm-near-field 1")
@@ -136,9 +136,11 @@ print("--birsm-near-samples 16`; docs/birsm.md \"The near field from the RSM\").
 print("the sun through a skylight, a column and a crate) and `doorway` (two rooms joined by a door, a")
 print("spot in the far one, the camera in the near one) are validation scenes of ours")
 print("(tools/testdata/scenes), made after the constants they test were chosen; nothing was chosen")
-print("on them.\n")
+print("on them. `corner` (a sunlit floor and one unlit wall standing on it: one transfer, floor to")
+print("wall) is a diagnostic scene: it showed the error the plane's edges fix (docs/birsm.md), which")
+print("was then derived on exact probes, not tuned on it.\n")
 extra = ["rsm", "birsm", "birsm-near", "birsm-near-cheap", "lpv"]
-scenes = ["cornell", "room", "cornell-lamp", "partition", "lamps", "atrium", "doorway"]
+scenes = ["cornell", "room", "cornell-lamp", "partition", "lamps", "atrium", "doorway", "corner"]
 print("| row | " + " | ".join(f"`{s}`" for s in scenes) + " |")
 print("|---|" + "---|" * len(scenes))
 for r in extra:
