@@ -1310,7 +1310,7 @@ mod tests {
                 ref e => panic!("{label}: {name} is {e:?}, not an f32 literal"),
             }
         };
-        for label in ["birsm_propagate", "birsm_mips", "birsm_inject_resolve"] {
+        for label in ["birsm_propagate", "birsm_inject_resolve"] {
             let spread = float(label, "LEVEL_SPREAD");
             assert!((spread - crate::techniques::birsm::LEVEL_SPREAD).abs() < 1e-6, "{label}: {spread}");
         }

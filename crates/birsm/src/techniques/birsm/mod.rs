@@ -699,10 +699,16 @@ pub fn merge_cells(volume: &SceneVolume, settings: &BirsmSettings) -> u32 {
     ((settings.slice_resolution >> injection_level(volume, settings)) / 4).max(1)
 }
 
-/// The finest mip level any transfer reads: min over the axes of ⌊lod_a(1)⌋.
+/// The finest mip level any transfer reads: min over the axes of ⌊lod_a(1)⌋, but none finer
+/// than L_V − 1 (L_V = ⌊log2(R / V)⌋): the light volume holds V texels per side, and a level
+/// finer than half its texel carries nothing it can keep. (Along a box's short axis transfer 1
+/// asks for finer: on `room` and Sponza level 0, which made injection, mips and propagation
+/// work on 16 times the texels for no light the volume keeps — 750 and 1100 ms frames in a
+/// throwaway run, 164 and 269 before.)
 fn finest_level(volume: &SceneVolume, settings: &BirsmSettings) -> u32 {
     let finest = (0..3).map(|a| transfer_lod(volume, settings, a, 1).floor() as u32).min().unwrap_or(0);
-    finest.min(settings.mip_levels() - 1)
+    let volume_level = (settings.slice_resolution / settings.volume_resolution()).ilog2();
+    finest.max(volume_level.saturating_sub(1)).min(settings.mip_levels() - 1)
 }
 
 /// The slice-image level L that injection writes directly: the slice images hold levels

@@ -8,6 +8,11 @@
 
 @group(0) @binding(0) var source: texture_2d_array<f32>;
 @group(0) @binding(1) var destination: texture_storage_2d_array<rgba16float, write>;
+// Bilinear, clamp-to-edge: each read is two taps per axis.
+@group(0) @binding(2) var source_sampler: sampler;
+// The source level's child weights by texel index, one axis (techniques/birsm/mod.rs
+// `mip_child_weight`; 1 but within a few texels of the edges).
+@group(0) @binding(3) var<storage, read> child_weights: array<f32>;
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_downsample(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -18,23 +23,27 @@ fn cs_downsample(@builtin(global_invocation_id) id: vec3<u32>) {
     let c = vec2<i32>(id.xy) * 2 - vec2<i32>(1);
     let layer = i32(id.z);
     let last = vec2<i32>(textureDimensions(source)) - vec2<i32>(1);
-    let w = array<f32, 4>(0.125, 0.375, 0.375, 0.125);
-    let cw = 1.0 / f32(textureDimensions(source).x);
+    let source_size = vec2<f32>(textureDimensions(source));
+    // Per axis, the four taps as two pairs of neighbouring texels, each read by one bilinear
+    // sample between them at the pair's weighted position (clamped taps fall on one texel).
+    var at: array<vec2<f32>, 2>;
+    var weight: array<vec2<f32>, 2>;
+    for (var p = 0; p < 2; p++) {
+        let t0 = clamp(c + vec2<i32>(2 * p), vec2<i32>(0), last);
+        let t1 = clamp(c + vec2<i32>(2 * p + 1), vec2<i32>(0), last);
+        let a0 = select(0.125, 0.375, p == 1);
+        let a1 = select(0.375, 0.125, p == 1);
+        let w0 = a0 * vec2<f32>(child_weights[t0.x], child_weights[t0.y]);
+        let w1 = a1 * vec2<f32>(child_weights[t1.x], child_weights[t1.y]);
+        weight[p] = w0 + w1;
+        at[p] = (vec2<f32>(t0) + 0.5 + vec2<f32>(t1 - t0) * w1 / (w0 + w1)) / source_size;
+    }
     var sum = vec4<f32>(0.0);
-    for (var j = 0; j < 4; j++) {
-        for (var i = 0; i < 4; i++) {
-            let t = clamp(c + vec2<i32>(i, j), vec2<i32>(0), last);
-            let k = child_weight((vec2<f32>(t) + 0.5) * cw, cw);
-            sum += (w[i] * w[j] * k.x * k.y) * textureLoad(source, t, layer, 0);
+    for (var q = 0; q < 2; q++) {
+        for (var p = 0; p < 2; p++) {
+            let uv = vec2<f32>(at[p].x, at[q].y);
+            sum += (weight[p].x * weight[q].y) * textureSampleLevel(source, source_sampler, uv, layer, 0.0);
         }
     }
     textureStore(destination, vec2<i32>(id.xy), layer, sum);
-}
-
-// techniques/birsm/mod.rs `mip_child_weight`, per axis.
-fn child_weight(x: vec2<f32>, w: f32) -> vec2<f32> {
-    return vec2<f32>(
-        plane_share(x.x, 2.0 * LEVEL_SPREAD * w) / plane_share(x.x, LEVEL_SPREAD * w),
-        plane_share(x.y, 2.0 * LEVEL_SPREAD * w) / plane_share(x.y, LEVEL_SPREAD * w),
-    );
 }

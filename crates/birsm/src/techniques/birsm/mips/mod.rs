@@ -15,14 +15,15 @@ use crate::shaders;
 #[derive(Debug)]
 pub struct MipsPass {
     pipeline: wgpu::ComputePipeline,
-    /// Layout: source level (read), destination level (storage).
+    /// Layout: source level (read), destination level (storage), the bilinear sampler.
     pub layout: wgpu::BindGroupLayout,
+    sampler: wgpu::Sampler,
 }
 
 impl MipsPass {
     /// The WGSL.
     pub fn source() -> String {
-        shaders::compose(&[shaders::PLANE_SHARE, include_str!("mips.wgsl")])
+        shaders::compose(&[include_str!("mips.wgsl")])
     }
 
     /// Builds the pipeline.
@@ -34,9 +35,11 @@ impl MipsPass {
                     0,
                     wgpu::ShaderStages::COMPUTE,
                     wgpu::TextureViewDimension::D2Array,
-                    false,
+                    true,
                 ),
                 crate::passes::storage_texture_entry(1, wgpu::TextureViewDimension::D2Array),
+                crate::passes::sampler_entry(2, wgpu::ShaderStages::COMPUTE),
+                crate::passes::storage_entry(3, wgpu::ShaderStages::COMPUTE),
             ],
         });
         let module = shaders::module(device, "birsm_mips_shader", Self::source());
@@ -49,6 +52,12 @@ impl MipsPass {
                 &layout,
             ),
             layout,
+            sampler: device.create_sampler(&wgpu::SamplerDescriptor {
+                label: Some("birsm_mips_sampler"),
+                mag_filter: wgpu::FilterMode::Linear,
+                min_filter: wgpu::FilterMode::Linear,
+                ..Default::default()
+            }),
         }
     }
 
@@ -60,6 +69,23 @@ impl MipsPass {
         slices: &SliceImages,
         array: &SliceArray,
     ) -> [Vec<wgpu::BindGroup>; 6] {
+        // Per level written, its source level's child weights per texel index (one axis).
+        let weights: Vec<wgpu::Buffer> = (1..slices.mip_levels as usize)
+            .map(|l| {
+                let size = (slices.resolution >> (l - 1)).max(1) as usize;
+                let w = 1.0 / size as f32;
+                let weights: Vec<f32> =
+                    (0..size).map(|t| super::mip_child_weight((t as f32 + 0.5) * w, w)).collect();
+                wgpu::util::DeviceExt::create_buffer_init(
+                    device,
+                    &wgpu::util::BufferInitDescriptor {
+                        label: Some(&format!("birsm_mips_child_weights_{l}")),
+                        contents: bytemuck::cast_slice(&weights),
+                        usage: wgpu::BufferUsages::STORAGE,
+                    },
+                )
+            })
+            .collect();
         std::array::from_fn(|f| {
             (1..slices.mip_levels as usize)
                 .map(|l| {
@@ -69,6 +95,11 @@ impl MipsPass {
                         entries: &[
                             view_entry(0, &array.levels[f][l - 1]),
                             view_entry(1, &array.levels[f][l]),
+                            wgpu::BindGroupEntry {
+                                binding: 2,
+                                resource: wgpu::BindingResource::Sampler(&self.sampler),
+                            },
+                            crate::passes::buffer_entry(3, &weights[l - 1]),
                         ],
                     })
                 })

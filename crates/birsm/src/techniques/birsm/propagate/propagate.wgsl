@@ -203,6 +203,8 @@ fn kernel_spread(lod: f32, source: i32, uv: vec2<f32>) -> Texels {
 const FACTOR_LEVELS: u32 = 12u;
 var<private> factor_lo: u32;
 var<private> factors: array<f32, FACTOR_LEVELS>;
+// `level_share` of the same levels (for `blend_correction`).
+var<private> shares: array<f32, FACTOR_LEVELS>;
 
 // What a read of slice level `level` (clamp-to-edge, any level, also beyond the coarsest) at
 // uv is multiplied by (techniques/birsm/mod.rs `level_read_factor`).
@@ -216,6 +218,7 @@ fn fill_factors(lod_lo: f32, lod_hi: f32, uv: vec2<f32>) {
     let hi = min(u32(max(floor(lod_hi), 0.0)) + 3u, factor_lo + FACTOR_LEVELS - 1u);
     for (var l = factor_lo; l <= hi; l++) {
         factors[l - factor_lo] = axis_factor(f32(l), uv.x) * axis_factor(f32(l), uv.y);
+        shares[l - factor_lo] = level_share(f32(l), uv);
     }
 }
 
@@ -229,7 +232,8 @@ fn level_share(level: f32, uv: vec2<f32>) -> f32 {
 // Blending levels l and l + 1 by `frac` blends their shares; the component's width is
 // 2^(l + frac): scaled to its share (reference.rs `kernel_spread`).
 fn blend_correction(l: f32, frac: f32, uv: vec2<f32>) -> f32 {
-    return level_share(l + frac, uv) / ((1.0 - frac) * level_share(l, uv) + frac * level_share(l + 1.0, uv));
+    let i = min(u32(l) - factor_lo, FACTOR_LEVELS - 2u);
+    return level_share(l + frac, uv) / ((1.0 - frac) * shares[i] + frac * shares[i + 1u]);
 }
 
 fn axis_factor(level: f32, x: f32) -> f32 {
