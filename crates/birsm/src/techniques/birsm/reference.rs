@@ -1129,9 +1129,9 @@ mod tests {
 
     /// Injecting at [`super::super::injection_level`] gives the slice levels and the light
     /// volume that injecting at level 0, box-averaging down to it and mip-mapping from there
-    /// gives (to f16 rounding; [`build_mips_from`]): on a cube box,
-    /// where level L_V − 1 collapses onto L_V; on a flat box and with a slice count that is no
-    /// power of two, where the images start at the finest level read.
+    /// gives (to f16 rounding; [`build_mips_from`]): on a cube box and a flat one, where level
+    /// L_V − 1 collapses onto L_V, and with a slice count that is no power of two, where the
+    /// images start at the finest level read.
     #[test]
     fn injecting_at_the_first_level_read_changes_nothing() {
         let vpls = scattered_vpls(600);
@@ -1143,7 +1143,7 @@ mod tests {
                 BirsmSettings { slices: 16, transfers: 16, slice_resolution: 64, ..base.clone() },
                 2,
             ),
-            (flat, BirsmSettings { slices: 16, transfers: 16, slice_resolution: 128, ..base.clone() }, 1),
+            (flat, BirsmSettings { slices: 16, transfers: 16, slice_resolution: 128, ..base.clone() }, 3),
             (unit_volume(), BirsmSettings { slices: 24, transfers: 24, slice_resolution: 128, ..base }, 1),
         ];
         // Channels from `loose` on are differences of nearly equal sums (the volume's L·σ²),
