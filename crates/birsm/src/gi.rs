@@ -1284,7 +1284,8 @@ mod tests {
             .into_iter()
             .map(|(l, s)| (l, naga::front::wgsl::parse_str(&s).unwrap()))
             .collect();
-        let value = |label: &str, name: &str| -> u32 {
+        // A module's constant `name`: its literal.
+        let literal = |label: &str, name: &str| -> naga::Literal {
             let (_, m) =
                 modules.iter().find(|(l, _)| *l == label).unwrap_or_else(|| panic!("no module {label}"));
             let (_, c) = m
@@ -1293,22 +1294,17 @@ mod tests {
                 .find(|(_, c)| c.name.as_deref() == Some(name))
                 .unwrap_or_else(|| panic!("{label}: no const {name}"));
             match m.global_expressions[c.init] {
-                naga::Expression::Literal(naga::Literal::U32(v)) => v,
-                ref e => panic!("{label}: {name} is {e:?}, not a u32 literal"),
+                naga::Expression::Literal(l) => l,
+                ref e => panic!("{label}: {name} is {e:?}, not a literal"),
             }
         };
-        let float = |label: &str, name: &str| -> f32 {
-            let (_, m) =
-                modules.iter().find(|(l, _)| *l == label).unwrap_or_else(|| panic!("no module {label}"));
-            let (_, c) = m
-                .constants
-                .iter()
-                .find(|(_, c)| c.name.as_deref() == Some(name))
-                .unwrap_or_else(|| panic!("{label}: no const {name}"));
-            match m.global_expressions[c.init] {
-                naga::Expression::Literal(naga::Literal::F32(v)) => v,
-                ref e => panic!("{label}: {name} is {e:?}, not an f32 literal"),
-            }
+        let value = |label: &str, name: &str| match literal(label, name) {
+            naga::Literal::U32(v) => v,
+            l => panic!("{label}: {name} is {l:?}, not a u32"),
+        };
+        let float = |label: &str, name: &str| match literal(label, name) {
+            naga::Literal::F32(v) => v,
+            l => panic!("{label}: {name} is {l:?}, not an f32"),
         };
         for label in ["birsm_propagate", "birsm_inject_resolve"] {
             let spread = float(label, "LEVEL_SPREAD");
