@@ -4,8 +4,8 @@
 // clamped at the edges; techniques/birsm/mod.rs `MIP_TAPS`), each weighted by the share this
 // level's spread keeps in the plane over the share the level above kept (`child_weights`, a
 // table per level: mod.rs `mip_child_weight`). Each pair of neighbouring taps is one bilinear
-// sample at their weighted position: four samples instead of sixteen loads (the pass 25 → 9 ms
-// on `cornell` here, with the weights computed per tap in the shader before the table).
+// sample at their weighted position: four samples instead of sixteen loads (the pass 19 → 9 ms
+// on `cornell` here, against sixteen loads with the weights computed for each of them).
 // Slice texels hold flux per level-0 texel (a level-l texel stands for 4^l level-0 texels).
 // Golden model: techniques/birsm/reference.rs `build_mips`.
 
