@@ -6,9 +6,9 @@
 //! direct sum exactly; the cost grows with log T, not T. A group of at most 16 transfers is
 //! summed by walkers ([`walk_key`], `cs_walk`), one per sample of its grid: each walks the
 //! slices, reads each slice's levels once and adds them to the receivers downstream, instead of
-//! once per receiver and transfer; where group 0 has no optical depth, group 1's walker also
-//! sums group 0's coarse mips, which are exact on its grid, and each walker adds the next
-//! group's sums to its own, so that group 0's hold all of them ([`walk_keys`]). The walkers, and
+//! once per receiver and transfer; each walker adds the next group's sums to its own, so that
+//! group 0's hold all of them ([`walk_keys`]). The plane's-edge terms of every read come from a
+//! table computed once per light volume ([`share_table`]). The walkers, and
 //! the collection of each axis' groups, are pipelines specialised by override constants to one
 //! light volume's groups ([`PropagatePass::pipelines`]): lavapipe runs both sides of every branch, samples a computed
 //! mip level lane by lane and keeps arrays read at computed indices in memory (DEVELOPERS.md).
@@ -169,11 +169,13 @@ pub const PLANES_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub struct TransferPlanes {
     /// The groups of all axes, a texel each in row 0: (cells | node grid << 16, first k, last
     /// k, the group's first column in the atlas), and in row 1: (its first sample in the
-    /// family's P, 0, 0, 0). Like [`Self::lods`] a texture, not a storage buffer: lavapipe loads
+    /// family's P, its first column in [`Self::shares`], 0, 0). Like [`Self::lods`] a texture, not a storage buffer: lavapipe loads
     /// a storage buffer at a computed index lane by lane.
     pub table: wgpu::TextureView,
     /// The transfer lods of every k, a row per axis.
     pub lods: wgpu::TextureView,
+    /// The plane's-edge factors and shares at every group sample ([`share_table`]).
+    pub shares: wgpu::TextureView,
     /// The group sums, two 2D array textures per family: the groups' sample grids side by
     /// side, layer j the flux and Δ of receiving slice j, layer N + j its moments (with
     /// moments); together within [`BirsmSettings::propagation_atlas_size`]. Atlas 1 holds the
@@ -375,6 +377,8 @@ impl TransferPlanes {
         let mut walked = [0u32; 6];
         // Per family, the two atlases' width and height.
         let mut sizes = [[[1u32; 2]; 2]; 6];
+        // The groups' first columns in the share table ([`share_table`], the same order).
+        let mut columns = 0u32;
         for (a, axis) in groups.iter().enumerate() {
             let first_entry = table.len() as u32;
             let mut size = [[0u32; 2]; 2];
@@ -390,8 +394,9 @@ impl TransferPlanes {
                 // x: cells, and 1 << 16 for a node grid; w: its column in its atlas.
                 table.push([
                     [g.resolution | (g.nodes as u32) << 16, g.first, g.last, atlas[0]],
-                    [sample, 0, 0, 0],
+                    [sample, columns, 0, 0],
                 ]);
+                columns += g.side();
                 atlas[0] += g.side();
                 atlas[1] = atlas[1].max(g.side());
                 sample += g.side() * g.side() * settings.slices;
@@ -416,6 +421,15 @@ impl TransferPlanes {
             [table.len() as u32, 2],
             bytemuck::cast_slice(&texels),
         );
+        let (width, height, values) = share_table(settings, first_level, lods, groups);
+        let shares = crate::passes::data_texture(
+            device,
+            queue,
+            "birsm_propagate_shares",
+            wgpu::TextureFormat::R32Float,
+            [width, height],
+            bytemuck::cast_slice(&values),
+        );
         let lods: Vec<f32> = lods.concat();
         let lods = crate::passes::data_texture(
             device,
@@ -434,8 +448,71 @@ impl TransferPlanes {
         let atlases = made.map(|[(a, _), (b, _)]| [a, b]);
         let nodes =
             std::array::from_fn(|a| groups[a].iter().enumerate().map(|(i, g)| (g.nodes as u32) << i).sum());
-        Self { table, lods, atlases, views, families, samples, walks, walked, nodes }
+        Self { table, lods, shares, atlases, views, families, samples, walks, walked, nodes }
     }
+}
+
+/// The plane's-edge terms of the kernel's reads at every group sample, computed once per light
+/// volume instead of by every invocation (propagate.wgsl `fill_factors`, `blend_correction`;
+/// model: reference.rs `kernel_spread`). Each term is a product of one factor per axis, so the
+/// table holds a column per sample coordinate of every group (the axes' groups in order; a
+/// group's first column is its table entry's `first.y`), read at the sample's u and v columns:
+/// - rows 3k + i, k = 0 … T (k = 0: the own slice, lod(1) − 1), i = 0 … 2: the share of component
+///   i's own width, level ⌊lod(k)⌋ + i + frac (`super::plane_share`);
+/// - rows 3(T + 1) + 2l and + 1, l = 0 … ⌊max lod⌋ + 3: level l's read factor
+///   (`super::level_read_factor`) and its share.
+///
+/// Returns width, height and the row-major values. Before, every invocation computed these
+/// from B-splines, 6 per transfer: the propagation grew with T (12.4 → 23.4 ms from T = 4 to 32
+/// on `cornell`, docs/bench.md).
+pub fn share_table(
+    settings: &BirsmSettings,
+    first_level: u32,
+    lods: &[Vec<f32>; 3],
+    groups: &[Vec<TransferGroup>; 3],
+) -> (u32, u32, Vec<f32>) {
+    let resolution = settings.slice_resolution as f32;
+    let max_level = (settings.mip_levels() - 1) as f32;
+    let transfers = settings.transfers as usize;
+    let lod = |a: usize, k: usize| if k == 0 { lods[a][0] - 1.0 } else { lods[a][k - 1] };
+    let top = (0..3)
+        .flat_map(|a| (0..=transfers).map(move |k| (a, k)))
+        .map(|(a, k)| lod(a, k).floor().max(0.0) as usize)
+        .max()
+        .unwrap_or(0);
+    let levels = top + 4;
+    let height = 3 * (transfers + 1) + 2 * levels;
+    let mut columns: Vec<Vec<f32>> = Vec::new();
+    for (a, axis) in groups.iter().enumerate() {
+        for g in axis {
+            for c in 0..g.side() as usize {
+                let x = g.sample(c);
+                let mut column = Vec::with_capacity(height);
+                for k in 0..=transfers {
+                    let (lod, base) = (lod(a, k), lod(a, k).floor().max(0.0));
+                    let frac = lod - lod.floor();
+                    for i in 0..3 {
+                        let w = super::LEVEL_SPREAD * (base + i as f32 + frac).exp2() / resolution;
+                        column.push(super::plane_share(x, w));
+                    }
+                }
+                for l in 0..levels {
+                    let l = l as f32;
+                    column.push(super::level_read_factor(l, resolution, first_level as f32, max_level, x));
+                    column.push(super::plane_share(x, super::LEVEL_SPREAD * l.exp2() / resolution));
+                }
+                columns.push(column);
+            }
+        }
+    }
+    let width = columns.len().max(1);
+    let mut values = vec![0.0f32; width * height];
+    for (c, column) in columns.iter().enumerate() {
+        for (r, value) in column.iter().enumerate() {
+            values[r * width + c] = *value;
+        }
+    }
+    (width as u32, height as u32, values)
 }
 
 /// Mirror of WGSL `PropagateParams`.
@@ -537,6 +614,7 @@ impl PropagatePass {
                 },
                 crate::passes::texture_entry_dim(9, compute, wgpu::TextureViewDimension::D2Array, true),
                 crate::passes::sampler_entry(10, compute),
+                crate::passes::texture_entry_dim(11, compute, wgpu::TextureViewDimension::D2, false),
             ],
         });
         let unused_write = planes_texture(device, "birsm_propagate_planes_unused_write", [1, 1, 1]).1;
@@ -600,6 +678,7 @@ impl PropagatePass {
                         binding: 10,
                         resource: wgpu::BindingResource::Sampler(&self.sampler),
                     },
+                    view_entry(11, &planes.shares),
                 ],
             })
         };

@@ -63,7 +63,8 @@ struct PropagateParams {
 
 // One transfer group: x: cells n, plus 1 << 16 for a grid of (n + 1)² nodes at i / n (else the
 // volume's n² texel centres); y: first k; z: last k; w: its first column in the atlas.
-// `first`: its first sample within the family's P = Σ side² · N (x; yzw unused).
+// `first`: its first sample within the family's P = Σ side² · N (x), its first column in
+// `share_table` (y; zw unused).
 struct Group {
     v: vec4<u32>,
     first: vec4<u32>,
@@ -91,6 +92,13 @@ var<private> params: PropagateParams;
 @group(0) @binding(9) var planes_in: texture_2d_array<f32>;
 // Bilinear within a level, clamp-to-edge (`bilinear`).
 @group(0) @binding(10) var slice_sampler: sampler;
+// The plane's-edge terms at every group sample, a factor per axis: column = the group's
+// `first.y` + the sample's coordinate, rows 3k + i the share of transfer k's component i (k = 0
+// the own slice), rows 3(T + 1) + 2l and + 1 level l's read factor and share
+// (techniques/birsm/propagate `share_table`).
+@group(0) @binding(11) var share_table: texture_2d<f32>;
+// This invocation's columns in `share_table`, for u and v.
+var<private> share_columns: vec2<u32>;
 
 struct Texels {
     flux: vec3<f32>,
@@ -173,14 +181,14 @@ fn depth_term(j: i32, k: i32, uv: vec2<f32>) -> f32 {
     return depth(level, layer, uv);
 }
 
-// Slice `source` spread by the kernel at transfer lod `lod`, read at uv: levels ⌊lod⌋ … ⌊lod⌋ + 3
+// Slice `source` spread by the kernel at transfer lod `lod` (transfer k; 0: the own slice), read at uv: levels ⌊lod⌋ … ⌊lod⌋ + 3
 // bilinearly, component i blending levels ⌊lod⌋ + i and + i + 1 by the fraction of lod, times its
 // weight (techniques/birsm/mod.rs `KERNEL_WEIGHTS`), each read times its plane's-edge factor
 // (`inside`) and the component times `blend_correction`.
 // Levels below L are read as L: at the volume's texel centres, where the groups that read them
 // sit, that is exact (techniques/birsm/mod.rs `injection_level`). Model: reference.rs
 // `kernel_spread`.
-fn kernel_spread(lod: f32, source: i32, uv: vec2<f32>) -> Texels {
+fn kernel_spread(k: u32, lod: f32, source: i32, uv: vec2<f32>) -> Texels {
     let max_level = params.sizes.z - 1u;
     let base = floor(lod);
     var reads: array<Texels, 4>;
@@ -191,15 +199,15 @@ fn kernel_spread(lod: f32, source: i32, uv: vec2<f32>) -> Texels {
     let kernel = array<f32, 3>(0.2329, 0.4950, 0.2721);
     for (var i = 0u; i < 3u; i++) {
         let l = max(base, 0.0) + f32(i);
-        let corr = blend_correction(l, lod - base, uv);
-        out = add_texels(out, reads[i], kernel[i] * (1.0 - (lod - base)) * inside(l, uv) * corr);
-        out = add_texels(out, reads[i + 1u], kernel[i] * (lod - base) * inside(l + 1.0, uv) * corr);
+        let corr = blend_correction(3u * k + i, l, lod - base);
+        out = add_texels(out, reads[i], kernel[i] * (1.0 - (lod - base)) * inside(l) * corr);
+        out = add_texels(out, reads[i + 1u], kernel[i] * (lod - base) * inside(l + 1.0) * corr);
     }
     return out;
 }
 
 // The read factors of the levels `factor_lo` … `factor_lo` + FACTOR_LEVELS − 1 at this
-// invocation's uv (`fill_factors`; techniques/birsm/mod.rs `level_read_factor`, both axes).
+// invocation's sample (`fill_factors`; techniques/birsm/mod.rs `level_read_factor`, both axes).
 const FACTOR_LEVELS: u32 = 12u;
 var<private> factor_lo: u32;
 var<private> factors: array<f32, FACTOR_LEVELS>;
@@ -207,50 +215,37 @@ var<private> factors: array<f32, FACTOR_LEVELS>;
 var<private> shares: array<f32, FACTOR_LEVELS>;
 
 // What a read of slice level `level` (clamp-to-edge, any level, also beyond the coarsest) at
-// uv is multiplied by (techniques/birsm/mod.rs `level_read_factor`).
-fn inside(level: f32, uv: vec2<f32>) -> f32 {
+// this invocation's sample is multiplied by (techniques/birsm/mod.rs `level_read_factor`).
+fn inside(level: f32) -> f32 {
     return factors[min(u32(level) - factor_lo, FACTOR_LEVELS - 1u)];
 }
 
-// Fills `factors` for the levels of transfer lods `lod_lo` … `lod_hi` (their ⌊lod⌋ … ⌊lod⌋ + 3).
-fn fill_factors(lod_lo: f32, lod_hi: f32, uv: vec2<f32>) {
-    factor_lo = u32(max(floor(lod_lo), 0.0));
-    let hi = min(u32(max(floor(lod_hi), 0.0)) + 3u, factor_lo + FACTOR_LEVELS - 1u);
-    for (var l = factor_lo; l <= hi; l++) {
-        factors[l - factor_lo] = axis_factor(f32(l), uv.x) * axis_factor(f32(l), uv.y);
-        shares[l - factor_lo] = level_share(f32(l), uv);
-    }
+// Row `row` of `share_table` at this invocation's sample: its u factor times its v factor.
+fn table_term(row: u32) -> f32 {
+    return textureLoad(share_table, vec2<u32>(share_columns.x, row), 0).r
+        * textureLoad(share_table, vec2<u32>(share_columns.y, row), 0).r;
 }
 
-// The share of the spread of level `level` (fractional: the width 2^level) around uv that the
-// plane holds, both axes.
-fn level_share(level: f32, uv: vec2<f32>) -> f32 {
-    let w = LEVEL_SPREAD * exp2(level) / f32(params.sizes.x);
-    return plane_share(uv.x, w) * plane_share(uv.y, w);
+// Sets this invocation's `share_table` columns (the group's first, `first`, plus its sample
+// `c`) and fills `factors` and `shares` for the levels of transfer lods `lod_lo` … `lod_hi`
+// (their ⌊lod⌋ … ⌊lod⌋ + 3).
+fn fill_factors(lod_lo: f32, lod_hi: f32, first: u32, c: vec2<u32>) {
+    share_columns = first + c;
+    factor_lo = u32(max(floor(lod_lo), 0.0));
+    let hi = min(u32(max(floor(lod_hi), 0.0)) + 3u, factor_lo + FACTOR_LEVELS - 1u);
+    let rows = 3u * (params.transfers + 1u);
+    for (var l = factor_lo; l <= hi; l++) {
+        factors[l - factor_lo] = table_term(rows + 2u * l);
+        shares[l - factor_lo] = table_term(rows + 2u * l + 1u);
+    }
 }
 
 // Blending levels l and l + 1 by `frac` blends their shares; the component's width is
-// 2^(l + frac): scaled to its share (reference.rs `kernel_spread`).
-fn blend_correction(l: f32, frac: f32, uv: vec2<f32>) -> f32 {
+// 2^(l + frac), whose share is row `row` of `share_table`: scaled to it (reference.rs
+// `kernel_spread`).
+fn blend_correction(row: u32, l: f32, frac: f32) -> f32 {
     let i = min(u32(l) - factor_lo, FACTOR_LEVELS - 2u);
-    return level_share(l + frac, uv) / ((1.0 - frac) * shares[i] + frac * shares[i + 1u]);
-}
-
-fn axis_factor(level: f32, x: f32) -> f32 {
-    let resolution = f32(params.sizes.x);
-    let w = LEVEL_SPREAD * exp2(level) / resolution;
-    let read = clamp(level, f32(params.images.x), f32(params.sizes.z - 1u));
-    let n = max(resolution / exp2(read), 1.0);
-    let wr = LEVEL_SPREAD / n;
-    let t = clamp(x * n - 0.5, 0.0, n - 1.0);
-    let i = min(floor(t), max(n - 2.0, 0.0));
-    let f = t - i;
-    var uniform = mean_plane_share(0.0, 1.0 / n, wr);
-    if n > 1.0 {
-        uniform = mean_plane_share(i / n, (i + 1.0) / n, wr) * (1.0 - f)
-            + mean_plane_share((i + 1.0) / n, (i + 2.0) / n, wr) * f;
-    }
-    return plane_share(x, w) / uniform;
+    return table_term(row) / ((1.0 - frac) * shares[i] + frac * shares[i + 1u]);
 }
 
 // Stage 1: one texel of one transfer group, flattened over the family's P samples (a run of
@@ -286,7 +281,7 @@ fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
     if g.v.y == 1u && params.images.w == 1u {
         lod_lo = lod_lo - 1.0;
     }
-    fill_factors(lod_lo, lod_of(g.v.z), uv);
+    fill_factors(lod_lo, lod_of(g.v.z), g.first.y, c);
     var sum = vec3<f32>(0.0);
     var moments = vec4<f32>(0.0);
     // The optical depth of this group's transfers so far (those before the group attenuate it
@@ -296,7 +291,7 @@ fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
     // light (reference.rs `OWN_SLICE_WEIGHT`) lies upstream of its centre, 0 to 1 slice away:
     // spread by the kernel of half a slice, lod(1) - 1.
     if g.v.y == 1u && params.images.w == 1u {
-        let own = kernel_spread(lod_of(1u) - 1.0, j, uv);
+        let own = kernel_spread(0u, lod_of(1u) - 1.0, j, uv);
         sum += 0.5 * own.flux;
         if DIRECTIONAL {
             moments += 0.5 * own.moments;
@@ -312,7 +307,7 @@ fn cs_groups(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgrou
             optical_depth += depth_term(j, k, uv);
             t = exp(-optical_depth);
         }
-        let spread = kernel_spread(lod_of(u32(k)), source, uv);
+        let spread = kernel_spread(u32(k), lod_of(u32(k)), source, uv);
         sum += t * spread.flux;
         if DIRECTIONAL {
             moments += t * spread.moments;
@@ -349,9 +344,8 @@ override WALK_MIP_LO: u32 = 0u;
 override WALK_MIP_HI: u32 = 0u;
 override WALK_DEPTH_LO: u32 = 1u;
 override WALK_DEPTH_HI: u32 = 0u;
-// The mips the ring's transfers add (within MIP_LO … MIP_HI; the own slice adds all of those):
-// where group 0 has no optical depth, its coarse mips are summed by group 1's walker instead
-// (techniques/birsm/propagate `walk_keys`).
+// The mips the ring's transfers add (within MIP_LO … MIP_HI; the own slice adds all of those;
+// today always all of them, techniques/birsm/propagate `walk_keys`).
 override WALK_RING_LO: u32 = 0u;
 override WALK_RING_HI: u32 = 0u;
 // Whether the next group is walked too and was summed before this one: then each receiver's
@@ -374,10 +368,10 @@ fn add_texels(a: Texels, b: Texels, w: f32) -> Texels {
     return t;
 }
 
-// The weight of slice mip m (level L + m) in `kernel_spread` at transfer lod `lod`, times
-// `scale`: the kernel's components i blend levels ⌊lod⌋ + i and + i + 1 (each clamped to L … the
+// The weight of slice mip m (level L + m) in `kernel_spread` of transfer k (0: the own slice) at
+// lod `lod`, times `scale`: the kernel's components i blend levels ⌊lod⌋ + i and + i + 1 (each clamped to L … the
 // coarsest) by the fraction of lod.
-fn level_weights(lod: f32, scale: f32, uv: vec2<f32>) -> array<f32, WALK_LEVELS> {
+fn level_weights(k: u32, lod: f32, scale: f32) -> array<f32, WALK_LEVELS> {
     let max_level = params.sizes.z - 1u;
     let base = floor(lod);
     let frac = lod - base;
@@ -386,12 +380,12 @@ fn level_weights(lod: f32, scale: f32, uv: vec2<f32>) -> array<f32, WALK_LEVELS>
     for (var i = 0u; i < 3u; i++) {
         let weight = scale * kernel[i];
         let l = max(base, 0.0) + f32(i);
-        let corr = blend_correction(l, frac, uv);
+        let corr = blend_correction(3u * k + i, l, frac);
         let lo = clamp(u32(max(base, 0.0)) + i, params.images.x, max_level) - params.images.x;
         let hi = clamp(u32(max(base, 0.0)) + i + 1u, params.images.x, max_level) - params.images.x;
         for (var m = 0u; m < WALK_LEVELS; m++) {
-            out[m] += select(0.0, weight * (1.0 - frac) * inside(l, uv) * corr, m == lo)
-                + select(0.0, weight * frac * inside(l + 1.0, uv) * corr, m == hi);
+            out[m] += select(0.0, weight * (1.0 - frac) * inside(l) * corr, m == lo)
+                + select(0.0, weight * frac * inside(l + 1.0) * corr, m == hi);
         }
     }
     return out;
@@ -523,12 +517,12 @@ fn cs_walk(@builtin(global_invocation_id) id: vec3<u32>) {
     if WALK_OWN {
         lod_lo = lod_lo - 1.0;
     }
-    fill_factors(lod_lo, lod_of(WALK_FIRST + WALK_TRANSFERS - 1u), uv);
+    fill_factors(lod_lo, lod_of(WALK_FIRST + WALK_TRANSFERS - 1u), g.first.y, c);
     var weights: array<array<f32, WALK_LEVELS>, WALK_RING>;
     var depth_of: array<u32, WALK_RING>;
     for (var m = 0u; m < WALK_TRANSFERS; m++) {
         let k = WALK_FIRST + m;
-        weights[m] = level_weights(lod_of(k), 1.0, uv);
+        weights[m] = level_weights(k, lod_of(k), 1.0);
         // Transfer k's optical-depth term, none for k ≤ 4 (`depth_term`).
         depth_of[m] = WALK_DEPTHS;
         if k > 4u {
@@ -539,7 +533,7 @@ fn cs_walk(@builtin(global_invocation_id) id: vec3<u32>) {
     // slice, goes to receiver s itself, the next to enter the ring.
     var own_weights: array<f32, WALK_LEVELS>;
     if WALK_OWN {
-        own_weights = level_weights(lod_of(1u) - 1.0, 0.5, uv);
+        own_weights = level_weights(0u, lod_of(1u) - 1.0, 0.5);
     }
     let at = vec2<u32>(g.v.w + c.x, c.y);
     // Receivers before a − 1, which no slice reaches: zero (and the chain's).
