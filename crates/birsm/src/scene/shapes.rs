@@ -108,8 +108,16 @@ pub fn sphere(
     for r in 0..=rings {
         let theta = std::f32::consts::PI * r as f32 / rings as f32;
         for s in 0..=segments {
-            let phi = std::f32::consts::TAU * s as f32 / segments as f32;
-            let n = Vec3::new(theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin());
+            // The seam's last column repeats the first and the poles are exact, so that the
+            // corners that meet there are equal (a closed surface, `opacity::closed_triangles`;
+            // sin(2π) and sin(π) in f32 are not 0).
+            let phi = std::f32::consts::TAU * (s % segments) as f32 / segments as f32;
+            let (sin_theta, cos_theta) = match r {
+                0 => (0.0, 1.0),
+                r if r == rings => (0.0, -1.0),
+                _ => (theta.sin(), theta.cos()),
+            };
+            let n = Vec3::new(sin_theta * phi.cos(), cos_theta, sin_theta * phi.sin());
             mesh.positions.push(center + n * radius);
             mesh.normals.push(n);
         }
@@ -133,6 +141,14 @@ pub fn sphere(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The mesh is one closed surface (BIRSM's opacity counts it once along each ray).
+    fn assert_closed(mesh: &Mesh) {
+        let triangles: Vec<[Vec3; 3]> =
+            mesh.indices.chunks(3).map(|t| [0, 1, 2].map(|k| mesh.positions[t[k] as usize])).collect();
+        let closed = crate::techniques::birsm::opacity::closed_triangles(&triangles);
+        assert!(closed.iter().all(|c| *c), "{}: not closed", mesh.name);
+    }
 
     /// Every triangle's winding normal agrees with its vertex normals.
     fn assert_winding(mesh: &Mesh) {
@@ -183,6 +199,7 @@ mod tests {
             .unwrap();
             assert_eq!(m.indices.len(), 36);
             assert_winding(&m);
+            assert_closed(&m);
             for (p, n) in m.positions.iter().zip(&m.normals) {
                 let outward = (*p - Vec3::new(1.0, 2.0, 3.0)).dot(*n) > 0.0;
                 assert_eq!(outward, !inward);
@@ -194,6 +211,10 @@ mod tests {
     fn sphere_is_closed_and_outward() {
         let m = sphere("s".into(), Vec3::ONE, 2.0, 16, 0).unwrap();
         assert_winding(&m);
+        // Also about the origin, where f32's sin(π) and sin(2π) are not lost in the centre's
+        // rounding: the seam and the poles meet exactly.
+        assert_closed(&m);
+        assert_closed(&sphere("s".into(), Vec3::ZERO, 0.5, 32, 0).unwrap());
         // Area converges to 4πr² from below.
         let area: f32 = m
             .indices

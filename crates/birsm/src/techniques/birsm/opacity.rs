@@ -184,11 +184,21 @@ pub fn beyond_share(x: f32, sigma: f32) -> f32 {
 /// derived from (`directional_weight`).
 pub const CONE_DIAMETER_PER_SIGMA: f32 = 2.828_427;
 
-/// The opacity of a scene for one slicing: one [`OpacityAxis`] per axis.
+/// The opacity of a scene for one slicing: one [`OpacityAxis`] per axis of every surface, and
+/// one per family of the surfaces that light travelling that way enters.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Opacity {
-    /// Axes x, y, z.
+    /// Axes x, y, z: every surface, from both sides (the lateral attenuation's,
+    /// [`Self::lateral_depth`]).
     pub axes: [OpacityAxis; 3],
+    /// Families 2a + s (s = 1: travelling along −a): what the propagation attenuates that
+    /// family's light by. A closed surface ([`closed_triangles`]) counts only where light
+    /// travelling that way enters it (n_a < 0 for +a), an open one from both sides: a ray
+    /// through a solid block crosses two of its faces but is blocked once. Counted from both
+    /// sides, a block hid the square of its coverage's complement where a coarse level covers it
+    /// partly ((1 − c)² instead of 1 − c), which darkened the wall behind `room`'s cube well
+    /// beyond its penumbra (docs/birsm.md "A closed surface blocks once").
+    pub families: [OpacityAxis; 6],
 }
 
 impl Opacity {
@@ -197,10 +207,12 @@ impl Opacity {
         let (n, r) = (settings.slices as usize, opacity_resolution(settings) as usize);
         let level_offset = (settings.slice_resolution as usize / r).trailing_zeros() as usize;
         let levels = r.trailing_zeros() as usize + 1;
-        let coverage: Vec<Vec<f32>> = (0..3).map(|a| coverage(triangles, volume, a, n, r)).collect();
-        let axes = std::array::from_fn(|a| {
+        let closed = closed_triangles(triangles);
+        let coverage: Vec<[Vec<f32>; 3]> =
+            (0..3).map(|a| coverage(triangles, &closed, volume, a, n, r)).collect();
+        let pyramid = |coverage: &[f32]| {
             let mut t: Vec<f32> =
-                coverage[a].iter().map(|c| (1.0 - c.min(1.0)).max(MIN_TRANSMITTANCE)).collect();
+                coverage.iter().map(|c| (1.0 - c.min(1.0)).max(MIN_TRANSMITTANCE)).collect();
             let mut out = Vec::with_capacity(levels);
             for l in 0..levels {
                 let s = r >> l;
@@ -219,8 +231,10 @@ impl Opacity {
                 out.push(t.iter().map(|t| super::reference::to_f16(-t.ln())).collect());
             }
             OpacityAxis { slices: n, resolution: r, level_offset, levels: out }
-        });
-        Self { axes }
+        };
+        let axes = std::array::from_fn(|a| pyramid(&coverage[a][0]));
+        let families = std::array::from_fn(|f| pyramid(&coverage[f / 2][1 + f % 2]));
+        Self { axes, families }
     }
 
     /// Lateral occlusion (the ambient cube, birsm_cube.wgsl `lateral_depth`): the optical depth of
@@ -278,8 +292,18 @@ impl Opacity {
 /// Coverage of the level-0 cells of slices along `axis` (N slices of R × R texels, index
 /// `(j · R + v) · R + u`): each triangle is clipped to every cell it crosses (slab by slab,
 /// row by row, cell by cell) and adds the clipped area times |n_axis| over the cell's
-/// cross-section.
-fn coverage(triangles: &[[Vec3; 3]], volume: &SceneVolume, axis: usize, n: usize, r: usize) -> Vec<f32> {
+/// cross-section. Three of them: every triangle's; and for light travelling along +axis and
+/// along −axis, the open triangles' and the closed ones (`closed`, [`closed_triangles`]) that
+/// such light enters (n_axis < 0 and > 0, the normal by the winding, as the rasterizer's front
+/// faces).
+fn coverage(
+    triangles: &[[Vec3; 3]],
+    closed: &[bool],
+    volume: &SceneVolume,
+    axis: usize,
+    n: usize,
+    r: usize,
+) -> [Vec<f32>; 3] {
     let (u, v) = plane_axes(axis);
     let counts = {
         let mut c = [r; 3];
@@ -288,14 +312,14 @@ fn coverage(triangles: &[[Vec3; 3]], volume: &SceneVolume, axis: usize, n: usize
     };
     let step = Vec3::from_array(std::array::from_fn(|i| volume.size[i] / counts[i] as f32));
     let cell_area = step[u] * step[v];
-    let mut out = vec![0.0f32; n * r * r];
+    let mut out = [vec![0.0f32; n * r * r], vec![0.0f32; n * r * r], vec![0.0f32; n * r * r]];
     let index_range = |poly: &[Vec3], i: usize| {
         let (lo, hi) = poly.iter().fold((f32::MAX, f32::MIN), |(lo, hi), p| (lo.min(p[i]), hi.max(p[i])));
         let cell =
             |x: f32| ((x - volume.min[i]) / step[i]).floor().clamp(0.0, counts[i] as f32 - 1.0) as usize;
         cell(lo)..=cell(hi)
     };
-    for tri in triangles {
+    for (t, tri) in triangles.iter().enumerate() {
         let cross = (tri[1] - tri[0]).cross(tri[2] - tri[0]);
         let len = cross.length();
         if !len.is_finite() || len <= 0.0 {
@@ -305,6 +329,8 @@ fn coverage(triangles: &[[Vec3; 3]], volume: &SceneVolume, axis: usize, n: usize
         if cosine <= 0.0 {
             continue;
         }
+        // Which of the three it counts in: all; light along +axis; along −axis.
+        let counts_in = [true, !closed[t] || cross[axis] < 0.0, !closed[t] || cross[axis] > 0.0];
         let slab = |poly: &[Vec3], i: usize, k: usize| {
             // The cells at the grid's ends reach to infinity: geometry just outside the padded
             // box (it cannot be, but rounding) still counts.
@@ -326,13 +352,85 @@ fn coverage(triangles: &[[Vec3; 3]], volume: &SceneVolume, axis: usize, n: usize
                 for iu in index_range(&pv, u) {
                     let p = slab(&pv, u, iu);
                     if p.len() >= 3 {
-                        out[(j * r + iv) * r + iu] += area(&p) * cosine / cell_area;
+                        let c = area(&p) * cosine / cell_area;
+                        for (out, _) in out.iter_mut().zip(counts_in).filter(|(_, counts)| *counts) {
+                            out[(j * r + iv) * r + iu] += c;
+                        }
                     }
                 }
             }
         }
     }
     out
+}
+
+/// Whether each of `triangles` belongs to a closed surface: a set of triangles, connected by
+/// shared edges, in which every edge is run as often in one direction as in the other
+/// (consistently wound and watertight, the boundary of a solid: a box, a sphere, a closed mesh,
+/// also boxes that touch along an edge, which each run it once each way). Corners are the same
+/// vertex where their coordinates are equal. Degenerate triangles (two equal corners) are
+/// skipped and count as open. A surface with a border (a quad, `cornell`'s blocks, which are
+/// open at the bottom) is open.
+pub fn closed_triangles(triangles: &[[Vec3; 3]]) -> Vec<bool> {
+    use std::collections::HashMap;
+    let key = |p: Vec3| p.to_array().map(|x| if x == 0.0 { 0 } else { x.to_bits() });
+    let mut ids: HashMap<[u32; 3], usize> = HashMap::new();
+    let corners: Vec<[usize; 3]> = triangles
+        .iter()
+        .map(|t| {
+            t.map(|p| {
+                let next = ids.len();
+                *ids.entry(key(p)).or_insert(next)
+            })
+        })
+        .collect();
+    let degenerate = |c: &[usize; 3]| c[0] == c[1] || c[1] == c[2] || c[2] == c[0];
+    // Per undirected edge: its uses from the lower id to the higher and back, and a triangle.
+    let mut edges: HashMap<(usize, usize), (u32, u32, usize)> = HashMap::new();
+    for (t, c) in corners.iter().enumerate().filter(|(_, c)| !degenerate(c)) {
+        for e in 0..3 {
+            let (a, b) = (c[e], c[(e + 1) % 3]);
+            let entry = edges.entry((a.min(b), a.max(b))).or_insert((0, 0, t));
+            if a < b {
+                entry.0 += 1;
+            } else {
+                entry.1 += 1;
+            }
+        }
+    }
+    // Union-find of the triangles that share an edge.
+    let mut parent: Vec<usize> = (0..triangles.len()).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    for (t, c) in corners.iter().enumerate().filter(|(_, c)| !degenerate(c)) {
+        for e in 0..3 {
+            let (a, b) = (c[e], c[(e + 1) % 3]);
+            let other = edges[&(a.min(b), a.max(b))].2;
+            let (x, y) = (root(&mut parent, t), root(&mut parent, other));
+            parent[x] = y;
+        }
+    }
+    let mut open = vec![false; triangles.len()];
+    for (t, c) in corners.iter().enumerate() {
+        if degenerate(c) {
+            continue;
+        }
+        let leaky = (0..3).any(|e| {
+            let (a, b) = (c[e], c[(e + 1) % 3]);
+            let (forward, backward, _) = edges[&(a.min(b), a.max(b))];
+            forward != backward
+        });
+        if leaky {
+            let r = root(&mut parent, t);
+            open[r] = true;
+        }
+    }
+    corners.iter().enumerate().map(|(t, c)| !degenerate(c) && !open[root(&mut parent, t)]).collect()
 }
 
 /// The part of convex polygon `poly` with coordinate `i` ≥ `value` (`keep_above`) or ≤ it.
@@ -462,5 +560,92 @@ mod tests {
         // Into slice 1 from above (−z): the wall at d = 4.
         let t = o.axes[2].transmittances(&lods, 1, true, 0.5, 0.5);
         assert!(t[..5].iter().all(|t| (t - 1.0).abs() < 1e-5) && t[5] < 0.01, "{t:?}");
+    }
+
+    /// The 12 triangles of an axis-aligned box, wound outwards (as `scene::shapes` makes them).
+    fn cube(lo: Vec3, hi: Vec3) -> Vec<[Vec3; 3]> {
+        let mut tris = Vec::new();
+        for axis in 0..3 {
+            let (u, v) = plane_axes(axis);
+            for (side, normal_sign) in [(lo[axis], -1.0f32), (hi[axis], 1.0)] {
+                let corner = |a: f32, b: f32| {
+                    let mut p = Vec3::ZERO;
+                    p[axis] = side;
+                    p[u] = a;
+                    p[v] = b;
+                    p
+                };
+                let (a, b, c, d) =
+                    (corner(lo[u], lo[v]), corner(hi[u], lo[v]), corner(hi[u], hi[v]), corner(lo[u], hi[v]));
+                // plane_axes(axis) = (u, v) with u × v = +axis: counter-clockwise faces +axis.
+                if normal_sign > 0.0 {
+                    tris.extend([[a, b, c], [a, c, d]]);
+                } else {
+                    tris.extend([[a, c, b], [a, d, c]]);
+                }
+            }
+        }
+        tris
+    }
+
+    #[test]
+    fn closed_surfaces_are_told_from_open_ones() {
+        let mut tris = cube(Vec3::splat(0.3), Vec3::splat(0.6));
+        for t in &tris {
+            let n = (t[1] - t[0]).cross(t[2] - t[0]);
+            assert!(n.dot(t[0] - Vec3::splat(0.45)) > 0.0, "not wound outwards: {t:?}");
+        }
+        tris.extend(quad(0.9, 0.1, 0.4));
+        let closed = closed_triangles(&tris);
+        assert!(closed[..12].iter().all(|c| *c), "the cube: {closed:?}");
+        assert!(!closed[12] && !closed[13], "the quad: {closed:?}");
+        // One face missing (a box open at the bottom) or one turned over: open.
+        assert!(closed_triangles(&tris[2..12]).iter().all(|c| !c));
+        let mut flipped = tris[..12].to_vec();
+        flipped[0].swap(1, 2);
+        flipped[1].swap(1, 2);
+        assert!(closed_triangles(&flipped).iter().all(|c| !c));
+        // Two boxes that share an edge (a wall on a floor): both closed.
+        let mut touching = tris[..12].to_vec();
+        touching.extend(cube(Vec3::new(0.6, 0.3, 0.3), Vec3::new(0.9, 0.6, 0.6)));
+        assert!(closed_triangles(&touching).iter().all(|c| *c));
+        // A degenerate triangle is open and leaves its neighbours' closedness alone.
+        let mut with_sliver = tris[..12].to_vec();
+        with_sliver.push([Vec3::splat(0.3), Vec3::splat(0.3), Vec3::splat(0.6)]);
+        assert_eq!(closed_triangles(&with_sliver), [vec![true; 12], vec![false]].concat());
+    }
+
+    /// A solid block whose outline covers half of a coarse texel passes half of the light
+    /// along every family there (once: not the quarter two faces would pass), and a closed
+    /// block still blocks each family fully where it covers the column; an open wall blocks
+    /// both families.
+    #[test]
+    fn a_closed_block_blocks_once_and_an_open_wall_both_ways() {
+        let volume = SceneVolume { min: Vec3::ZERO, size: Vec3::ONE };
+        let settings = BirsmSettings { slices: 16, slice_resolution: 32, ..Default::default() };
+        // x ∈ [0.5, 1], y ∈ [0, 1], z ∈ [0.3, 0.7]: at level 5 (1 texel), half of it.
+        let block = cube(Vec3::new(0.5, -0.1, 0.3), Vec3::new(1.1, 1.1, 0.7));
+        let o = Opacity::build(&block, &volume, &settings);
+        for f in [4, 5] {
+            let z = &o.families[f];
+            let half = z.transmittance(5, 0, 15, 0.5, 0.5);
+            assert!((half - 0.5).abs() < 0.02, "family {f}: {half}");
+            assert!(z.transmittance(0, 0, 15, 0.75, 0.5) < 2.0 * MIN_TRANSMITTANCE, "family {f}");
+            assert!((z.transmittance(0, 0, 15, 0.25, 0.5) - 1.0).abs() < 1e-5, "family {f}");
+        }
+        // Along +z it enters at z = 0.3, along −z at 0.7.
+        let (enter, exit) = ((0.3f32 * 16.0) as usize, (0.7f32 * 16.0) as usize);
+        assert!((o.families[4].transmittance(0, enter + 1, 15, 0.75, 0.5) - 1.0).abs() < 1e-5);
+        assert!(o.families[4].transmittance(0, enter, enter, 0.75, 0.5) < 2.0 * MIN_TRANSMITTANCE);
+        assert!(o.families[5].transmittance(0, exit, exit, 0.75, 0.5) < 2.0 * MIN_TRANSMITTANCE);
+        assert!((o.families[5].transmittance(0, 0, exit - 1, 0.75, 0.5) - 1.0).abs() < 1e-5);
+        // Every surface, both sides (the lateral attenuation's): the quarter.
+        let both = o.axes[2].transmittance(5, 0, 15, 0.5, 0.5);
+        assert!((both - 0.25).abs() < 0.02, "both sides: {both}");
+        // An open wall blocks both families.
+        let wall = Opacity::build(&quad(0.52, -1.0, 2.0), &volume, &settings);
+        for f in [4, 5] {
+            assert!(wall.families[f].transmittance(0, 0, 15, 0.5, 0.5) < 2.0 * MIN_TRANSMITTANCE);
+        }
     }
 }

@@ -783,7 +783,9 @@ pub fn propagate(
         let mut moments = vec![[0.0; 4]; if slices.moments.is_some() { res * res * n } else { 0 }];
         for j in 0..n {
             let term = |k: usize, u: f32, v: f32| {
-                opacity.map_or(0.0, |o| o.axes[axis].depth_term(&lods, j, negative, k, u, v))
+                opacity.map_or(0.0, |o| {
+                    o.families[2 * axis + negative as usize].depth_term(&lods, j, negative, k, u, v)
+                })
             };
             let term: Option<&dyn Fn(usize, f32, f32) -> f32> = opacity.map(|_| &term as _);
             let own =

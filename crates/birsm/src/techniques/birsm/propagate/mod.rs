@@ -20,7 +20,7 @@
 //! and their intermediate sums), [`OpacityTextures`]. Output: [`LightVolume`].
 
 use super::inject::{SliceImages, FAMILY_NAMES};
-use super::opacity::Opacity;
+use super::opacity::{Opacity, OpacityAxis};
 use super::{BirsmSettings, TransferGroup};
 use crate::passes::{buffer_entry, dispatch, params_entry, view_entry};
 use crate::shaders;
@@ -93,70 +93,88 @@ impl LightVolume {
 /// rounded values), filterable, so that the propagation reads τ with one bilinear sample.
 pub const OPACITY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R16Float;
 
-/// The scene's opacity on the GPU: per axis an R × R × N [`OPACITY_FORMAT`] 2D array (layer = slice)
-/// with mips, the optical depths τ of [`Opacity`].
+/// The scene's opacity on the GPU: R × R × N [`OPACITY_FORMAT`] 2D arrays (layer = slice) with
+/// mips, the optical depths τ of [`Opacity`]: per axis every surface ([`Opacity::axes`], the
+/// ambient cube's lateral attenuation) and per family what its light enters
+/// ([`Opacity::families`], the propagation's).
 #[derive(Debug)]
 pub struct OpacityTextures {
     /// Axes x, y, z.
     pub textures: [wgpu::Texture; 3],
     /// Their views, all levels.
     pub views: [wgpu::TextureView; 3],
+    /// Families 2a + s.
+    pub family_textures: [wgpu::Texture; 6],
+    /// Their views, all levels.
+    pub family_views: [wgpu::TextureView; 6],
 }
 
 impl OpacityTextures {
     /// Uploads `opacity`, or 1 × 1 placeholders that no shader reads when `None`.
     pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, opacity: Option<&Opacity>) -> Self {
+        let axes = ["x", "y", "z"];
         let textures: [wgpu::Texture; 3] = std::array::from_fn(|a| {
-            let (r, n, mips) = match opacity {
-                Some(o) => {
-                    let axis = &o.axes[a];
-                    (axis.resolution as u32, axis.slices as u32, axis.levels.len() as u32)
-                }
-                None => (1, 1, 1),
-            };
-            let texture = device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(&format!("birsm_opacity_{}", ["x", "y", "z"][a])),
-                size: wgpu::Extent3d { width: r, height: r, depth_or_array_layers: n },
-                mip_level_count: mips,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: OPACITY_FORMAT,
-                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-                view_formats: &[],
-            });
-            if let Some(o) = opacity {
-                for (l, level) in o.axes[a].levels.iter().enumerate() {
-                    let s = r >> l;
-                    queue.write_texture(
-                        wgpu::TexelCopyTextureInfo {
-                            texture: &texture,
-                            mip_level: l as u32,
-                            origin: wgpu::Origin3d::ZERO,
-                            aspect: wgpu::TextureAspect::All,
-                        },
-                        bytemuck::cast_slice(
-                            &level.iter().map(|&t| half::f16::from_f32(t)).collect::<Vec<_>>(),
-                        ),
-                        wgpu::TexelCopyBufferLayout {
-                            offset: 0,
-                            bytes_per_row: Some(2 * s),
-                            rows_per_image: Some(s),
-                        },
-                        wgpu::Extent3d { width: s, height: s, depth_or_array_layers: n },
-                    );
-                }
-            }
-            texture
+            opacity_texture(device, queue, &format!("birsm_opacity_{}", axes[a]), opacity.map(|o| &o.axes[a]))
         });
-        let views = std::array::from_fn(|a| {
-            textures[a].create_view(&wgpu::TextureViewDescriptor {
+        let family_textures: [wgpu::Texture; 6] = std::array::from_fn(|f| {
+            let label = format!("birsm_opacity_{}", FAMILY_NAMES[f]);
+            opacity_texture(device, queue, &label, opacity.map(|o| &o.families[f]))
+        });
+        let view = |t: &wgpu::Texture| {
+            t.create_view(&wgpu::TextureViewDescriptor {
                 label: Some("birsm_opacity_view"),
                 dimension: Some(wgpu::TextureViewDimension::D2Array),
                 ..Default::default()
             })
-        });
-        Self { textures, views }
+        };
+        let views = std::array::from_fn(|a| view(&textures[a]));
+        let family_views = std::array::from_fn(|f| view(&family_textures[f]));
+        Self { textures, views, family_textures, family_views }
     }
+}
+
+/// One [`OpacityAxis`] uploaded, or a 1 × 1 placeholder for `None`.
+fn opacity_texture(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    label: &str,
+    axis: Option<&OpacityAxis>,
+) -> wgpu::Texture {
+    let (r, n, mips) = match axis {
+        Some(axis) => (axis.resolution as u32, axis.slices as u32, axis.levels.len() as u32),
+        None => (1, 1, 1),
+    };
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d { width: r, height: r, depth_or_array_layers: n },
+        mip_level_count: mips,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: OPACITY_FORMAT,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    if let Some(axis) = axis {
+        for (l, level) in axis.levels.iter().enumerate() {
+            let s = r >> l;
+            queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &texture,
+                    mip_level: l as u32,
+                    origin: wgpu::Origin3d::ZERO,
+                    aspect: wgpu::TextureAspect::All,
+                },
+                bytemuck::cast_slice(&level.iter().map(|&t| half::f16::from_f32(t)).collect::<Vec<_>>()),
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(2 * s),
+                    rows_per_image: Some(s),
+                },
+                wgpu::Extent3d { width: s, height: s, depth_or_array_layers: n },
+            );
+        }
+    }
+    texture
 }
 
 /// Format of the atlas of transfer-group sums: half floats, which every device filters, so the
@@ -670,7 +688,7 @@ impl PropagatePass {
                     view_entry(3, &out.views[f]),
                     view_entry(4, &slices.moments.views[f]),
                     view_entry(5, &out.moment_views[f]),
-                    view_entry(6, &opacity.views[f / 2]),
+                    view_entry(6, &opacity.family_views[f]),
                     view_entry(7, &planes.table),
                     view_entry(8, write),
                     view_entry(9, read),
