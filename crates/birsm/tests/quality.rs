@@ -61,7 +61,7 @@ fn indirect_error_does_not_regress() {
         ("cornell", Technique::Rsm, 0.2028),
         ("cornell", Technique::Birsm, 0.2172),
         ("room", Technique::Rsm, 0.3542),
-        ("room", Technique::Birsm, 0.4676),
+        ("room", Technique::Birsm, 0.4180),
         ("cornell", Technique::Lpv, 1.4104),
         ("room", Technique::Lpv, 2.1937),
         // Two lights, one of them a point light (recorded 2026-12-17, 4096-spp reference).
@@ -79,11 +79,11 @@ fn indirect_error_does_not_regress() {
 /// the RSM") brings the indirect light closer to Mitsuba's than the default where the near light
 /// is most of the error, and its cheap setting on every scene with a reference: the built-in
 /// two, and `partition` and `lamps` (tools/testdata/scenes, not used to choose anything;
-/// `lamps`: two point lights, twelve light views). Measured 2026-12-22 at one sample a pixel,
-/// after the plane's edges (docs/birsm.md "The plane's edges"), default → K = 2 (64 samples) →
-/// K = 1 with 16 samples (the cheap setting): cornell 0.2266 → 0.2192 → 0.2162, room 0.4835 →
-/// 0.4095 → 0.4720, partition 0.3375 → 0.3072 → 0.3223, cornell-lamp 0.1815 → 0.1827 → 0.1738,
-/// lamps 0.1438 → 0.1412 → 0.1417. Bounded: K = 2 on `room` better by at least 10 % and nowhere
+/// `lamps`: two point lights, twelve light views). Measured 2026-12-24 at one sample a pixel,
+/// after closed surfaces block once (docs/birsm.md "Occlusion"), default → K = 2 (64 samples) →
+/// K = 1 with 16 samples (the cheap setting): cornell 0.2266 → 0.2192 → 0.2162, room 0.4346 →
+/// 0.3532 → 0.4211, partition 0.3317 → 0.2993 → 0.3162, cornell-lamp 0.1815 → 0.1827 → 0.1738,
+/// lamps 0.1440 → 0.1414 → 0.1418. Bounded: K = 2 on `room` better by at least 10 % and nowhere
 /// more than 2 % worse (`cornell-lamp`, where the default's far field now holds its own); the
 /// cheap setting better than the default on all five.
 #[test]

@@ -20,8 +20,10 @@
 pub mod file;
 pub mod model;
 mod shapes;
+mod topology;
 
 pub use file::{SceneFile, ShapeDesc};
+pub use topology::closed_triangles;
 
 use crate::error::SceneError;
 use glam::{Mat4, Vec2, Vec3};

@@ -109,7 +109,7 @@ pub fn sphere(
         let theta = std::f32::consts::PI * r as f32 / rings as f32;
         for s in 0..=segments {
             // The seam's last column repeats the first and the poles are exact, so that the
-            // corners that meet there are equal (a closed surface, `opacity::closed_triangles`;
+            // corners that meet there are equal (a closed surface, `scene::closed_triangles`;
             // sin(2π) and sin(π) in f32 are not 0).
             let phi = std::f32::consts::TAU * (s % segments) as f32 / segments as f32;
             let (sin_theta, cos_theta) = match r {
@@ -146,7 +146,7 @@ mod tests {
     fn assert_closed(mesh: &Mesh) {
         let triangles: Vec<[Vec3; 3]> =
             mesh.indices.chunks(3).map(|t| [0, 1, 2].map(|k| mesh.positions[t[k] as usize])).collect();
-        let closed = crate::techniques::birsm::opacity::closed_triangles(&triangles);
+        let closed = super::super::closed_triangles(&triangles);
         assert!(closed.iter().all(|c| *c), "{}: not closed", mesh.name);
     }
 
