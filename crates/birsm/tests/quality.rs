@@ -169,7 +169,9 @@ fn two_bounces_match_the_two_bounce_reference() {
 
 /// In `room`, the yellow cube's side faces turned away from the sunlit floor patch see none of
 /// it: directional transfer and occlusion take most of the light that the patch's family used
-/// to give them, and what is left is within a factor of two of Mitsuba's there.
+/// to give them, and what is left is within a factor of 1.5 of Mitsuba's there (measured
+/// 2026-12-24, once closed surfaces block once: 0.35 of both off, 0.93 of Mitsuba's; 1.83 of
+/// Mitsuba's before).
 #[test]
 fn the_cube_faces_turned_away_from_the_sun_patch_stay_dark() {
     let gpu = gpu();
@@ -217,6 +219,6 @@ fn the_cube_faces_turned_away_from_the_sun_patch_stay_dark() {
     eprintln!(
         "faces turned away ({count} px): default {ours:.3}, both off {without:.3}, Mitsuba {mitsuba:.3}"
     );
-    assert!(ours < 0.8 * without, "default {ours} vs both off {without}");
-    assert!((0.5..2.0).contains(&(ours / mitsuba)), "default {ours} vs Mitsuba {mitsuba}");
+    assert!(ours < 0.5 * without, "default {ours} vs both off {without}");
+    assert!((1.0 / 1.5..1.5).contains(&(ours / mitsuba)), "default {ours} vs Mitsuba {mitsuba}");
 }
