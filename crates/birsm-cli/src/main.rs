@@ -201,6 +201,10 @@ struct SettingsArgs {
     /// BIRSM near field: VPLs sampled per pixel and light view (1..=1024) [default: 64].
     #[arg(long)]
     birsm_near_samples: Option<u32>,
+    /// BIRSM near field's denoise at half resolution: each sample's near light averaged with
+    /// its 3 × 3 neighbours' on the same surface before the upsample: on or off [default: on].
+    #[arg(long, value_name = "on|off", value_parser = parse_on_off)]
+    birsm_near_denoise: Option<bool>,
     /// BIRSM bounces of indirect light, 1..=4: each bounce's light is reflected by the scene's
     /// surfaces and propagated again as the next one's source (needs directional transfer)
     /// [default: 1].
@@ -431,6 +435,7 @@ impl SettingsArgs {
         set(&mut b.own_slice, args.birsm_own_slice);
         set(&mut b.near_field, args.birsm_near_field);
         set(&mut b.near_samples, args.birsm_near_samples);
+        set(&mut b.near_denoise, args.birsm_near_denoise);
         set(&mut b.bounces, args.bounces);
         set(&mut b.intensity, args.birsm_intensity);
         let l = &mut s.lpv;

@@ -390,6 +390,10 @@ impl PanelState {
                 .logarithmic(true)
                 .text("near-field samples per light view"),
         );
+        ui.add_enabled(
+            b.near_field > 0 && b.gather == GatherResolution::Half,
+            egui::Checkbox::new(&mut b.near_denoise, "near-field denoise (3×3, half resolution)"),
+        );
         power_of_two_combo(ui, "RSM block (4 = merge 4×4 texels)", &mut b.rsm_block, ranges::BIRSM_RSM_BLOCK);
         ui.add(Slider::new(&mut b.intensity, ranges::INTENSITY).logarithmic(true).text("intensity"));
     }

@@ -4,7 +4,7 @@
 //!
 //! `cargo run --release --example error_map -- SCENE [key=value …]` (SCENE a built-in name or
 //! a scene file), keys `technique`,
-//! `directional`, `occlusion` (on|off), `transfers`, `slices`, `near` (the near field's K), `samples` (its samples), `supersample` (N × N samples a pixel, default 1),
+//! `directional`, `occlusion` (on|off), `transfers`, `slices`, `near` (the near field's K), `samples` (its samples), `denoise` (on|off: its denoise), `supersample` (N × N samples a pixel, default 1),
 //! `rsm` (RSM resolution), `brute` (on|off: RSM brute force), `filter`, `receiver`,
 //! e.g. `error_map -- room directional=off occlusion=off`. The reference is
 //! `references/<the scene's name>`.
@@ -33,6 +33,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "slices" => s.birsm.slices = value.parse()?,
             "near" => s.birsm.near_field = value.parse()?,
             "samples" => s.birsm.near_samples = value.parse()?,
+            "denoise" => s.birsm.near_denoise = on()?,
             "supersample" => supersample = value.parse()?,
             "rsm" => s.rsm.resolution = value.parse()?,
             "brute" => s.rsm.brute_force = on()?,

@@ -667,6 +667,13 @@ impl Gi {
                 _ => false,
             };
         if current {
+            // They differ at most in the gather's settings, which the kept resources read from
+            // their own copy (the lookup offset, the near field's denoise).
+            match &mut self.resources {
+                Resources::Birsm(b) => b.settings = s.birsm.clone(),
+                Resources::Lpv(l) => l.settings = s.lpv.clone(),
+                _ => {}
+            }
             return;
         }
         // Free the old resources before allocating the new ones.

@@ -387,7 +387,21 @@ fn a_static_light_skips_injection_and_propagation() {
     moved.camera = frame.scene.camera;
     let fresh = render(&gpu, moved, trilinear.clone(), (64, 64)).read_linear().unwrap();
     assert_eq!(frame.read_linear().unwrap(), fresh, "the filter switch differs from a fresh render");
-    let mut fewer = trilinear;
+    // So does the lookup offset with one bounce (the kept resources take the new value: they
+    // once kept the old one).
+    let mut offset = trilinear.clone();
+    offset.birsm.lookup_offset = 0.5;
+    frame.renderer.set_settings(offset.clone()).unwrap();
+    frame.render().unwrap();
+    assert_eq!(
+        frame.renderer.last_frame_passes(),
+        ["gbuffer", "lighting", "birsm_gather", "birsm_upsample", "composite"]
+    );
+    let mut moved = scene.clone();
+    moved.camera = frame.scene.camera;
+    let fresh = render(&gpu, moved, offset.clone(), (64, 64)).read_linear().unwrap();
+    assert_eq!(frame.read_linear().unwrap(), fresh, "the offset switch differs from a fresh render");
+    let mut fewer = offset;
     fewer.birsm.transfers = 4;
     frame.renderer.set_settings(fewer).unwrap();
     frame.render().unwrap();
@@ -679,4 +693,45 @@ fn bounces_in_a_closed_box_follow_the_geometric_series() {
         assert!(mean[0] < mean[1] && mean[1] < mean[2], "a = {a}: means {mean:?}");
         assert!((ratio / a as f64 - 1.0).abs() < 0.1, "a = {a}: image bounce 3 / bounce 2 = {ratio}");
     }
+}
+
+/// The near field's denoise (`BirsmSettings::near_denoise`, `fs_near_denoise`) averages the
+/// noise of its turned sampling pattern: at one sample a pixel, 16 samples denoised come closer
+/// to 1024 samples without it than 16 samples without it do, and keep their mean. It is a
+/// setting of the gather: switching it keeps the light volume, and the frame equals a fresh
+/// render. Measured 2026-12-24 (`room`, 640 × 480): 0.113 raw, 0.055 denoised, the mean
+/// within 0.01 %.
+#[test]
+fn the_near_fields_denoise_averages_its_noise() {
+    let gpu = gpu();
+    let scene = Scene::builtin("room").unwrap();
+    // At 160 × 120 a 3 × 3 block of half-resolution samples spans a tenth of the image and
+    // the average blurs the near light more than it removes noise (measured 0.080 → 0.090);
+    // from 320 × 240 on it helps (0.107 → 0.080; at 1280 × 960 0.099 → 0.038).
+    let size = (640, 480);
+    let near = |samples: u32, denoise: bool| {
+        let birsm = BirsmSettings {
+            near_field: 1,
+            near_samples: samples,
+            near_denoise: denoise,
+            ..Default::default()
+        };
+        RenderSettings { technique: Technique::Birsm, birsm, ..Default::default() }
+    };
+    let indirect = |s: RenderSettings| render(&gpu, scene.clone(), s, size).read_indirect().unwrap();
+    let many = indirect(near(1024, false));
+    let (raw, denoised) = (indirect(near(16, false)), indirect(near(16, true)));
+    let (e_raw, e_denoised) = (raw.relative_rmse(&many), denoised.relative_rmse(&many));
+    let mean = |i: &HdrImage| i.pixels.iter().map(|p| (p[0] + p[1] + p[2]) as f64).sum::<f64>();
+    let drift = mean(&denoised) / mean(&raw) - 1.0;
+    eprintln!("16 samples against 1024: {e_raw:.4} raw, {e_denoised:.4} denoised; mean {drift:+.4}");
+    assert!(e_denoised < 0.7 * e_raw, "denoised {e_denoised} against raw {e_raw}");
+    assert!(drift.abs() < 0.01, "the denoise moved the mean by {drift}");
+    // Off again: the volume is kept, and the frame is a fresh render's.
+    let mut frame = render(&gpu, scene.clone(), near(16, true), size);
+    frame.renderer.set_settings(near(16, false)).unwrap();
+    frame.render().unwrap();
+    let passes = frame.renderer.last_frame_passes();
+    assert!(!passes.contains(&"inject") && passes.contains(&"birsm_upsample"), "{passes:?}");
+    assert_eq!(frame.read_indirect().unwrap(), raw, "switching the denoise off differs from a fresh render");
 }

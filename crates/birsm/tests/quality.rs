@@ -80,10 +80,10 @@ fn indirect_error_does_not_regress() {
 /// is most of the error, and its cheap setting on every scene with a reference: the built-in
 /// two, and `partition` and `lamps` (tools/testdata/scenes, not used to choose anything;
 /// `lamps`: two point lights, twelve light views). Measured 2026-12-24 at one sample a pixel,
-/// after closed surfaces block once (docs/birsm.md "Occlusion"), default → K = 2 (64 samples) →
-/// K = 1 with 16 samples (the cheap setting): cornell 0.2266 → 0.2192 → 0.2162, room 0.4346 →
-/// 0.3532 → 0.4211, partition 0.3317 → 0.2993 → 0.3162, cornell-lamp 0.1815 → 0.1827 → 0.1738,
-/// lamps 0.1440 → 0.1414 → 0.1418. Bounded: K = 2 on `room` better by at least 10 % and nowhere
+/// after closed surfaces block once (docs/birsm.md "Occlusion") and with the near field's
+/// denoise, default → K = 2 (64 samples) → K = 1 with 16 samples (the cheap setting): cornell
+/// 0.2266 → 0.2188 → 0.2156, room 0.4346 → 0.3453 → 0.4038, partition 0.3317 → 0.2987 →
+/// 0.3150, cornell-lamp 0.1815 → 0.1825 → 0.1732, lamps 0.1440 → 0.1411 → 0.1410. Bounded: K = 2 on `room` better by at least 10 % and nowhere
 /// more than 2 % worse (`cornell-lamp`, where the default's far field now holds its own); the
 /// cheap setting better than the default on all five.
 #[test]

@@ -13,7 +13,7 @@ use super::{
 use crate::passes::gbuffer::GBufferViews;
 use crate::passes::rsm::RsmViews;
 use crate::techniques::birsm::birsm_cube::{AmbientCube, AmbientCubePass, CubeParams, CUBE_PAD};
-use crate::techniques::birsm::birsm_gather::{BirsmGatherParams, BirsmGatherPass, HalfTargets};
+use crate::techniques::birsm::birsm_gather::{BirsmGatherParams, BirsmGatherPass, HalfGroups, HalfTargets};
 use crate::techniques::birsm::bounce::{
     bounce_settings, sample_surfaces, BounceParams, BouncePass, SurfelSet, Surfels, MAX_SURFELS,
     SAMPLES_PER_CELL,
@@ -442,7 +442,7 @@ pub struct BirsmResources {
     /// The half-resolution irradiance ([`GatherResolution::Half`]) and the upsample's group;
     /// allocated either way (a sixteenth of the frame's targets), since the gather resolution can
     /// change without reallocating the light volume.
-    half: (HalfTargets, wgpu::BindGroup),
+    half: (HalfTargets, HalfGroups),
 }
 
 /// The scene's surfaces, for the bounces: triangles and their albedo.
@@ -611,7 +611,14 @@ impl BirsmResources {
             self.stages.cube.is_some(),
             half,
             self.near.as_ref(),
+            self.denoises(),
         );
+    }
+
+    /// Whether the half-resolution gather writes the near field apart and the upsample
+    /// denoises it first ([`BirsmSettings::near_denoise`](super::BirsmSettings::near_denoise)).
+    fn denoises(&self) -> bool {
+        self.near.is_some() && self.stages.cube.is_some() && self.settings.near_denoise
     }
 
     /// Records the upsample of a half-resolution gather into `out`.
@@ -621,16 +628,20 @@ impl BirsmResources {
         passes: &BirsmPasses,
         out: &wgpu::TextureView,
     ) {
-        passes.gather.encode_upsample(encoder, out, &self.gather_frame_group, &self.half.1);
+        let denoise = self.denoises();
+        passes.gather.encode_upsample(
+            encoder,
+            out,
+            &self.gather_frame_group,
+            &self.half.0,
+            &self.half.1,
+            denoise,
+        );
     }
 }
 
 /// The half-resolution targets, ⌈size/2⌉, and their upsample group.
-fn half_target(
-    device: &wgpu::Device,
-    passes: &BirsmPasses,
-    size: (u32, u32),
-) -> (HalfTargets, wgpu::BindGroup) {
+fn half_target(device: &wgpu::Device, passes: &BirsmPasses, size: (u32, u32)) -> (HalfTargets, HalfGroups) {
     let targets = HalfTargets::new(device, size);
     let group = passes.gather.bind_half(device, &targets);
     (targets, group)

@@ -250,6 +250,13 @@ pub struct BirsmSettings {
     /// near the receiver's projection; each sample gives at most its surface's radiosity).
     /// Default 64; range 1..=1024.
     pub near_samples: u32,
+    /// With the near field at half resolution ([`GatherResolution::Half`]): average each
+    /// sample's near-field light with its 3 × 3 neighbours' on the same surface before the
+    /// upsample (`birsm_gather.wgsl` `fs_near_denoise`), so that the nine turns of the sampling
+    /// pattern there count as nine times the samples; the ambient cube's light is not averaged.
+    /// Default on; a setting of the gather (switching it keeps the light volume). Measured in
+    /// docs/birsm.md ("The near field's denoise").
+    pub near_denoise: bool,
 }
 
 impl Default for BirsmSettings {
@@ -271,13 +278,15 @@ impl Default for BirsmSettings {
             bounces: 1,
             near_field: 0,
             near_samples: 64,
+            near_denoise: true,
         }
     }
 }
 
 impl BirsmSettings {
-    /// The settings the light volume depends on: all but the gather's [`VolumeFilter`] and
-    /// [`GatherResolution`], and its [`BirsmSettings::lookup_offset`] where there is one bounce
+    /// The settings the light volume depends on: all but the gather's [`VolumeFilter`],
+    /// [`GatherResolution`] and [`BirsmSettings::near_denoise`], and its
+    /// [`BirsmSettings::lookup_offset`] where there is one bounce
     /// (the bounces after the first read their sources' light with it), so that switching them
     /// keeps the volume (and the static-light cache).
     pub fn light_part(&self) -> BirsmSettings {
@@ -286,6 +295,7 @@ impl BirsmSettings {
             filter: VolumeFilter::default(),
             gather: GatherResolution::default(),
             lookup_offset,
+            near_denoise: Self::default().near_denoise,
             ..self.clone()
         }
     }

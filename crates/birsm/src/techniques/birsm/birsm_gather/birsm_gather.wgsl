@@ -211,6 +211,32 @@ fn fs_cube_near_half_cubic(in: GatherIn) -> @location(0) vec4<u32> {
     return pack_sample(shade_cube_near(b.receiver, true), b.plane);
 }
 
+// With the near field's denoise (`fs_near_denoise`): the ambient cube's light packed with the
+// plane, and the near field's apart, so that only the near field's noise is averaged.
+struct NearSplit {
+    @location(0) sample: vec4<u32>,
+    @location(1) near: vec4<f32>,
+};
+
+fn near_split(b: BlockSample, cubic: bool) -> NearSplit {
+    if !b.receiver.lit {
+        return NearSplit(pack_sample(vec4<f32>(0.0), b.plane), vec4<f32>(0.0));
+    }
+    return NearSplit(pack_sample(shade_cube(b.receiver, cubic), b.plane), vec4<f32>(near_light(b.receiver, cubic), 1.0));
+}
+
+@fragment
+fn fs_cube_near_split_half_trilinear(in: GatherIn) -> NearSplit {
+    frame_params(in);
+    return near_split(block_sample(in), false);
+}
+
+@fragment
+fn fs_cube_near_split_half_cubic(in: GatherIn) -> NearSplit {
+    frame_params(in);
+    return near_split(block_sample(in), true);
+}
+
 // What a half-resolution sample writes, one texel of four 32-bit words (the upsample reads
 // four texels a pixel, not eight): irradiance E and the plane of its surface, unit normal n_s
 // and n_s·x_s, which the upsample tests every pixel against — E and n_s as half floats
@@ -326,9 +352,13 @@ fn shade_cube_near(r: Receiver, cubic: bool) -> vec4<f32> {
     if !r.lit {
         return vec4<f32>(0.0);
     }
-    let p = cube_read_position(r);
-    let e = cube_light(p, r.n, cubic) + near_irradiance(world_position(r.p), r.n, p, cubic);
+    let e = cube_light(cube_read_position(r), r.n, cubic) + near_light(r, cubic);
     return vec4<f32>(r.reflectance * e, 1.0);
+}
+
+// The near field's irradiance at a lit receiver.
+fn near_light(r: Receiver, cubic: bool) -> vec3<f32> {
+    return near_irradiance(world_position(r.p), r.n, cube_read_position(r), cubic);
 }
 
 fn world_position(p: vec3<f32>) -> vec3<f32> {
@@ -361,6 +391,53 @@ fn shade_families(r: Receiver, cubic: bool) -> vec4<f32> {
 
 // The half-resolution samples (`fs_*_half`, `pack_sample`): texel (i, j) was shaded at pixel (2i, 2j).
 @group(1) @binding(8) var half_samples: texture_2d<u32>;
+
+// The near field's light of the half-resolution samples, apart (`fs_cube_near_split_half_*`).
+@group(1) @binding(9) var half_near: texture_2d<f32>;
+
+// The near field's noise, averaged at half resolution before the upsample
+// (`BirsmSettings::near_denoise`). The near field samples a disc of the RSM with its pattern
+// turned per sample by interleaved gradient noise (`near.wgsl`), whose values are spread evenly
+// over every 3 × 3 block of samples (Jimenez 2014, the reason for that noise): so each sample
+// takes the mean of the near light of the 3 × 3 samples around it, which sees about nine turns
+// of the pattern. Each is weighed as the upsample weighs a sample, by how surely it lies on
+// this sample's surface — this sample's point against its plane, measured in pixel footprints
+// (exp(−d²)), and cos⁸ of the normals — so that light does not cross edges. The ambient cube's
+// light is not averaged: at this scale it has detail (averaging it too made `partition` 3 %
+// worse at one sample a pixel). Golden model: none; tests/birsm.rs measures it.
+@fragment
+fn fs_near_denoise(in: GatherIn) -> @location(0) vec4<u32> {
+    frame_params(in);
+    let t = vec2<i32>(in.clip.xy);
+    let raw = textureLoad(half_samples, t, 0);
+    let c = unpack_sample(raw);
+    if dot(c.plane.xyz, c.plane.xyz) < 0.25 {
+        return raw;
+    }
+    let size = vec2<i32>(textureDimensions(gbuffer_position));
+    let x = textureLoad(gbuffer_position, min(2 * t, size - 1), 0).xyz;
+    let inv_footprint = 1.0 / max(params.camera.w * distance(params.camera.xyz, x), 1e-6);
+    let low = vec2<i32>(textureDimensions(half_samples));
+    var sum = vec3<f32>(0.0);
+    var weight = 0.0;
+    for (var dy = -1; dy <= 1; dy++) {
+        for (var dx = -1; dx <= 1; dx++) {
+            let s = t + vec2<i32>(dx, dy);
+            if any(s < vec2<i32>(0)) || any(s >= low) {
+                continue;
+            }
+            let plane = unpack_sample(textureLoad(half_samples, s, 0)).plane;
+            let d = (dot(plane.xyz, x) - plane.w) * inv_footprint;
+            let cs = max(dot(c.plane.xyz, plane.xyz), 0.0);
+            let c2 = cs * cs;
+            let c4 = c2 * c2;
+            let w = exp(-d * d) * c4 * c4;
+            sum += w * textureLoad(half_near, s, 0).rgb;
+            weight += w;
+        }
+    }
+    return pack_sample(vec4<f32>(c.e + sum / max(weight, 1e-20), 1.0), c.plane);
+}
 
 // Half-resolution upsample: each pixel takes the 2 × 2 half-resolution samples nearest to it,
 // treating sample i as the centre of its 2 × 2 block of pixels (2i + ½), with weights 3/4 on

@@ -40,6 +40,9 @@ pub struct BirsmGatherParams {
 /// words (`birsm_gather.wgsl` `pack_sample`).
 pub const HALF_SAMPLE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
 
+/// Format of the half-resolution samples' near-field light, apart for its denoise.
+pub const HALF_NEAR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+
 /// The half-resolution samples ([`super::GatherResolution::Half`]) at ⌈size/2⌉: irradiance E
 /// and the unit normal and n·x of the sample's surface, packed (`birsm_gather.wgsl`
 /// `pack_sample`).
@@ -47,6 +50,11 @@ pub const HALF_SAMPLE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32U
 pub struct HalfTargets {
     /// The packed samples.
     pub samples: crate::passes::Target,
+    /// With the near field's denoise: the samples' near-field irradiance (the packed samples
+    /// then hold the ambient cube's alone).
+    pub near: crate::passes::Target,
+    /// The packed samples with the near field's noise averaged (`fs_near_denoise`).
+    pub denoised: crate::passes::Target,
 }
 
 impl HalfTargets {
@@ -60,8 +68,33 @@ impl HalfTargets {
             HALF_SAMPLE_FORMAT,
             crate::passes::READABLE_TARGET,
         );
-        Self { samples }
+        let near = crate::passes::Target::new(
+            device,
+            "birsm_gather_half_near",
+            low,
+            HALF_NEAR_FORMAT,
+            crate::passes::READABLE_TARGET,
+        );
+        let denoised = crate::passes::Target::new(
+            device,
+            "birsm_gather_half_denoised",
+            low,
+            HALF_SAMPLE_FORMAT,
+            crate::passes::READABLE_TARGET,
+        );
+        Self { samples, near, denoised }
     }
+}
+
+/// The bind groups over [`HalfTargets`] ([`BirsmGatherPass::bind_half`]).
+#[derive(Debug)]
+pub struct HalfGroups {
+    /// The upsample's over the samples.
+    pub samples: wgpu::BindGroup,
+    /// The upsample's over the denoised samples.
+    pub denoised: wgpu::BindGroup,
+    /// The denoise's over the samples and their near-field light.
+    pub denoise: wgpu::BindGroup,
 }
 
 /// The gather pipeline.
@@ -74,10 +107,17 @@ pub struct BirsmGatherPass {
     pipelines: [[[wgpu::RenderPipeline; 2]; 2]; 2],
     /// `[half][cubic]`: the ambient-cube pipelines with the near field (`fs_cube_near_*`).
     near_pipelines: [[wgpu::RenderPipeline; 2]; 2],
+    /// `[cubic]`: at half resolution, the near field apart for its denoise
+    /// (`fs_cube_near_split_half_*`).
+    split_pipelines: [wgpu::RenderPipeline; 2],
     /// Group 2 of the near-field pipelines: the RSM.
     pub near_layout: wgpu::BindGroupLayout,
     /// The half-resolution upsample (`fs_upsample`).
     upsample: wgpu::RenderPipeline,
+    /// The near field's denoise at half resolution (`fs_near_denoise`).
+    denoise: wgpu::RenderPipeline,
+    /// Group 1 of the denoise: the half-resolution samples and their near-field light.
+    pub denoise_layout: wgpu::BindGroupLayout,
     /// Group 1 of the upsample: the half-resolution samples.
     pub half_layout: wgpu::BindGroupLayout,
     /// Group 0: the frame.
@@ -175,12 +215,42 @@ impl BirsmGatherPass {
             &[crate::passes::rsm_gather::INDIRECT_FORMAT],
             &[],
         );
+        let split_pipelines = ["trilinear", "cubic"].map(|filter| {
+            crate::passes::fullscreen_pipeline(
+                device,
+                &format!("birsm_gather_cube_near_split_half_{filter}_pipeline"),
+                &module,
+                &format!("fs_cube_near_split_half_{filter}"),
+                &near,
+                &[HALF_SAMPLE_FORMAT, HALF_NEAR_FORMAT],
+                &[],
+            )
+        });
+        let denoise_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("birsm_gather_denoise_layout"),
+            entries: &[
+                crate::passes::uint_texture_entry(8, fragment),
+                crate::passes::texture_entry(9, fragment),
+            ],
+        });
+        let denoise = crate::passes::fullscreen_pipeline(
+            device,
+            "birsm_gather_near_denoise_pipeline",
+            &module,
+            "fs_near_denoise",
+            &[&frame_layout, &denoise_layout],
+            &[HALF_SAMPLE_FORMAT],
+            &[],
+        );
         let sampler = crate::passes::linear_sampler(device, "birsm_gather_volume_sampler");
         Self {
             pipelines,
             near_pipelines,
+            split_pipelines,
             near_layout,
             upsample,
+            denoise,
+            denoise_layout,
             half_layout,
             frame_layout,
             volume_layout,
@@ -252,18 +322,30 @@ impl BirsmGatherPass {
         })
     }
 
-    /// Group 1 of the upsample over the half-resolution samples.
-    pub fn bind_half(&self, device: &wgpu::Device, half: &HalfTargets) -> wgpu::BindGroup {
-        device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("birsm_gather_half_bind_group"),
-            layout: &self.half_layout,
-            entries: &[view_entry(8, &half.samples.view)],
-        })
+    /// The groups over the half-resolution targets: the upsample's and the denoise's.
+    pub fn bind_half(&self, device: &wgpu::Device, half: &HalfTargets) -> HalfGroups {
+        let upsample = |label: &str, target: &crate::passes::Target| {
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some(label),
+                layout: &self.half_layout,
+                entries: &[view_entry(8, &target.view)],
+            })
+        };
+        HalfGroups {
+            samples: upsample("birsm_gather_half_bind_group", &half.samples),
+            denoised: upsample("birsm_gather_half_denoised_bind_group", &half.denoised),
+            denoise: device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("birsm_gather_denoise_bind_group"),
+                layout: &self.denoise_layout,
+                entries: &[view_entry(8, &half.samples.view), view_entry(9, &half.near.view)],
+            }),
+        }
     }
 
     /// Records the gather into `out`, with the tricubic reconstruction when `cubic`, from the
     /// ambient cube (`volume` from [`Self::bind_cube`]) when `cube`; with `half`, into the
-    /// half-resolution targets instead, for [`Self::encode_upsample`].
+    /// half-resolution targets instead, for [`Self::encode_upsample`] (with the near field and
+    /// `denoise`, its light apart, for the denoise there).
     #[allow(clippy::too_many_arguments)]
     pub fn encode(
         &self,
@@ -275,7 +357,20 @@ impl BirsmGatherPass {
         cube: bool,
         half: Option<&HalfTargets>,
         near: Option<&wgpu::BindGroup>,
+        denoise: bool,
     ) {
+        if let (true, Some(t), Some(near), true) = (cube, half, near, denoise) {
+            let views = [&t.samples.view, &t.near.view];
+            let pipeline = &self.split_pipelines[cubic as usize];
+            crate::passes::draw_fullscreen(
+                encoder,
+                "birsm_gather_half_pass",
+                pipeline,
+                &[frame, volume, near],
+                &views,
+            );
+            return;
+        }
         let (label, views) = match half {
             None => ("birsm_gather_pass", vec![out]),
             Some(t) => ("birsm_gather_half_pass", vec![&t.samples.view]),
@@ -289,15 +384,30 @@ impl BirsmGatherPass {
         crate::passes::draw_fullscreen(encoder, label, pipeline, &[frame, volume], &views);
     }
 
-    /// Records the upsample of the half-resolution samples (their [`Self::bind_half`] group)
-    /// into `out`.
+    /// Records the upsample of the half-resolution samples (their [`Self::bind_half`] groups)
+    /// into `out`; with `denoise` (a gather that wrote the near field apart), first the near
+    /// field's denoise into `targets.denoised`, and the upsample of that.
     pub fn encode_upsample(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         out: &wgpu::TextureView,
         frame: &wgpu::BindGroup,
-        half: &wgpu::BindGroup,
+        targets: &HalfTargets,
+        groups: &HalfGroups,
+        denoise: bool,
     ) {
+        let half = if denoise {
+            crate::passes::draw_fullscreen(
+                encoder,
+                "birsm_gather_near_denoise_pass",
+                &self.denoise,
+                &[frame, &groups.denoise],
+                &[&targets.denoised.view],
+            );
+            &groups.denoised
+        } else {
+            &groups.samples
+        };
         crate::passes::draw_fullscreen(
             encoder,
             "birsm_gather_upsample_pass",
