@@ -374,33 +374,25 @@ fn a_static_light_skips_injection_and_propagation() {
     let fresh = render(&gpu, moved, settings.clone(), (64, 64)).read_linear().unwrap();
     assert_eq!(cached, fresh, "the cached frame differs from a fresh render");
     // Switching the gather's filter keeps the volume: only the gather side runs, and the frame
-    // equals a fresh render with that filter. Changing a volume setting does not keep it.
+    // equals a fresh render with that filter; so does the lookup offset with one bounce (the
+    // kept resources take the new value: they once kept the old one). Changing a volume
+    // setting does not keep it.
     let mut trilinear = settings.clone();
     trilinear.birsm.filter = VolumeFilter::Trilinear;
-    frame.renderer.set_settings(trilinear.clone()).unwrap();
-    frame.render().unwrap();
-    assert_eq!(
-        frame.renderer.last_frame_passes(),
-        ["gbuffer", "lighting", "birsm_gather", "birsm_upsample", "composite"]
-    );
-    let mut moved = scene.clone();
-    moved.camera = frame.scene.camera;
-    let fresh = render(&gpu, moved, trilinear.clone(), (64, 64)).read_linear().unwrap();
-    assert_eq!(frame.read_linear().unwrap(), fresh, "the filter switch differs from a fresh render");
-    // So does the lookup offset with one bounce (the kept resources take the new value: they
-    // once kept the old one).
     let mut offset = trilinear.clone();
     offset.birsm.lookup_offset = 0.5;
-    frame.renderer.set_settings(offset.clone()).unwrap();
-    frame.render().unwrap();
-    assert_eq!(
-        frame.renderer.last_frame_passes(),
-        ["gbuffer", "lighting", "birsm_gather", "birsm_upsample", "composite"]
-    );
-    let mut moved = scene.clone();
-    moved.camera = frame.scene.camera;
-    let fresh = render(&gpu, moved, offset.clone(), (64, 64)).read_linear().unwrap();
-    assert_eq!(frame.read_linear().unwrap(), fresh, "the offset switch differs from a fresh render");
+    for (what, switched) in [("filter", &trilinear), ("offset", &offset)] {
+        frame.renderer.set_settings(switched.clone()).unwrap();
+        frame.render().unwrap();
+        assert_eq!(
+            frame.renderer.last_frame_passes(),
+            ["gbuffer", "lighting", "birsm_gather", "birsm_upsample", "composite"]
+        );
+        let mut moved = scene.clone();
+        moved.camera = frame.scene.camera;
+        let fresh = render(&gpu, moved, switched.clone(), (64, 64)).read_linear().unwrap();
+        assert_eq!(frame.read_linear().unwrap(), fresh, "the {what} switch differs from a fresh render");
+    }
     let mut fewer = offset;
     fewer.birsm.transfers = 4;
     frame.renderer.set_settings(fewer).unwrap();

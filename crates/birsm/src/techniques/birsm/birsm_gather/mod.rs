@@ -58,31 +58,17 @@ pub struct HalfTargets {
 }
 
 impl HalfTargets {
-    /// Allocates the target for a `size` frame.
+    /// Allocates the targets for a `size` frame.
     pub fn new(device: &wgpu::Device, size: (u32, u32)) -> Self {
         let low = (size.0.div_ceil(2), size.1.div_ceil(2));
-        let samples = crate::passes::Target::new(
-            device,
-            "birsm_gather_half_samples",
-            low,
-            HALF_SAMPLE_FORMAT,
-            crate::passes::READABLE_TARGET,
-        );
-        let near = crate::passes::Target::new(
-            device,
-            "birsm_gather_half_near",
-            low,
-            HALF_NEAR_FORMAT,
-            crate::passes::READABLE_TARGET,
-        );
-        let denoised = crate::passes::Target::new(
-            device,
-            "birsm_gather_half_denoised",
-            low,
-            HALF_SAMPLE_FORMAT,
-            crate::passes::READABLE_TARGET,
-        );
-        Self { samples, near, denoised }
+        let target = |label: &str, format| {
+            crate::passes::Target::new(device, label, low, format, crate::passes::READABLE_TARGET)
+        };
+        Self {
+            samples: target("birsm_gather_half_samples", HALF_SAMPLE_FORMAT),
+            near: target("birsm_gather_half_near", HALF_NEAR_FORMAT),
+            denoised: target("birsm_gather_half_denoised", HALF_SAMPLE_FORMAT),
+        }
     }
 }
 
