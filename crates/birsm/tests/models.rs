@@ -145,6 +145,16 @@ fn node_transforms_compose_and_a_mirrored_node_keeps_its_faces_outward() {
         assert!(face.normalize().dot(blue.normals[t[0] as usize]) > 0.99, "normals follow the winding");
     }
     assert_eq!(scene.materials.iter().filter(|m| m.name == "red").count(), 1);
+    // Each instance is a closed surface for BIRSM's opacity (docs/birsm.md "A closed surface
+    // blocks once"): the cube's faces have vertices of their own (split normals), welded by
+    // their transformed positions (bit-equal also through the 45° rotation and the mirror).
+    let cubes = scene.meshes.iter().filter(|m| m.name.contains("cube"));
+    let triangles: Vec<[Vec3; 3]> = cubes
+        .flat_map(|m| m.indices.chunks_exact(3).map(|t| [0, 1, 2].map(|k| m.positions[t[k] as usize])))
+        .collect();
+    assert_eq!(triangles.len(), 24, "two cubes");
+    let closed = birsm::scene::closed_triangles(&triangles);
+    assert!(closed.iter().all(|c| *c), "{closed:?}");
     // No camera or light in the file: the defaults frame the scene and light it from above.
     let gpu = common::gpu();
     let frame = common::render(&gpu, scene, settings(Technique::Birsm), (64, 36));
