@@ -485,7 +485,7 @@ impl BirsmResources {
             (None, None) => passes.gather.bind_volume(device, &stages.light.views),
         };
         let gather_frame_group = passes.gather.bind_frame(device, gbuffer, direct, &gather_params);
-        let half = half_target(device, passes, gbuffer.size);
+        let half = half_target(device, passes, gbuffer.size, settings.near_field > 0);
         let near = (settings.near_field > 0).then(|| passes.gather.bind_near(device, &rsm, light_table));
         Self {
             near,
@@ -511,7 +511,7 @@ impl BirsmResources {
         direct: &wgpu::TextureView,
     ) {
         self.gather_frame_group = passes.gather.bind_frame(device, gbuffer, direct, &self.gather_params);
-        self.half = half_target(device, passes, gbuffer.size);
+        self.half = half_target(device, passes, gbuffer.size, self.settings.near_field > 0);
     }
 
     /// Writes the gather's (and the ambient cubes' and bounces') per-frame parameters: the RSM's
@@ -618,7 +618,7 @@ impl BirsmResources {
     /// Whether the half-resolution gather writes the near field apart and the upsample
     /// denoises it first ([`BirsmSettings::near_denoise`](super::BirsmSettings::near_denoise)).
     fn denoises(&self) -> bool {
-        self.near.is_some() && self.stages.cube.is_some() && self.settings.near_denoise
+        self.near.is_some() && self.settings.near_denoise
     }
 
     /// Records the upsample of a half-resolution gather into `out`.
@@ -641,8 +641,13 @@ impl BirsmResources {
 }
 
 /// The half-resolution targets, ⌈size/2⌉, and their upsample group.
-fn half_target(device: &wgpu::Device, passes: &BirsmPasses, size: (u32, u32)) -> (HalfTargets, HalfGroups) {
-    let targets = HalfTargets::new(device, size);
+fn half_target(
+    device: &wgpu::Device,
+    passes: &BirsmPasses,
+    size: (u32, u32),
+    near: bool,
+) -> (HalfTargets, HalfGroups) {
+    let targets = HalfTargets::new(device, size, near);
     let group = passes.gather.bind_half(device, &targets);
     (targets, group)
 }

@@ -51,23 +51,26 @@ pub struct HalfTargets {
     /// The packed samples.
     pub samples: crate::passes::Target,
     /// With the near field's denoise: the samples' near-field irradiance (the packed samples
-    /// then hold the ambient cube's alone).
+    /// then hold the ambient cube's alone). 1 × 1 without the near field.
     pub near: crate::passes::Target,
-    /// The packed samples with the near field's noise averaged (`fs_near_denoise`).
+    /// The packed samples with the near field's noise averaged (`fs_near_denoise`). 1 × 1
+    /// without the near field.
     pub denoised: crate::passes::Target,
 }
 
 impl HalfTargets {
-    /// Allocates the targets for a `size` frame.
-    pub fn new(device: &wgpu::Device, size: (u32, u32)) -> Self {
+    /// Allocates the targets for a `size` frame, the denoise's full size only for a gather
+    /// with the `near` field (whose denoise can be switched without reallocating).
+    pub fn new(device: &wgpu::Device, size: (u32, u32), near: bool) -> Self {
         let low = (size.0.div_ceil(2), size.1.div_ceil(2));
-        let target = |label: &str, format| {
-            crate::passes::Target::new(device, label, low, format, crate::passes::READABLE_TARGET)
+        let target = |label: &str, format, size| {
+            crate::passes::Target::new(device, label, size, format, crate::passes::READABLE_TARGET)
         };
+        let denoise = if near { low } else { (1, 1) };
         Self {
-            samples: target("birsm_gather_half_samples", HALF_SAMPLE_FORMAT),
-            near: target("birsm_gather_half_near", HALF_NEAR_FORMAT),
-            denoised: target("birsm_gather_half_denoised", HALF_SAMPLE_FORMAT),
+            samples: target("birsm_gather_half_samples", HALF_SAMPLE_FORMAT, low),
+            near: target("birsm_gather_half_near", HALF_NEAR_FORMAT, denoise),
+            denoised: target("birsm_gather_half_denoised", HALF_SAMPLE_FORMAT, denoise),
         }
     }
 }
@@ -153,8 +156,9 @@ impl BirsmGatherPass {
         let filters = |label: &str, prefix: &str, layouts: &[&wgpu::BindGroupLayout]| {
             crate::passes::filter_pipelines(device, label, &module, prefix, layouts)
         };
-        // The half-resolution pipelines write the samples' irradiance and planes.
-        let half = |label: &str, prefix: &str, layouts: &[&wgpu::BindGroupLayout]| {
+        // The half-resolution pipelines write the samples' irradiance and planes (`targets`:
+        // and, split for the denoise, the near field's light).
+        let half_into = |label: &str, prefix: &str, layouts: &[&wgpu::BindGroupLayout], targets| {
             ["trilinear", "cubic"].map(|filter| {
                 crate::passes::fullscreen_pipeline(
                     device,
@@ -162,10 +166,13 @@ impl BirsmGatherPass {
                     &module,
                     &format!("{prefix}_{filter}"),
                     layouts,
-                    &[HALF_SAMPLE_FORMAT],
+                    targets,
                     &[],
                 )
             })
+        };
+        let half = |label: &str, prefix: &str, layouts: &[&wgpu::BindGroupLayout]| {
+            half_into(label, prefix, layouts, &[HALF_SAMPLE_FORMAT])
         };
         let pipelines = [
             [filters("birsm_gather", "fs", &families), filters("birsm_gather_cube", "fs_cube", &cubes)],
@@ -201,17 +208,12 @@ impl BirsmGatherPass {
             &[crate::passes::rsm_gather::INDIRECT_FORMAT],
             &[],
         );
-        let split_pipelines = ["trilinear", "cubic"].map(|filter| {
-            crate::passes::fullscreen_pipeline(
-                device,
-                &format!("birsm_gather_cube_near_split_half_{filter}_pipeline"),
-                &module,
-                &format!("fs_cube_near_split_half_{filter}"),
-                &near,
-                &[HALF_SAMPLE_FORMAT, HALF_NEAR_FORMAT],
-                &[],
-            )
-        });
+        let split_pipelines = half_into(
+            "birsm_gather_cube_near_split_half",
+            "fs_cube_near_split_half",
+            &near,
+            &[HALF_SAMPLE_FORMAT, HALF_NEAR_FORMAT],
+        );
         let denoise_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("birsm_gather_denoise_layout"),
             entries: &[

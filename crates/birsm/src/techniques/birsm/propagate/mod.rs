@@ -240,9 +240,6 @@ pub struct WalkKey {
     pub exact: bool,
     /// The slice mips it reads (level L + mip), first and last.
     pub mips: [u32; 2],
-    /// The mips its transfers add, first and last (within `mips`; the own slice adds all of
-    /// `mips`). Not all of them where [`walk_keys`] moved group 0's coarse mips to group 1.
-    pub ring: [u32; 2],
     /// The opacity levels it reads, first and last (first > last: none).
     pub depths: [u32; 2],
     /// Whether the next group is walked too: its walker runs first, and this one adds its sums
@@ -296,7 +293,6 @@ pub fn walk_key(
         own,
         exact,
         mips: [lo, hi],
-        ring: [lo, hi],
         depths,
         chain: false,
         volume: false,
@@ -311,8 +307,7 @@ fn slice_mip(lod: f32, plus: u32, first_level: u32, max_level: u32) -> u32 {
 
 /// The walkers of an axis' groups (of the transfer lods `lods`, slice images from level
 /// `first_level` on): [`walk_key`] of the first groups, as long as each has one (`cs_groups`
-/// sums the rest), chained, and where it is exact, group 0's coarse mips summed by group 1's
-/// walker.
+/// sums the rest), chained.
 ///
 /// Chained: the walkers run from the last to the first, and each adds the next group's sums,
 /// read bilinearly at its own samples and attenuated by its own optical depth Δ, to its sums
@@ -739,8 +734,6 @@ impl PropagatePass {
                                 ("WALK_MIP_HI", k.mips[1] as f64),
                                 ("WALK_DEPTH_LO", k.depths[0] as f64),
                                 ("WALK_DEPTH_HI", k.depths[1] as f64),
-                                ("WALK_RING_LO", k.ring[0] as f64),
-                                ("WALK_RING_HI", k.ring[1] as f64),
                                 ("WALK_CHAIN", flag(k.chain)),
                                 ("WALK_VOLUME", flag(k.volume)),
                             ]);

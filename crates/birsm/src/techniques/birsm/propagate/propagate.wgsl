@@ -344,10 +344,6 @@ override WALK_MIP_LO: u32 = 0u;
 override WALK_MIP_HI: u32 = 0u;
 override WALK_DEPTH_LO: u32 = 1u;
 override WALK_DEPTH_HI: u32 = 0u;
-// The mips the ring's transfers add (within MIP_LO … MIP_HI; the own slice adds all of those;
-// today always all of them, techniques/birsm/propagate `walk_keys`).
-override WALK_RING_LO: u32 = 0u;
-override WALK_RING_HI: u32 = 0u;
 // Whether the next group is walked too and was summed before this one: then each receiver's
 // sum adds the next group's (which already holds the groups after it) read bilinearly at this
 // group's sample, attenuated by this group's optical depth Δ, and Δ becomes the chain's
@@ -469,7 +465,7 @@ fn walk_entry(
         }
         transmittance = exp(-(*ring).depth[m]);
     }
-    for (var l = WALK_RING_LO; l <= WALK_RING_HI; l++) {
+    for (var l = WALK_MIP_LO; l <= WALK_MIP_HI; l++) {
         (*ring).texels[m] = add_texels((*ring).texels[m], (*cache)[l], transmittance * w[l]);
     }
 }
