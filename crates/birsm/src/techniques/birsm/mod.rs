@@ -875,7 +875,19 @@ pub fn near_share(d_slices: Vec3, normal: Vec3, first: u32, linear_axis: usize) 
 /// The spread part is the fallback times [`front_share`]: a plane of sources lies half in front
 /// of a receiver perpendicular to it wherever the receiver stands, but a finite spread whose mean
 /// lies behind the receiver's plane does not light it (a block's top beside its own sunlit side).
-pub fn directional_weight(n: Vec3, dir: Vec3, to_receiver: Vec3, spread: f32, fallback: f32) -> f32 {
+///
+/// Near the sources (the mean source within [`NEAR_SOURCE_SLICES`] of the receiver along the
+/// flow, `slice` the thickness of a slice in moment space), the receivers across the axis take
+/// [`near_source_weight`] instead, blended by [`near_source_blend`] and weighted by
+/// 1 − (n·dir)² (the cube's six normals: all of it across the axis, none along it).
+pub fn directional_weight(
+    n: Vec3,
+    dir: Vec3,
+    to_receiver: Vec3,
+    spread: f32,
+    fallback: f32,
+    slice: f32,
+) -> f32 {
     let len2 = to_receiver.length_squared();
     if len2 <= 0.0 {
         return fallback;
@@ -883,7 +895,76 @@ pub fn directional_weight(n: Vec3, dir: Vec3, to_receiver: Vec3, spread: f32, fa
     let r = to_receiver / len2.sqrt();
     let kappa = spread_blend(spread.max(0.0) / len2);
     let point = (-n.dot(r)).max(0.0) / dir.dot(r).max(MIN_AXIS_COSINE);
-    kappa * point + (1.0 - kappa) * fallback * front_share(n, dir, to_receiver, spread)
+    let far = kappa * point + (1.0 - kappa) * fallback * front_share(n, dir, to_receiver, spread);
+    let c = n.dot(dir);
+    let near = near_source_blend(dir.dot(to_receiver) / slice) * (1.0 - c * c);
+    if near <= 0.0 {
+        return far;
+    }
+    far + near * (near_source_weight(n, dir, to_receiver, spread) - far)
+}
+
+/// Where [`near_source_weight`] holds: within `NEAR_SOURCE_SLICES.0` slices (along the flow)
+/// of the mean source fully, fading out linearly to none at `.1`.
+///
+/// Why only there: that weight is linear in the mean source's offset, so it needs the mean to
+/// be right, and the mean is what the pyramid's kernel makes of the sources. Measured on
+/// exact probes (`cargo run --release --example perpendicular_probe`: a uniformly lit floor, the
+/// receivers on a wall standing on it, the CPU golden model against the exact weighted
+/// moments), the mean source's offset from the wall is within 6 % of the exact up to 3.5
+/// slices above the floor and 9–16 % too far from it at 5–10 slices, where the kernel's tail
+/// is heavier than the Lambertian one (at 9.6 slices 1.15–1.26 × at 1.25–1.75 d, 1.1–1.9 ×
+/// beyond 2 d: the coarse levels), which pulls the mean outward. The κ-blend of
+/// [`directional_weight`] errs the other way (it underestimates sources lying all in front),
+/// and there the two errors cancel; near the sources neither is there.
+pub const NEAR_SOURCE_SLICES: (f32, f32) = (1.0, 3.0);
+
+/// [`NEAR_SOURCE_SLICES`]' blend at a mean source `slices` slices upstream of the receiver.
+pub fn near_source_blend(slices: f32) -> f32 {
+    let (full, none) = NEAR_SOURCE_SLICES;
+    ((none - slices) / (none - full)).clamp(0.0, 1.0)
+}
+
+/// The weight of family light for a receiver with normal n near its sources: the expected
+/// positive part of the sources' offset in front of the receiver's plane over their distance
+/// along the flow, E[(n·(p − x))⁺] / d.
+///
+/// Exact for sources on one plane at distance d: each source gives the facing receiver
+/// Φ cos θ_e · d / (π r³) and the receiver with normal n ⊥ dir Φ cos θ_e · (n·(p − x))⁺ / (π r³),
+/// so with the volume's weights (the facing receiver's) the ratio is the weighted mean of
+/// (n·(p − x))⁺ / d. Sources all in front give h / d (h = n·(p̄ − x), the mean's offset), a
+/// plane of sources all around ½. Of the distribution only the mean and the in-plane spread
+/// are known: taken as normal, E[z⁺] = h·Φ(h/σ_n) + σ_n·φ(h/σ_n) ([`positive_part`], σ_n as in
+/// [`front_share`]). Against the exact ratio (kernel-weighted, a receiver at unit height): a
+/// uniform disk under it 0.175–0.400 for 0.182–0.369 (radius 1–4), a disk half beside it 0.337
+/// for 0.329, a half-plane in front of it (depth 1, 2, 4) 0.433 / 0.656 / 0.860 for 0.402 /
+/// 0.597 / 0.760 (the κ-blend: 0.434 / 0.553 / 0.612). The distance is bounded below by
+/// [`MIN_AXIS_COSINE`]·|r| as the point term's is, and by [`SPREAD_PLANE_DISTANCE`]·σ_n: sources
+/// spread at least as wide as a lit plane's weighted spread give at most a plane's ½ (without
+/// the bound the own slice's wide, near light made single cells 5–600 times too bright). At
+/// most 1 / [`MIN_AXIS_COSINE`], the point term's largest ratio.
+pub fn near_source_weight(n: Vec3, dir: Vec3, to_receiver: Vec3, spread: f32) -> f32 {
+    let c = n.dot(dir);
+    let sigma_n = (1.0 - c * c).max(0.0).sqrt() * (0.5 * spread.max(0.0)).sqrt();
+    let distance =
+        dir.dot(to_receiver).max(MIN_AXIS_COSINE * to_receiver.length()).max(SPREAD_PLANE_DISTANCE * sigma_n);
+    if distance <= 0.0 {
+        return 0.0;
+    }
+    (positive_part(-n.dot(to_receiver), sigma_n) / distance).min(1.0 / MIN_AXIS_COSINE)
+}
+
+/// √(2/π): at h = 0 the normal distribution's E[z⁺] is σ/√(2π), which is a plane's ½ of the
+/// facing weight at d = √(2/π)·σ ([`near_source_weight`]).
+pub const SPREAD_PLANE_DISTANCE: f32 = 0.797_884_6;
+
+/// E[z⁺] of a normal distribution of mean h and deviation σ: h·Φ(h/σ) + σ·φ(h/σ), Φ as the
+/// logistic of [`front_share`] (whose tail is heavier than Φ's, so far behind the plane the
+/// sum dips below 0: clamped).
+pub fn positive_part(h: f32, sigma: f32) -> f32 {
+    let s = sigma.max(1e-6);
+    let z = h / s;
+    (h / (1.0 + (-NORMAL_CDF_LOGISTIC * z).exp()) + s * 0.398_942_3 * (-0.5 * z * z).exp()).max(0.0)
 }
 
 /// How much of the hemisphere weight of [`directional_weight`] the sources in front of the
@@ -1002,9 +1083,79 @@ mod tests {
         assert_eq!(front_share(-dir, dir, at(-0.3), spread), 1.0);
         assert!(front_share(dir, dir, at(0.0), spread) < 1e-6);
         // In the whole weight: above the sources only the point-like part is left, which is 0 there.
-        let level = directional_weight(Vec3::Y, dir, at(0.0), spread, 0.5);
-        let above = directional_weight(Vec3::Y, dir, at(-0.3), spread, 0.5);
+        // (Far from the sources: slices of 0.01, the mean 20 slices upstream.)
+        let level = directional_weight(Vec3::Y, dir, at(0.0), spread, 0.5, 0.01);
+        let above = directional_weight(Vec3::Y, dir, at(-0.3), spread, 0.5, 0.01);
         assert!(level > 0.1 && above < 0.02 * level, "level {level}, above {above}");
+        // Near them (slices of 1), the same.
+        let level = directional_weight(Vec3::Y, dir, at(0.0), spread, 0.5, 1.0);
+        let above = directional_weight(Vec3::Y, dir, at(-0.3), spread, 0.5, 1.0);
+        assert!(level > 0.1 && above < 0.02 * level, "near: level {level}, above {above}");
+    }
+
+    /// Near its sources a receiver across the axis takes E[(n·(p − x))⁺] / d, which for sources
+    /// on one plane is the exact ratio of its irradiance to the facing receiver's: held against
+    /// that ratio computed from discrete sources with the facing receiver's weights, for disks
+    /// under the receiver and half-planes in front of it; and the weight blends to the far one
+    /// between `NEAR_SOURCE_SLICES`.
+    #[test]
+    fn near_the_sources_a_receiver_takes_the_positive_part_of_their_offset() {
+        // Receiver at the origin, normal +X, light travelling +Y from sources at y = −1.
+        let (n, dir) = (Vec3::X, Vec3::Y);
+        let case = |inside: &dyn Fn(f32, f32) -> bool, x0: f32, x1: f32, z: f32| {
+            let (mut wsum, mut m1, mut m2, mut perp) = (0.0f64, Vec3::ZERO, 0.0f64, 0.0f64);
+            let steps = 400;
+            for i in 0..steps {
+                for j in 0..steps {
+                    let x = x0 + (x1 - x0) * (i as f32 + 0.5) / steps as f32;
+                    let zz = -z + 2.0 * z * (j as f32 + 0.5) / steps as f32;
+                    if !inside(x, zz) {
+                        continue;
+                    }
+                    let r2 = (x * x + 1.0 + zz * zz) as f64;
+                    // The facing receiver's weight (cos θ_e cos θ_r / r²) and the perpendicular one's.
+                    let w = 1.0 / (r2 * r2);
+                    wsum += w;
+                    m1 += Vec3::new(x, -1.0, zz) * w as f32;
+                    m2 += w * (x * x + zz * zz) as f64;
+                    perp += (x.max(0.0) as f64) / (r2 * r2);
+                }
+            }
+            let mean = m1 / wsum as f32;
+            let spread = (m2 / wsum) as f32 - (mean.x * mean.x + mean.z * mean.z);
+            (near_source_weight(n, dir, -mean, spread), (perp / wsum) as f32)
+        };
+        let disk = |c: f32, a: f32| case(&|x, z| (x - c).powi(2) + z * z <= a * a, c - a, c + a, a);
+        let half = |depth: f32| case(&|_, _| true, 0.0, depth, depth);
+        for (name, (ours, exact), tolerance) in [
+            ("disk r = 1 under it", disk(0.0, 1.0), 0.06),
+            ("disk r = 2 under it", disk(0.0, 2.0), 0.06),
+            ("disk r = 1 half beside it", disk(0.5, 1.0), 0.06),
+            ("disk r = 0.25 beside it", disk(0.25, 0.25), 0.03),
+            ("half-plane, depth 1", half(1.0), 0.10),
+            ("half-plane, depth 2", half(2.0), 0.12),
+        ] {
+            assert!((ours / exact - 1.0).abs() < tolerance, "{name}: {ours} for the exact {exact}");
+        }
+        // Sources all in front, close together: h / d.
+        let spread = 2.0 * 0.02f32.powi(2);
+        let w = near_source_weight(n, dir, Vec3::new(-0.4, 0.5, 0.0), spread);
+        assert!((w - 0.8).abs() < 0.005, "{w}");
+        // The blend: all of it within the first bound, none beyond the second, half between;
+        // the facing receiver keeps the far weight.
+        let to = Vec3::new(-0.4, 0.5, 0.0);
+        let far = directional_weight(n, dir, to, spread, 0.5, 0.01);
+        let (full, none) = NEAR_SOURCE_SLICES;
+        let at = |slices: f32| directional_weight(n, dir, to, spread, 0.5, 0.5 / slices);
+        assert!((at(0.5 * full) - w).abs() < 1e-6);
+        assert!((at(none + 0.5) - far).abs() < 1e-6);
+        assert!((at(0.5 * (full + none)) - 0.5 * (w + far)).abs() < 1e-5);
+        assert!(
+            (directional_weight(-dir, dir, to, spread, 1.0, 1.0)
+                - directional_weight(-dir, dir, to, spread, 1.0, 0.01))
+            .abs()
+                < 1e-6
+        );
     }
 
     #[test]

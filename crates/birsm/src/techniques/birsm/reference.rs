@@ -916,7 +916,14 @@ pub fn ambient_cube(
                     let mut w = fallback;
                     if m[3] > 0.0 && lum > 0.0 {
                         let mean = Vec3::new(m[0], m[1], m[2]) / m[3];
-                        w = directional_weight(normal, dir, q - mean, l[3] / lum, fallback);
+                        w = directional_weight(
+                            normal,
+                            dir,
+                            q - mean,
+                            l[3] / lum,
+                            fallback,
+                            aspect[axis] / n as f32,
+                        );
                     }
                     e += Vec3::new(l[0], l[1], l[2])
                         * (visible[f] * w * family_irradiance_scale(volume, settings, axis, flux_scale));
@@ -1346,16 +1353,19 @@ mod tests {
             let x = Vec3::new(0.5, y / 32.0, 0.5);
             let (e, a, f) = (exact(x, -Vec3::X), at(x, -Vec3::X), in_front(x, -Vec3::X));
             eprintln!("face, {y} slices up: exact {e:.4}, at the surface {a:.4}, one cell in front {f:.4}");
-            // Measured: 0.59 → 0.70, 0.85 → 0.94, 0.89 → 0.94 of the exact irradiance.
+            // Measured: 0.71 → 0.88, 0.96 → 1.07, 0.91 → 0.97 of the exact irradiance (0.59 →
+            // 0.70, 0.85 → 0.94, 0.89 → 0.94 before the near-source weight, mod.rs
+            // `near_source_weight`).
             assert!(
                 f > a && (0.65..1.35).contains(&(f / e)),
                 "{y} slices up: {f} in front, {a} at, exact {e}"
             );
         }
         let foot = Vec3::new(0.5, 1.5 / 32.0, 0.5);
-        assert!(at(foot, -Vec3::X) < 0.62 * exact(foot, -Vec3::X));
+        assert!(at(foot, -Vec3::X) < 0.75 * exact(foot, -Vec3::X));
         // With the own slice's light (the default) the foot gets the floor's light of its own
-        // slice too: 0.82 of the exact irradiance (measured), 0.70 without.
+        // slice too: 0.99 of the exact irradiance (measured; 0.82 before the near-source
+        // weight), 0.88 without.
         let own = run(1.0, true)(foot, -Vec3::X) / exact(foot, -Vec3::X);
         assert!((0.76..1.2).contains(&own), "own slice: {own} of the exact");
     }

@@ -7,6 +7,9 @@
 //     w = κ · max(0, -n·r̂) / max(dir·r̂, 0.17) + (1 - κ) · w_receiver · front,
 // r = x - p̄ in moment space, κ = 1 / (1 + 0.53·√s + 0.76·s), s = σ² / |r|², front the share
 // of the sources in front of the receiver's plane (mod.rs `front_share`); `family_faces`.
+// Within NEAR_SOURCE_SLICES of the mean source (along the flow) the four normals across the
+// axis take E[(n·(p − x))⁺] / d instead (mod.rs `near_source_weight`, docs/birsm.md "Near the
+// sources"), exact for sources on one plane.
 // With occlusion each family's light is also attenuated by the surfaces parallel to its axis
 // between the cell and its mean source, which the propagation's occlusion cannot see
 // (`lateral_depth`; techniques/birsm/opacity.rs `Opacity::lateral_depth`). That attenuation is
@@ -69,6 +72,24 @@ const LATERAL_MARGIN: f32 = 1.5;
 const CONE_DIAMETER_PER_SIGMA: f32 = 2.828427;
 // techniques/birsm/mod.rs `NORMAL_CDF_LOGISTIC`.
 const NORMAL_CDF_LOGISTIC: f32 = 1.702;
+// techniques/birsm/mod.rs `NEAR_SOURCE_SLICES`, `SPREAD_PLANE_DISTANCE`.
+const NEAR_SOURCE_SLICES: vec2<f32> = vec2<f32>(1.0, 3.0);
+const SPREAD_PLANE_DISTANCE: f32 = 0.7978846;
+
+// How much of a family's weight near its sources is `positive_part`'s: 1 within
+// NEAR_SOURCE_SLICES.x slices (along the flow) of the mean source, 0 beyond .y
+// (techniques/birsm/mod.rs `near_source_blend`).
+fn near_source_blend(slices: f32) -> f32 {
+    return clamp((NEAR_SOURCE_SLICES.y - slices) / (NEAR_SOURCE_SLICES.y - NEAR_SOURCE_SLICES.x), 0.0, 1.0);
+}
+
+// E[z⁺] of a normal distribution of mean h and deviation σ: h·Φ(h/σ) + σ·φ(h/σ), Φ the
+// logistic of `front_share`, clamped at 0 (techniques/birsm/mod.rs `positive_part`).
+fn positive_part(h: vec3<f32>, sigma: f32) -> vec3<f32> {
+    let s = max(sigma, 1e-6);
+    let z = h / s;
+    return max(h / (1.0 + exp(-NORMAL_CDF_LOGISTIC * z)) + s * 0.39894228 * exp(-0.5 * z * z), vec3<f32>(0.0));
+}
 
 // One family's light at a cell: flux (rgb) and L·σ², first moments and L.
 struct Source {
@@ -125,6 +146,19 @@ fn family_faces(s: Source, q: vec3<f32>, axis: u32, sign: f32) -> Faces {
             let front_n = min(vec3<f32>(1.0), 2.0 / (1.0 + exp(-NORMAL_CDF_LOGISTIC * t / across)));
             w_p = kappa * max(-r, vec3<f32>(0.0)) / den + (1.0 - kappa) * fallback_p * front_p;
             w_n = kappa * max(r, vec3<f32>(0.0)) / den + (1.0 - kappa) * fallback_n * front_n;
+            // Near the sources, the receivers across the axis take the expected positive part
+            // of the sources' offset in front of their plane over their distance along the flow
+            // (mod.rs `near_source_weight`), fading out from NEAR_SOURCE_SLICES.x to .y slices.
+            let near = near_source_blend(sign * t[axis] * f32(params.cells) / params.aspect[axis]);
+            if near > 0.0 {
+                var across_axis = vec3<f32>(near);
+                across_axis[axis] = 0.0;
+                let sigma_n = sqrt(0.5 * max(spread, 0.0));
+                let den_near = max(max(sign * t[axis], MIN_AXIS_COSINE * sqrt(len2)), SPREAD_PLANE_DISTANCE * sigma_n);
+                let most = vec3<f32>(1.0 / MIN_AXIS_COSINE);
+                w_p = mix(w_p, min(positive_part(-t, sigma_n) / den_near, most), across_axis);
+                w_n = mix(w_n, min(positive_part(t, sigma_n) / den_near, most), across_axis);
+            }
         }
     }
     let c = l.rgb;
