@@ -26,34 +26,22 @@ use birsm::techniques::birsm::{
     directional_weight, moment_position, near_source_weight, plane_axes, BirsmSettings, SceneVolume,
 };
 use glam::Vec3;
+use probe_room::{HI, LO};
 use std::f32::consts::PI;
+
+mod probe_room;
 
 fn main() {
     let mode = std::env::args().nth(1).unwrap_or_default();
     let volume = SceneVolume { min: Vec3::ZERO, size: Vec3::ONE };
     let s = BirsmSettings::default();
-    let (lo, hi) = (0.05f32, 0.95f32);
+    let (lo, hi) = (LO, HI);
     let cell = 1.0 / s.slices as f32;
     let floor = lo + 0.005;
     if mode == "kernel" {
         return kernel(&volume, &s, floor);
     }
-    let point = |a: usize, at: f32, x: f32, y: f32| {
-        let (u, v) = plane_axes(a);
-        let mut q = Vec3::ZERO;
-        q[a] = at;
-        q[u] = x;
-        q[v] = y;
-        q
-    };
-    let mut walls = Vec::new();
-    for a in 0..3 {
-        for at in [lo, hi] {
-            let p = |x, y| point(a, at, x, y);
-            walls.push([p(lo, lo), p(hi, lo), p(hi, hi)]);
-            walls.push([p(lo, lo), p(hi, hi), p(lo, hi)]);
-        }
-    }
+    let walls = probe_room::walls();
     let opacity = Opacity::build(&walls, &volume, &s);
     let z_wall = if mode == "interior" { 0.5 } else { lo };
     let n = 96;
@@ -67,16 +55,7 @@ fn main() {
         .collect();
     // The exact irradiance at x (normal `normal`), and the sources' weighted moments there
     // (each weighted by what a receiver facing down gets of it).
-    let exact = |x: Vec3, normal: Vec3| -> f32 {
-        vpls.iter()
-            .map(|e| {
-                let d = x - e.position;
-                let r2 = d.length_squared();
-                let r = d / r2.sqrt();
-                e.flux.x * e.normal.dot(r).max(0.0) * (-normal.dot(r)).max(0.0) / (PI * r2)
-            })
-            .sum()
-    };
+    let exact = |x: Vec3, normal: Vec3| probe_room::exact(&vpls, x, normal);
     let exact_moments = |p: Vec3| {
         let (mut wsum, mut m1, mut m2) = (0.0f64, Vec3::ZERO, 0.0f64);
         for e in &vpls {

@@ -11,30 +11,17 @@
 
 use birsm::techniques::birsm::opacity::Opacity;
 use birsm::techniques::birsm::reference::{ambient_cube, build_mips, gather, inject, propagate, Vpl};
-use birsm::techniques::birsm::{plane_axes, BirsmSettings, SceneVolume};
+use birsm::techniques::birsm::{BirsmSettings, SceneVolume};
 use glam::Vec3;
-use std::f32::consts::PI;
+use probe_room::{point, HI, LO};
+
+mod probe_room;
 
 fn main() {
     let volume = SceneVolume { min: Vec3::ZERO, size: Vec3::ONE };
     let s = BirsmSettings::default();
-    let (lo, hi) = (0.05f32, 0.95f32);
-    let point = |a: usize, at: f32, x: f32, y: f32| {
-        let (u, v) = plane_axes(a);
-        let mut q = Vec3::ZERO;
-        q[a] = at;
-        q[u] = x;
-        q[v] = y;
-        q
-    };
-    let mut walls = Vec::new();
-    for a in 0..3 {
-        for at in [lo, hi] {
-            let p = |x, y| point(a, at, x, y);
-            walls.push([p(lo, lo), p(hi, lo), p(hi, hi)]);
-            walls.push([p(lo, lo), p(hi, hi), p(lo, hi)]);
-        }
-    }
+    let (lo, hi) = (LO, HI);
+    let walls = probe_room::walls();
     let opacity = Opacity::build(&walls, &volume, &s);
     let n = 96;
     let grid = |a: usize, normal: Vec3, x0: f32, x1: f32| -> Vec<Vpl> {
@@ -55,16 +42,7 @@ fn main() {
         ("patch", grid(1, Vec3::Y, 0.4, 0.6)),
     ];
     for (name, vpls) in emitters {
-        let exact = |x: Vec3, normal: Vec3| -> f32 {
-            vpls.iter()
-                .map(|e| {
-                    let d = x - e.position;
-                    let r2 = d.length_squared();
-                    let r = d / r2.sqrt();
-                    e.flux.x * e.normal.dot(r).max(0.0) * (-normal.dot(r)).max(0.0) / (PI * r2)
-                })
-                .sum()
-        };
+        let exact = |x: Vec3, normal: Vec3| probe_room::exact(&vpls, x, normal);
         let mut slices = inject(&vpls, &volume, &s, 128);
         build_mips(&mut slices);
         let volumes = propagate(&slices, Some(&opacity), &volume, &s);
