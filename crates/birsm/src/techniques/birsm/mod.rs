@@ -941,8 +941,8 @@ pub fn near_source_blend(slices: f32) -> f32 {
 /// 0.597 / 0.760 (the κ-blend: 0.434 / 0.553 / 0.612). The distance is bounded below by
 /// [`MIN_AXIS_COSINE`]·|r| as the point term's is, and by [`SPREAD_PLANE_DISTANCE`]·σ_n: sources
 /// spread at least as wide as a lit plane's weighted spread give at most a plane's ½ (without
-/// the bound the own slice's wide, near light made single cells 5–600 times too bright). At
-/// most 1 / [`MIN_AXIS_COSINE`], the point term's largest ratio.
+/// the bound the own slice's wide, near light took `room` from 0.38 to 0.79 against Mitsuba).
+/// At most 1 / [`MIN_AXIS_COSINE`], the point term's largest ratio.
 pub fn near_source_weight(n: Vec3, dir: Vec3, to_receiver: Vec3, spread: f32) -> f32 {
     let c = n.dot(dir);
     let sigma_n = (1.0 - c * c).max(0.0).sqrt() * (0.5 * spread.max(0.0)).sqrt();
