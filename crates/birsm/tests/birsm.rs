@@ -502,13 +502,22 @@ fn room_sun_patch_lights_the_ceiling_and_the_shadowed_walls() {
 /// foot, which moves with the light: the worst pixel changes by 0.071 at 0.5° and 0.124 at 1°
 /// (trilinear 0.082 and 0.146; 0.027 and 0.051 reading at the surface without the own slice) —
 /// in proportion to the step, so a gradient and not a pop; the worst pixel must shrink with the
-/// step too.
+/// step too. Measured 2026-12-24, with the weight near the sources (docs/birsm.md "Near the
+/// sources"): cubic 0.080 at 0.5° and 0.141 at 1°, trilinear 0.095 and 0.155; the cheap near
+/// field (K = 1, 16 samples: the RSM's VPLs sampled per pixel, whose samples move with the
+/// light's RSM) 0.053 and 0.108 — held to the same bounds.
 #[test]
 fn a_small_light_move_changes_the_indirect_light_smoothly() {
     let gpu = gpu();
     let scene = Scene::builtin("room").unwrap();
-    for filter in [VolumeFilter::Cubic, VolumeFilter::Trilinear] {
-        let settings = birsm_settings(BirsmSettings { filter, ..Default::default() }, 512);
+    let cheap_near_field = BirsmSettings { near_field: 1, near_samples: 16, ..Default::default() };
+    for birsm in [
+        BirsmSettings::default(),
+        cheap_near_field,
+        BirsmSettings { filter: VolumeFilter::Trilinear, ..Default::default() },
+    ] {
+        let (filter, near) = (birsm.filter, birsm.near_field);
+        let settings = birsm_settings(birsm, 512);
         let rotated = |degrees: f32| {
             let mut s = scene.clone();
             let Light::Directional(d) = &mut s.lights[0] else { panic!() };
@@ -530,17 +539,20 @@ fn a_small_light_move_changes_the_indirect_light_smoothly() {
         };
         let ((half, half_worst), (full, full_worst)) = (change(&rotated(0.5)), change(&rotated(1.0)));
         eprintln!(
-            "{filter}: light rotated 0.5°: 99.5th percentile change {half:.4} of the maximum (worst {half_worst:.4}); \
+            "{filter}, near field {near}: light rotated 0.5°: 99.5th percentile change {half:.4} of the maximum (worst {half_worst:.4}); \
              1°: {full:.4} (worst {full_worst:.4})"
         );
         assert!(
             full > 0.0 && full_worst < 0.2,
-            "{filter}: a 1° move changed a pixel by {full_worst} of the maximum"
+            "{filter}, near field {near}: a 1° move changed a pixel by {full_worst} of the maximum"
         );
-        assert!(half < 0.75 * full, "{filter}: the change does not shrink with the step ({half} vs {full})");
+        assert!(
+            half < 0.75 * full,
+            "{filter}, near field {near}: the change does not shrink with the step ({half} vs {full})"
+        );
         assert!(
             half_worst < 0.75 * full_worst,
-            "{filter}: the worst pixel's change does not shrink with the step ({half_worst} vs {full_worst})"
+            "{filter}, near field {near}: the worst pixel's change does not shrink with the step ({half_worst} vs {full_worst})"
         );
     }
 }
