@@ -185,8 +185,10 @@ pub struct BirsmSettings {
     /// Where the light came from: the slices also carry the flux-weighted first and second
     /// moments of the source positions, propagated with the same kernel, and each family is
     /// weighted by the cosines towards its mean source, blended with the [`Receiver`] weight by
-    /// how spread the sources are ([`directional_weight`]), into an ambient cube that the
-    /// gather reads. Default on; the thesis preset has it off.
+    /// how spread the sources are ([`directional_weight`]; within a few slices of the mean
+    /// source, for receivers across the axis, the expected positive part of the sources' offset,
+    /// [`near_source_weight`]), into an ambient cube that the gather reads. Default on; the
+    /// thesis preset has it off.
     pub directional: bool,
     /// Blocking of propagated light: every transfer is attenuated by the transmittance of the
     /// scene's triangles between source and receiver slice ([`opacity`]). Default on; the thesis
