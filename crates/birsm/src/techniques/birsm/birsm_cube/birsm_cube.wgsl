@@ -133,15 +133,18 @@ fn family_faces(s: Source, q: vec3<f32>, axis: u32, sign: f32) -> Faces {
         let t = q - m.xyz / m.w;
         let len2 = dot(t, t);
         if len2 > 0.0 {
-            let spread = l.a / lum;
-            let r = t / sqrt(len2);
-            let sr = max(spread, 0.0) / len2;
+            let spread = max(l.a / lum, 0.0);
+            let len = sqrt(len2);
+            let r = t / len;
+            // The sources' spread along a normal across the axis.
+            let sigma_n = sqrt(0.5 * spread);
+            let sr = spread / len2;
             let kappa = 1.0 / (1.0 + SPREAD_SQRT * sqrt(sr) + SPREAD_LINEAR * sr);
             let den = max(sign * r[axis], MIN_AXIS_COSINE);
             // front_share: across the axis the sources' spread along the normal; along it 0.
             var off_axis = vec3<f32>(1.0);
             off_axis[axis] = 0.0;
-            let across = max(off_axis * sqrt(0.5 * max(spread, 0.0)), vec3<f32>(1e-6));
+            let across = max(off_axis * sigma_n, vec3<f32>(1e-6));
             let front_p = min(vec3<f32>(1.0), 2.0 / (1.0 + exp(NORMAL_CDF_LOGISTIC * t / across)));
             let front_n = min(vec3<f32>(1.0), 2.0 / (1.0 + exp(-NORMAL_CDF_LOGISTIC * t / across)));
             w_p = kappa * max(-r, vec3<f32>(0.0)) / den + (1.0 - kappa) * fallback_p * front_p;
@@ -151,10 +154,8 @@ fn family_faces(s: Source, q: vec3<f32>, axis: u32, sign: f32) -> Faces {
             // (mod.rs `near_source_weight`), fading out from NEAR_SOURCE_SLICES.x to .y slices.
             let near = near_source_blend(sign * t[axis] * f32(params.cells) / params.aspect[axis]);
             if near > 0.0 {
-                var across_axis = vec3<f32>(near);
-                across_axis[axis] = 0.0;
-                let sigma_n = sqrt(0.5 * max(spread, 0.0));
-                let den_near = max(max(sign * t[axis], MIN_AXIS_COSINE * sqrt(len2)), SPREAD_PLANE_DISTANCE * sigma_n);
+                let across_axis = near * off_axis;
+                let den_near = max(max(sign * t[axis], MIN_AXIS_COSINE * len), SPREAD_PLANE_DISTANCE * sigma_n);
                 let most = vec3<f32>(1.0 / MIN_AXIS_COSINE);
                 w_p = mix(w_p, min(positive_part(-t, sigma_n) / den_near, most), across_axis);
                 w_n = mix(w_n, min(positive_part(t, sigma_n) / den_near, most), across_axis);
